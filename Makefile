@@ -1,0 +1,101 @@
+# jakabridge: plain GNU make. `make`, `make test`, `make check`, `make run`.
+VERSION := 1.0.0
+
+PREFIX ?= /usr/local
+DESTDIR ?=
+BUILD ?= build
+CC ?= cc
+PKG_CONFIG ?= pkg-config
+PKGS := libmodbus libevent libevent_pthreads libcjson libsystemd
+TEST_PKGS := cmocka
+
+# Strict warnings; -Wconversion also enables -Wsign-conversion for C.
+WARN := -Wall -Wextra -Wshadow -Wconversion -Wpointer-arith -Wformat=2 \
+	-Wstrict-prototypes -Wmissing-prototypes -Wundef -Wcast-qual \
+	-Wvla -Wnull-dereference -Werror
+OPT ?= -O2 -g
+SAN ?=
+CPPFLAGS += -Iinclude -D_GNU_SOURCE -DJB_VERSION='"$(VERSION)"'
+CFLAGS += -std=c11 $(OPT) $(WARN) $(SAN) -MMD -MP \
+	$(shell $(PKG_CONFIG) --cflags $(PKGS) 2>/dev/null)
+LDFLAGS += $(SAN)
+LDLIBS += $(shell $(PKG_CONFIG) --libs $(PKGS) 2>/dev/null) -lm
+TEST_CFLAGS := $(shell $(PKG_CONFIG) --cflags $(TEST_PKGS) 2>/dev/null)
+TEST_LDLIBS := $(shell $(PKG_CONFIG) --libs $(TEST_PKGS) 2>/dev/null) -lpthread
+
+# Modules shared by the daemon, the mock and the tests.
+COMMON_SRCS := src/log.c src/jsplit.c src/json_wire.c src/feed_fields.c
+
+# The daemon's modules (everything but main.c), also linked into tests.
+DAEMON_SRCS := src/config.c src/robot_link.c src/robot_cmd.c \
+	src/robot_feed.c src/feed_decode.c src/reply.c
+
+MOCK_SRCS := src/mock/mock.c src/mock/mock_state.c src/mock/mock_feed.c \
+	src/mock/mock_cmds.c
+
+TESTS := test_jsplit test_feed_decode test_config test_robot_cmd \
+	test_robot_feed test_mock_conformance
+TEST_UTIL_SRCS := tests/util.c
+
+COMMON_OBJS := $(COMMON_SRCS:%.c=$(BUILD)/%.o)
+DAEMON_OBJS := $(DAEMON_SRCS:%.c=$(BUILD)/%.o)
+MOCK_OBJS := $(MOCK_SRCS:%.c=$(BUILD)/%.o)
+TEST_UTIL_OBJS := $(TEST_UTIL_SRCS:%.c=$(BUILD)/%.o)
+TEST_BINS := $(TESTS:%=$(BUILD)/tests/%)
+
+LIBJB := $(BUILD)/libjb.a
+LIBMOCK := $(BUILD)/libjbmock.a
+
+.PHONY: all deps test test-run check run clean $(TEST_BINS:%=%.run)
+all: $(BUILD)/jakabridged $(BUILD)/jaka-mock
+
+$(BUILD)/%.o: %.c
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -c -o $@ $<
+
+$(BUILD)/tests/%.o: tests/%.c
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) -Itests $(CFLAGS) $(TEST_CFLAGS) -c -o $@ $<
+
+$(LIBJB): $(COMMON_OBJS) $(DAEMON_OBJS)
+	$(AR) rcs $@ $^
+
+$(LIBMOCK): $(MOCK_OBJS)
+	$(AR) rcs $@ $^
+
+$(BUILD)/jakabridged: $(BUILD)/src/main.o $(LIBJB)
+	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
+
+$(BUILD)/jaka-mock: $(BUILD)/src/mock/mock_main.o $(LIBMOCK) $(LIBJB)
+	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
+
+$(BUILD)/tests/%: $(BUILD)/tests/%.o $(TEST_UTIL_OBJS) $(LIBMOCK) $(LIBJB)
+	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS) $(TEST_LDLIBS)
+
+# Installs missing Debian packages when root, else prints the command.
+deps:
+	@scripts/install-deps
+
+test: deps
+	@$(MAKE) --no-print-directory test-run
+
+# Each test binary runs under a time bound; they pick free ports, so -j works.
+test-run: all $(TEST_BINS:%=%.run)
+	@echo "tests: all $(words $(TEST_BINS)) test programs passed ($(BUILD))"
+
+$(BUILD)/tests/%.run: $(BUILD)/tests/% $(BUILD)/jakabridged $(BUILD)/jaka-mock
+	@scripts/run-test $< $<.log
+
+check: deps
+	@$(MAKE) --no-print-directory BUILD=build/san OPT="-O1 -g" \
+	    SAN="-fsanitize=address,undefined -fno-omit-frame-pointer \
+	    -fno-sanitize-recover=undefined" test-run
+
+run: deps
+	@$(MAKE) --no-print-directory all
+	@scripts/demo
+
+clean:
+	rm -rf build
+
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

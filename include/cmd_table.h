@@ -1,0 +1,93 @@
+/*
+ * cmd_table.h: the robot command table. One `static const` row per cmdName
+ * of the JAKA TCP/IP protocol: its stable numeric code for the Modbus
+ * mailbox, its parameters (PLC holding registers -> request JSON) and its
+ * results (reply JSON -> input registers). The mailbox, the docs and
+ * `jakabridged --print-commands` all read this table.
+ */
+#ifndef JB_CMD_TABLE_H
+#define JB_CMD_TABLE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* Register budget of the mailbox blocks (see regmap.h for addresses). */
+#define CMD_PARAM_REGS	120
+#define CMD_RESULT_REGS 120
+
+/*
+ * Value types. Registers per value: BOOL, I16, U16 and PRESENT take 1;
+ * I32 and F32 take 2 (word order from modbus.float_word_order; F32 is
+ * int32 milli-units instead when the PLC sets cmd.num_format = 1); STR
+ * takes (count + 1) / 2, two ASCII characters a register, high byte first.
+ */
+enum cmd_val_type {
+	CV_BOOL,	/* JSON true/false (results also accept 0/1) */
+	CV_I16,		/* JSON integer, -32768..32767 */
+	CV_U16,		/* JSON integer, 0..65535 */
+	CV_I32,		/* JSON integer */
+	CV_F32,		/* JSON number */
+	CV_STR,		/* JSON string of at most `count` characters */
+	CV_PRESENT,	/* params only: 1 register; when 0, the following
+			   args whose path starts with this arg's path and a
+			   '.' are left out of the request */
+};
+
+/* Arg flags. */
+#define ARG_OMIT_ZERO	0x01	/* left out of the request when all 0 */
+#define ARG_LINE_ID	0x02	/* executing_line_id: 0 = bridge assigns one */
+#define ARG_VARLEN	0x04	/* array preceded by 1 register: its length,
+				   0..count */
+#define ARG_TEXT	0x08	/* results only: the value is copied as JSON
+				   text into the reply-text block only */
+
+/*
+ * One parameter or result. `path` names the JSON member: a key, or keys
+ * and array indices joined by dots ("end_cond.di_type",
+ * "installation_angle.1", "rules.0.torque_sensor_limit"). `count` is 0
+ * for a scalar, N for a JSON array of N values (for CV_STR: the maximum
+ * number of characters).
+ */
+struct cmd_arg {
+	const char *path;
+	enum cmd_val_type type;
+	uint16_t count;
+	uint8_t flags;
+	const char *unit;	/* "deg", "mm", "deg/s", "" ... */
+	const char *desc;	/* our own words, one line */
+};
+
+/* Command flags. */
+#define CMD_MOTION	0x01	/* moves the robot: needs arming, refused on
+				   a heartbeat fault */
+#define CMD_WAIT_MOTION 0x02	/* done only when the motion has finished */
+#define CMD_JOG		0x04	/* jog: waits for the motion only when
+				   jog_mode is 2 (step) or 3 (absolute) */
+#define CMD_NO_REPLY	0x08	/* the controller sends no reply (shutdown) */
+#define CMD_URGENT	0x10	/* sent at once, ahead of anything queued */
+#define CMD_DEPRECATED	0x20	/* the protocol marks it deprecated */
+
+struct cmd_def {
+	uint16_t code;		/* stable mailbox code, never reused */
+	const char *name;	/* cmdName */
+	const char *group;	/* protocol section, for the docs */
+	uint16_t flags;
+	const char *summary;	/* our own words, one line */
+	const struct cmd_arg *params;
+	uint8_t n_params;
+	const struct cmd_arg *results;
+	uint8_t n_results;
+};
+
+extern const struct cmd_def cmd_table[];
+extern const size_t cmd_table_len;
+
+const struct cmd_def *cmd_by_code(uint16_t code);
+const struct cmd_def *cmd_by_name(const char *name);
+/* Registers one arg takes in the mailbox. */
+unsigned cmd_arg_regs(const struct cmd_arg *a);
+/* Registers all params (results) of a command take. */
+unsigned cmd_params_regs(const struct cmd_def *c);
+unsigned cmd_results_regs(const struct cmd_def *c);
+
+#endif

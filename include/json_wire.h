@@ -1,0 +1,36 @@
+/*
+ * json_wire.h: JSON text in the JAKA controller's wire form (", " and ": "
+ * separators, Python-style floats), and the growable buffer it writes to.
+ */
+#ifndef JB_JSON_WIRE_H
+#define JB_JSON_WIRE_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+struct cJSON;
+
+struct sbuf {
+	char *p;
+	size_t len;
+	size_t cap;
+	bool oom;		/* an append failed; the text is incomplete */
+};
+
+void sbuf_init(struct sbuf *b);
+void sbuf_free(struct sbuf *b);
+void sbuf_add(struct sbuf *b, const char *s, size_t n);
+void sbuf_adds(struct sbuf *b, const char *s);
+void sbuf_printf(struct sbuf *b, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+/* Hands the NUL-terminated text to the caller; the buffer is reset. */
+char *sbuf_take(struct sbuf *b, size_t *len);
+
+/* A double as Python prints a float: shortest round trip, with ".0". */
+void json_wire_float(struct sbuf *b, double v);
+/* A JSON string literal with escapes. */
+void json_wire_string(struct sbuf *b, const char *s);
+/* Any cJSON value; integral numbers print as integers. */
+void json_wire_print(struct sbuf *b, const struct cJSON *item);
+
+#endif

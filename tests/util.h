@@ -1,0 +1,63 @@
+/* util.h: helpers shared by the CMocka tests (loopback only, bounded). */
+#ifndef JB_TEST_UTIL_H
+#define JB_TEST_UTIL_H
+
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdbool.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+struct event_base;
+struct mock;
+struct mock_opts;
+
+/* Reads a whole file from tests/fixtures (or a path); aborts on failure. */
+char *tu_fixture(const char *name, size_t *len);
+
+/* Blocking TCP client to 127.0.0.1:port; -1 on failure. */
+int tu_connect(uint16_t port, int timeout_ms);
+/* Sends all of buf; 0 or -1. */
+int tu_send_all(int fd, const void *buf, size_t len);
+/*
+ * Sends one JSON request and returns the next complete JSON object the
+ * peer sends (malloc'd, NUL-terminated), or NULL after timeout_ms.
+ */
+char *tu_request(int fd, const char *json, int timeout_ms);
+/* Closes a client and forgets its partial frames. */
+void tu_close(int fd);
+/* Reads the next complete JSON object, or NULL after timeout_ms. */
+char *tu_read_frame(int fd, int timeout_ms);
+
+/*
+ * An event loop in a background thread. Tests start libevent objects (the
+ * mock, the bridge) in it with tl_call, and talk to them from the test
+ * thread over loopback sockets with blocking clients.
+ */
+struct tloop;
+struct tloop *tl_start(void);
+struct event_base *tl_base(struct tloop *tl);
+/* Runs fn(arg) in the loop thread and waits for it to return. */
+void tl_call(struct tloop *tl, void (*fn)(void *), void *arg);
+void tl_stop(struct tloop *tl);
+
+/* A mock controller running in its own loop thread. */
+struct tmock {
+	struct tloop *tl;
+	struct mock *m;
+	uint16_t cmd_port, feed_port;
+};
+struct tmock *tm_start(const struct mock_opts *o);
+void tm_stop(struct tmock *tm);
+/* Runs fn(mock, arg) in the mock's thread. */
+void tm_call(struct tmock *tm, void (*fn)(struct mock *, void *), void *arg);
+
+/* Sleeps for ms milliseconds. */
+void tu_sleep_ms(unsigned ms);
+/* Polls cond(arg) every 5 ms until true or timeout; returns its result. */
+bool tu_wait(bool (*cond)(void *), void *arg, unsigned timeout_ms);
+uint64_t tu_now_ms(void);
+
+#endif
