@@ -1,0 +1,114 @@
+/*
+ * config.h: the daemon's configuration, loaded from one JSON file and
+ * validated against a table of keys (type, range, default, reloadable).
+ */
+#ifndef JB_CONFIG_H
+#define JB_CONFIG_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "acl.h"
+
+#define CONFIG_DEFAULT_PATH "/etc/jakabridge/jakabridge.json"
+#define CONFIG_EX_CONFIG    78	/* sysexits.h EX_CONFIG */
+#define CONFIG_MAX_DENY	    32
+
+/* How a 32-bit value is laid over two registers (A = most significant). */
+enum word_order {
+	WO_ABCD,	/* big-endian words and bytes (Modbus default) */
+	WO_CDAB,	/* low word first */
+	WO_BADC,	/* bytes swapped in each word */
+	WO_DCBA,	/* fully little-endian */
+};
+
+/* What the bridge sends when the PLC heartbeat stops. */
+enum hb_action {
+	HB_STOP_PROGRAM,
+	HB_PAUSE_PROGRAM,
+	HB_DISABLE_ROBOT,
+	HB_NONE,
+};
+
+struct config {
+	char path[512];
+
+	struct {
+		char host[256];
+		unsigned command_port;
+		unsigned feed_port;
+		unsigned connect_timeout_ms;
+		unsigned command_timeout_ms;
+		unsigned backoff_min_ms;
+		unsigned backoff_max_ms;
+		unsigned feed_period_ms;	/* 0: leave the controller's */
+		unsigned feed_stale_ms;
+		unsigned max_frame_bytes;
+		unsigned queue_length;
+	} robot;
+
+	struct {
+		char listen[64];
+		unsigned port;
+		bool any_unit;			/* unit_ids "any" */
+		uint8_t unit_ids[32];		/* bitmap of 0..255 */
+		unsigned max_clients;
+		unsigned idle_timeout_s;
+		struct acl allow;		/* empty: every host */
+		struct acl read_only;
+		enum word_order float_word_order;
+	} modbus;
+
+	struct {
+		char deny[CONFIG_MAX_DENY][48];
+		size_t n_deny;
+		unsigned motion_timeout_ms;	/* 0: no limit */
+	} commands;
+
+	struct {
+		unsigned heartbeat_timeout_ms;	/* 0: off */
+		enum hb_action heartbeat_action;
+		bool require_arm;
+	} safety;
+
+	struct {
+		int level;			/* enum log_level */
+	} log;
+};
+
+void config_defaults(struct config *c);
+/*
+ * Loads and validates path into c. On error returns -1 with a message in
+ * err naming the file, line (and column for syntax errors) and key.
+ */
+int config_load(const char *path, struct config *c, char *err, size_t errlen);
+/* Same, from text in memory; name is used in messages. */
+int config_parse(const char *name, const char *text, struct config *c,
+    char *err, size_t errlen);
+/* Prints the effective configuration as JSON, every key. */
+void config_print(const struct config *c, FILE *f);
+/*
+ * Names the keys that differ between a and b and cannot change while
+ * running, comma-separated in buf; returns how many.
+ */
+size_t config_restart_keys(const struct config *a, const struct config *b,
+    char *buf, size_t len);
+bool config_unit_allowed(const struct config *c, uint8_t unit);
+bool config_denied(const struct config *c, const char *cmdname);
+const char *config_word_order_name(enum word_order wo);
+
+/* The documented keys, for the README table and tests. */
+struct config_key_doc {
+	const char *path;
+	const char *type;
+	const char *def;
+	const char *range;
+	bool reloadable;
+	const char *doc;
+};
+/* The i-th key, in the order of the shipped file; NULL past the last. */
+const struct config_key_doc *config_key_doc(size_t i);
+
+#endif

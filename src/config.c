@@ -1,0 +1,803 @@
+/*
+ * config.c: load, validate and print the configuration file.
+ *
+ * Every key lives in one table (config_keys) with its type, range, default
+ * and whether a reload can change it. Errors name the file, the line and
+ * the key path, so that a bad deployment is refused with a message a
+ * controls engineer can act on.
+ */
+#include <sys/socket.h>
+
+#include <arpa/inet.h>
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cjson/cJSON.h>
+
+#include "cmd_table.h"
+#include "config.h"
+#include "json_wire.h"
+#include "log.h"
+
+enum ck_type {
+	CK_STR,		/* char[size] */
+	CK_UINT,	/* unsigned in min..max */
+	CK_BOOL,
+	CK_ENUM,	/* a string among choices, stored as unsigned/enum */
+	CK_LEVEL,	/* a log level name, stored as int */
+	CK_UNITS,	/* "any" or a list of unit ids */
+	CK_CIDRS,	/* a list of networks, stored as struct acl */
+	CK_DENY,	/* a list of cmdNames */
+};
+
+static const char *const wo_names[] = {"ABCD", "CDAB", "BADC", "DCBA", NULL};
+static const char *const hb_names[] = {"stop_program", "pause_program",
+    "disable_robot", "none", NULL};
+
+/* A key: how to read it into struct config, and its documentation. */
+struct ck {
+	enum ck_type type;
+	size_t off;
+	size_t size;
+	long min, max;
+	const char *const *choices;
+	struct config_key_doc doc;	/* path, default, range, reloadable */
+};
+
+#define OFF(m) offsetof(struct config, m)
+#define SZ(m) sizeof(((struct config *)0)->m)
+
+/* The documented keys, in the order of the shipped file. */
+static const struct ck config_keys[] = {
+	{CK_STR, OFF(robot.host), SZ(robot.host), 0, 0, NULL, {"robot.host", "string", "\"127.0.0.1\"", "hostname or IP",
+	    false, "Controller address (resolved with DNS when a name)."}},
+	{CK_UINT, OFF(robot.command_port), 0, 1, 65535,
+	    NULL, {"robot.command_port", "integer", "10001", "1..65535",
+	    false, "Controller command port."}},
+	{CK_UINT, OFF(robot.feed_port), 0, 1, 65535, NULL, {"robot.feed_port", "integer", "10000", "1..65535", false,
+	    "Controller status feed port."}},
+	{CK_UINT, OFF(robot.connect_timeout_ms), 0,
+	    100, 60000, NULL, {"robot.connect_timeout_ms", "integer",
+	    "3000", "100..60000", true,
+	    "Give up a connection attempt after this long."}},
+	{CK_UINT, OFF(robot.command_timeout_ms), 0,
+	    100, 120000, NULL, {"robot.command_timeout_ms", "integer",
+	    "3000", "100..120000", true,
+	    "A command without a reply after this long fails with timeout; "
+	    "the link is then reset to keep replies in step."}},
+	{CK_UINT, OFF(robot.backoff_min_ms), 0, 10,
+	    60000, NULL, {"robot.backoff_min_ms", "integer", "200",
+	    "10..60000", true, "First reconnect delay; doubles per failure."}},
+	{CK_UINT, OFF(robot.backoff_max_ms), 0, 10,
+	    600000, NULL, {"robot.backoff_max_ms", "integer", "10000",
+	    "10..600000", true, "Longest reconnect delay (with 20% jitter)."}},
+	{CK_UINT, OFF(robot.feed_period_ms), 0, 0,
+	    60000, NULL, {"robot.feed_period_ms", "integer", "0",
+	    "0, 8..60000", true, "Feed period set on every connect "
+	    "(set_port10000_delay_ms); 0 leaves the controller's."}},
+	{CK_UINT, OFF(robot.feed_stale_ms), 0, 20,
+	    600000, NULL, {"robot.feed_stale_ms", "integer", "1000",
+	    "20..600000", true, "No feed frame for this long: the feed is "
+	    "stale and every status validity bit clears."}},
+	{CK_UINT, OFF(robot.max_frame_bytes), 0, 1024,
+	    1048576, NULL, {"robot.max_frame_bytes", "integer", "65536",
+	    "1024..1048576", false, "Largest JSON frame accepted from the "
+	    "controller; bigger ones are dropped and counted."}},
+	{CK_UINT, OFF(robot.queue_length), 0, 1, 1024,
+	    NULL, {"robot.queue_length", "integer", "32", "1..1024",
+	    false, "Commands waiting for the link; more fail with queue full."}},
+	{CK_STR, OFF(modbus.listen), SZ(modbus.listen), 0, 0,
+	    NULL, {"modbus.listen", "string", "\"0.0.0.0\"",
+	    "IPv4 or IPv6 address", false, "Address the Modbus server binds."}},
+	{CK_UINT, OFF(modbus.port), 0, 1, 65535, NULL, {"modbus.port", "integer", "502", "1..65535", false,
+	    "Modbus TCP port (502 needs CAP_NET_BIND_SERVICE)."}},
+	{CK_UNITS, 0, 0, 0, 255, NULL, {"modbus.unit_ids", "\"any\" or list", "\"any\"", "0..255", true,
+	    "Unit ids answered; others get exception 0x0B."}},
+	{CK_UINT, OFF(modbus.max_clients), 0, 1, 1000,
+	    NULL, {"modbus.max_clients", "integer", "16", "1..1000", true,
+	    "Connections served at once; the next is refused."}},
+	{CK_UINT, OFF(modbus.idle_timeout_s), 0, 1,
+	    86400, NULL, {"modbus.idle_timeout_s", "integer", "60",
+	    "1..86400", true, "Close a client silent for this long."}},
+	{CK_CIDRS, OFF(modbus.allow), 0, 0, 0, NULL, {"modbus.allow", "list of CIDR", "[]", "up to 64 networks", true,
+	    "Hosts allowed to connect; empty allows every host."}},
+	{CK_CIDRS, OFF(modbus.read_only), 0, 0, 0, NULL, {"modbus.read_only", "list of CIDR", "[]", "up to 64 networks",
+	    true, "Hosts that may read but not write (writes get exception "
+	    "01)."}},
+	{CK_ENUM, OFF(modbus.float_word_order), 0, 0,
+	    0, wo_names, {"modbus.float_word_order", "string", "\"ABCD\"",
+	    "ABCD, CDAB, BADC, DCBA", true,
+	    "Register layout of every 32-bit value (float and integer)."}},
+	{CK_DENY, 0, 0, 0, 0, NULL, {"commands.deny",
+	    "list of cmdName", "[\"shutdown\"]", "cmdNames of the protocol",
+	    true, "Commands the bridge refuses (they end in error denied)."}},
+	{CK_UINT, OFF(commands.motion_timeout_ms),
+	    0, 0, 3600000, NULL, {"commands.motion_timeout_ms", "integer",
+	    "300000", "0..3600000", true, "A motion command not finished after "
+	    "this long ends in error; 0 waits for ever."}},
+	{CK_UINT,
+	    OFF(safety.heartbeat_timeout_ms), 0, 0, 600000, NULL, {"safety.heartbeat_timeout_ms", "integer", "0", "0, 50..600000",
+	    true, "PLC heartbeat watchdog; 0 switches it off."}},
+	{CK_ENUM, OFF(safety.heartbeat_action), 0, 0,
+	    0, hb_names, {"safety.heartbeat_action", "string",
+	    "\"stop_program\"", "stop_program, pause_program, disable_robot, "
+	    "none", true, "Command sent when the heartbeat stops."}},
+	{CK_BOOL, OFF(safety.require_arm), 0, 0, 0, NULL, {"safety.require_arm", "boolean", "false", "true, false", true,
+	    "Motion only while the arm coil is 1; dropping it stops motion."}},
+	{CK_LEVEL, OFF(log.level), 0, 0, 0, NULL, {"log.level", "string", "\"notice\"",
+	    "error, warning, notice, info, debug", true,
+	    "Least severe level logged; each -v raises it one step."}},
+};
+#define N_KEYS (sizeof(config_keys) / sizeof(config_keys[0]))
+static const char *const config_sections[] = {"robot", "modbus", "commands",
+    "safety", "log"};
+
+void
+config_defaults(struct config *c)
+{
+	memset(c, 0, sizeof(*c));
+	snprintf(c->robot.host, sizeof(c->robot.host), "127.0.0.1");
+	c->robot.command_port = 10001;
+	c->robot.feed_port = 10000;
+	c->robot.connect_timeout_ms = 3000;
+	c->robot.command_timeout_ms = 3000;
+	c->robot.backoff_min_ms = 200;
+	c->robot.backoff_max_ms = 10000;
+	c->robot.feed_period_ms = 0;
+	c->robot.feed_stale_ms = 1000;
+	c->robot.max_frame_bytes = 65536;
+	c->robot.queue_length = 32;
+	snprintf(c->modbus.listen, sizeof(c->modbus.listen), "0.0.0.0");
+	c->modbus.port = 502;
+	c->modbus.any_unit = true;
+	c->modbus.max_clients = 16;
+	c->modbus.idle_timeout_s = 60;
+	c->modbus.float_word_order = WO_ABCD;
+	snprintf(c->commands.deny[0], sizeof(c->commands.deny[0]), "shutdown");
+	c->commands.n_deny = 1;
+	c->commands.motion_timeout_ms = 300000;
+	c->safety.heartbeat_timeout_ms = 0;
+	c->safety.heartbeat_action = HB_STOP_PROGRAM;
+	c->safety.require_arm = false;
+	c->log.level = LOG_LVL_NOTICE;
+}
+
+/* 1-based line and column of a byte offset. */
+static void
+config_linecol(const char *text, size_t off, unsigned *line, unsigned *col)
+{
+	size_t i;
+
+	*line = 1;
+	*col = 1;
+	for (i = 0; i < off && text[i] != '\0'; i++) {
+		if (text[i] == '\n') {
+			(*line)++;
+			*col = 1;
+		} else
+			(*col)++;
+	}
+}
+
+/* Skips a JSON string starting at p[0] == '"'; returns the byte after. */
+static const char *
+config_skip_string(const char *p)
+{
+	for (p++; *p != '\0' && *p != '"'; p++)
+		if (*p == '\\' && p[1] != '\0')
+			p++;
+	return *p == '"' ? p + 1 : p;
+}
+
+/*
+ * Finds the line of the key `path` (dotted) in text, by walking the text's
+ * objects; 0 when it is not there. cJSON keeps no positions, so this is
+ * how an error message can point at the line.
+ */
+static unsigned
+config_locate(const char *text, const char *path)
+{
+	char stack[8][64];
+	int depth = 0;
+	bool expect_key[9] = {false};
+	const char *p = text, *key_at[8] = {NULL};
+	char cur[512];
+	unsigned line, col;
+	int i;
+
+	while (*p != '\0') {
+		if (*p == '{') {
+			if (depth >= 8)
+				return 0;
+			expect_key[++depth] = true;
+			p++;
+		} else if (*p == '}') {
+			if (depth > 0)
+				depth--;
+			p++;
+		} else if (*p == '[') {
+			/* Arrays: skip whole, keys inside do not matter. */
+			int d = 0;
+
+			do {
+				if (*p == '"')
+					p = config_skip_string(p);
+				else {
+					if (*p == '[')
+						d++;
+					else if (*p == ']')
+						d--;
+					p++;
+				}
+			} while (*p != '\0' && d > 0);
+		} else if (*p == '"') {
+			const char *end = config_skip_string(p);
+
+			if (depth > 0 && expect_key[depth]) {
+				size_t n = (size_t)(end - p) - 2;
+
+				if (n >= sizeof(stack[0]))
+					n = sizeof(stack[0]) - 1;
+				memcpy(stack[depth - 1], p + 1, n);
+				stack[depth - 1][n] = '\0';
+				key_at[depth - 1] = p;
+				cur[0] = '\0';
+				for (i = 0; i < depth; i++) {
+					if (i > 0)
+						strcat(cur, ".");
+					strncat(cur, stack[i], 63);
+				}
+				if (strcmp(cur, path) == 0) {
+					config_linecol(text,
+					    (size_t)(key_at[depth - 1] - text),
+					    &line, &col);
+					return line;
+				}
+				expect_key[depth] = false;
+			}
+			p = end;
+		} else if (*p == ',') {
+			expect_key[depth] = true;
+			p++;
+		} else
+			p++;
+	}
+	return 0;
+}
+
+struct config_ctx {
+	const char *name;
+	const char *text;
+	char *err;
+	size_t errlen;
+};
+
+/* Formats "file:line: key: message" into the error buffer; returns -1. */
+static int
+config_fail(struct config_ctx *x, const char *path, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+static int
+config_fail(struct config_ctx *x, const char *path, const char *fmt, ...)
+{
+	char msg[512];
+	unsigned line = path != NULL ? config_locate(x->text, path) : 0;
+	va_list ap;
+
+	va_start(ap, fmt);
+	vsnprintf(msg, sizeof(msg), fmt, ap);
+	va_end(ap);
+	if (line > 0)
+		snprintf(x->err, x->errlen, "%s:%u: %s: %s", x->name, line,
+		    path, msg);
+	else if (path != NULL)
+		snprintf(x->err, x->errlen, "%s: %s: %s", x->name, path, msg);
+	else
+		snprintf(x->err, x->errlen, "%s: %s", x->name, msg);
+	return -1;
+}
+
+static const char *
+config_type_of(const cJSON *v)
+{
+	if (cJSON_IsString(v))
+		return "a string";
+	if (cJSON_IsNumber(v))
+		return "a number";
+	if (cJSON_IsBool(v))
+		return "a boolean";
+	if (cJSON_IsArray(v))
+		return "a list";
+	if (cJSON_IsObject(v))
+		return "an object";
+	return "null";
+}
+
+static int
+config_set_uint(struct config_ctx *x, const struct ck *k, const cJSON *v,
+    struct config *c)
+{
+	double d;
+
+	if (!cJSON_IsNumber(v))
+		return config_fail(x, k->doc.path, "expected an integer, got %s",
+		    config_type_of(v));
+	d = v->valuedouble;
+	if (d != floor(d))
+		return config_fail(x, k->doc.path, "expected an integer, got %g", d);
+	if (d < (double)k->min || d > (double)k->max)
+		return config_fail(x, k->doc.path, "%.0f is out of range (%s)", d,
+		    k->doc.range);
+	*(unsigned *)(void *)((char *)c + k->off) = (unsigned)d;
+	return 0;
+}
+
+static int
+config_set_enum(struct config_ctx *x, const struct ck *k, const cJSON *v,
+    struct config *c)
+{
+	unsigned i;
+
+	if (!cJSON_IsString(v))
+		return config_fail(x, k->doc.path, "expected one of %s, got %s",
+		    k->doc.range, config_type_of(v));
+	for (i = 0; k->choices[i] != NULL; i++)
+		if (strcmp(k->choices[i], v->valuestring) == 0) {
+			*(unsigned *)(void *)((char *)c + k->off) = i;
+			return 0;
+		}
+	return config_fail(x, k->doc.path, "\"%s\" is not one of %s",
+	    v->valuestring, k->doc.range);
+}
+
+static int
+config_set_units(struct config_ctx *x, const struct ck *k, const cJSON *v,
+    struct config *c)
+{
+	const cJSON *e;
+
+	if (cJSON_IsString(v) && strcmp(v->valuestring, "any") == 0) {
+		c->modbus.any_unit = true;
+		return 0;
+	}
+	if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) == 0)
+		return config_fail(x, k->doc.path, "expected \"any\" or a non-empty "
+		    "list of unit ids 0..255, got %s", config_type_of(v));
+	c->modbus.any_unit = false;
+	memset(c->modbus.unit_ids, 0, sizeof(c->modbus.unit_ids));
+	cJSON_ArrayForEach(e, v) {
+		int id;
+
+		if (!cJSON_IsNumber(e) || e->valuedouble != floor(e->valuedouble)
+		    || e->valuedouble < 0 || e->valuedouble > 255)
+			return config_fail(x, k->doc.path, "unit ids are integers "
+			    "0..255");
+		id = (int)e->valuedouble;
+		c->modbus.unit_ids[id / 8] |= (uint8_t)(1u << (id % 8));
+	}
+	return 0;
+}
+
+static int
+config_set_cidrs(struct config_ctx *x, const struct ck *k, const cJSON *v,
+    struct config *c)
+{
+	struct acl *acl = (struct acl *)(void *)((char *)c + k->off);
+	const cJSON *e;
+
+	if (!cJSON_IsArray(v))
+		return config_fail(x, k->doc.path, "expected a list of networks "
+		    "such as \"192.168.10.0/24\", got %s", config_type_of(v));
+	acl->n = 0;
+	cJSON_ArrayForEach(e, v) {
+		if (acl->n >= ACL_MAX)
+			return config_fail(x, k->doc.path, "at most %d networks",
+			    ACL_MAX);
+		if (!cJSON_IsString(e) ||
+		    acl_parse(e->valuestring, &acl->e[acl->n]) == -1)
+			return config_fail(x, k->doc.path, "%s%s%s is not an address "
+			    "or network (CIDR, e.g. \"10.0.0.0/8\")",
+			    cJSON_IsString(e) ? "\"" : "",
+			    cJSON_IsString(e) ? e->valuestring
+					      : config_type_of(e),
+			    cJSON_IsString(e) ? "\"" : "");
+		acl->n++;
+	}
+	return 0;
+}
+
+static int
+config_set_deny(struct config_ctx *x, const struct ck *k, const cJSON *v,
+    struct config *c)
+{
+	const cJSON *e;
+
+	if (!cJSON_IsArray(v))
+		return config_fail(x, k->doc.path, "expected a list of cmdNames, "
+		    "got %s", config_type_of(v));
+	c->commands.n_deny = 0;
+	cJSON_ArrayForEach(e, v) {
+		if (!cJSON_IsString(e))
+			return config_fail(x, k->doc.path, "expected cmdName "
+			    "strings, got %s", config_type_of(e));
+		if (cmd_by_name(e->valuestring) == NULL)
+			return config_fail(x, k->doc.path, "\"%s\" is not a command "
+			    "of the JAKA protocol", e->valuestring);
+		if (c->commands.n_deny >= CONFIG_MAX_DENY)
+			return config_fail(x, k->doc.path, "at most %d commands",
+			    CONFIG_MAX_DENY);
+		snprintf(c->commands.deny[c->commands.n_deny++],
+		    sizeof(c->commands.deny[0]), "%s", e->valuestring);
+	}
+	return 0;
+}
+
+/* Applies one key's JSON value after checking its type and range. */
+static int
+config_set(struct config_ctx *x, const struct ck *k, const cJSON *v,
+    struct config *c)
+{
+	int level;
+
+	switch (k->type) {
+	case CK_STR:
+		if (!cJSON_IsString(v) || v->valuestring[0] == '\0')
+			return config_fail(x, k->doc.path, "expected a non-empty "
+			    "string (%s), got %s", k->doc.range,
+			    cJSON_IsString(v) ? "\"\"" : config_type_of(v));
+		if (strlen(v->valuestring) >= k->size)
+			return config_fail(x, k->doc.path, "longer than %zu "
+			    "characters", k->size - 1);
+		memcpy((char *)c + k->off, v->valuestring,
+		    strlen(v->valuestring) + 1);
+		return 0;
+	case CK_UINT:
+		return config_set_uint(x, k, v, c);
+	case CK_BOOL:
+		if (!cJSON_IsBool(v))
+			return config_fail(x, k->doc.path, "expected true or false, "
+			    "got %s", config_type_of(v));
+		*(bool *)((char *)c + k->off) = cJSON_IsTrue(v);
+		return 0;
+	case CK_ENUM:
+		return config_set_enum(x, k, v, c);
+	case CK_LEVEL:
+		level = cJSON_IsString(v) ? log_level_from_name(v->valuestring)
+					  : -1;
+		if (level < 0)
+			return config_fail(x, k->doc.path, "expected one of %s",
+			    k->doc.range);
+		*(int *)(void *)((char *)c + k->off) = level;
+		return 0;
+	case CK_UNITS:
+		return config_set_units(x, k, v, c);
+	case CK_CIDRS:
+		return config_set_cidrs(x, k, v, c);
+	case CK_DENY:
+		return config_set_deny(x, k, v, c);
+	}
+	return -1;
+}
+
+/* Rules between keys, checked once all keys are read. */
+static int
+config_cross_check(struct config_ctx *x, const struct config *c)
+{
+	struct sockaddr_in6 sin6;
+
+	if (c->robot.backoff_min_ms > c->robot.backoff_max_ms)
+		return config_fail(x, "robot.backoff_min_ms", "%u must not "
+		    "exceed robot.backoff_max_ms (%u)", c->robot.backoff_min_ms,
+		    c->robot.backoff_max_ms);
+	if (c->robot.command_port == c->robot.feed_port)
+		return config_fail(x, "robot.feed_port", "must differ from "
+		    "robot.command_port (%u)", c->robot.command_port);
+	if (c->robot.feed_period_ms != 0 && c->robot.feed_period_ms < 8)
+		return config_fail(x, "robot.feed_period_ms", "%u is out of "
+		    "range (0, 8..60000): the controller cycle is 8 ms",
+		    c->robot.feed_period_ms);
+	if (c->robot.feed_period_ms != 0 &&
+	    c->robot.feed_stale_ms <= c->robot.feed_period_ms)
+		return config_fail(x, "robot.feed_stale_ms", "%u must exceed "
+		    "robot.feed_period_ms (%u)", c->robot.feed_stale_ms,
+		    c->robot.feed_period_ms);
+	if (c->safety.heartbeat_timeout_ms != 0 &&
+	    c->safety.heartbeat_timeout_ms < 50)
+		return config_fail(x, "safety.heartbeat_timeout_ms", "%u is out "
+		    "of range (0, 50..600000)", c->safety.heartbeat_timeout_ms);
+	if (inet_pton(AF_INET, c->modbus.listen, &sin6) != 1 &&
+	    inet_pton(AF_INET6, c->modbus.listen, &sin6) != 1)
+		return config_fail(x, "modbus.listen", "\"%s\" is not an IPv4 "
+		    "or IPv6 address", c->modbus.listen);
+	return 0;
+}
+
+/* Lists the keys of a section, for "unknown key" messages. */
+static void
+config_known_keys(const char *section, char *buf, size_t len)
+{
+	size_t i, sl = strlen(section);
+
+	buf[0] = '\0';
+	for (i = 0; i < N_KEYS; i++)
+		if (strncmp(config_keys[i].doc.path, section, sl) == 0 &&
+		    config_keys[i].doc.path[sl] == '.') {
+			if (buf[0] != '\0')
+				strncat(buf, ", ", len - strlen(buf) - 1);
+			strncat(buf, config_keys[i].doc.path + sl + 1,
+			    len - strlen(buf) - 1);
+		}
+}
+
+int
+config_parse(const char *name, const char *text, struct config *c, char *err,
+    size_t errlen)
+{
+	struct config_ctx x = {name, text, err, errlen};
+	const char *end = NULL;
+	const cJSON *sec, *item, *dup;
+	char path[160], known[512];
+	unsigned line, col;
+	cJSON *root;
+	size_t i;
+	int rc = -1;
+
+	config_defaults(c);
+	snprintf(c->path, sizeof(c->path), "%s", name);
+	root = cJSON_ParseWithOpts(text, &end, true);
+	if (root == NULL) {
+		size_t off = end != NULL ? (size_t)(end - text) : 0;
+
+		config_linecol(text, off, &line, &col);
+		snprintf(err, errlen, "%s:%u:%u: syntax error: invalid JSON "
+		    "near \"%.12s\"", name, line, col,
+		    text[off] != '\0' ? text + off : "(end of file)");
+		return -1;
+	}
+	if (!cJSON_IsObject(root)) {
+		config_fail(&x, NULL, "the file must hold one JSON object");
+		goto out;
+	}
+	cJSON_ArrayForEach(sec, root) {
+		for (i = 0; i < 5; i++)
+			if (strcmp(sec->string, config_sections[i]) == 0)
+				break;
+		if (i == 5) {
+			config_fail(&x, sec->string, "unknown section (known: "
+			    "robot, modbus, commands, safety, log)");
+			goto out;
+		}
+		for (dup = sec->next; dup != NULL; dup = dup->next)
+			if (strcmp(dup->string, sec->string) == 0) {
+				config_fail(&x, sec->string, "section given "
+				    "twice");
+				goto out;
+			}
+		if (!cJSON_IsObject(sec)) {
+			config_fail(&x, sec->string, "expected an object, got %s",
+			    config_type_of(sec));
+			goto out;
+		}
+		cJSON_ArrayForEach(item, sec) {
+			snprintf(path, sizeof(path), "%s.%s", sec->string,
+			    item->string);
+			for (i = 0; i < N_KEYS; i++)
+				if (strcmp(config_keys[i].doc.path, path) == 0)
+					break;
+			if (i == N_KEYS) {
+				config_known_keys(sec->string, known,
+				    sizeof(known));
+				config_fail(&x, path, "unknown key (known in "
+				    "%s: %s)", sec->string, known);
+				goto out;
+			}
+			for (dup = item->next; dup != NULL; dup = dup->next)
+				if (strcmp(dup->string, item->string) == 0) {
+					config_fail(&x, path, "key given twice");
+					goto out;
+				}
+			if (config_set(&x, &config_keys[i], item, c) == -1)
+				goto out;
+		}
+	}
+	rc = config_cross_check(&x, c);
+out:
+	cJSON_Delete(root);
+	return rc;
+}
+
+int
+config_load(const char *path, struct config *c, char *err, size_t errlen)
+{
+	FILE *f = fopen(path, "rb");
+	char *text;
+	long n;
+	int rc;
+
+	if (f == NULL) {
+		snprintf(err, errlen, "%s: cannot open: %s", path,
+		    strerror(errno));
+		return -1;
+	}
+	if (fseek(f, 0, SEEK_END) == -1 || (n = ftell(f)) < 0 ||
+	    fseek(f, 0, SEEK_SET) == -1) {
+		snprintf(err, errlen, "%s: cannot read: %s", path,
+		    strerror(errno));
+		fclose(f);
+		return -1;
+	}
+	if (n > 1024 * 1024) {
+		snprintf(err, errlen, "%s: larger than 1 MiB", path);
+		fclose(f);
+		return -1;
+	}
+	text = malloc((size_t)n + 1);
+	if (text == NULL || fread(text, 1, (size_t)n, f) != (size_t)n) {
+		snprintf(err, errlen, "%s: cannot read: %s", path,
+		    strerror(errno));
+		free(text);
+		fclose(f);
+		return -1;
+	}
+	fclose(f);
+	text[n] = '\0';
+	rc = config_parse(path, text, c, err, errlen);
+	free(text);
+	return rc;
+}
+
+/* One key's value as JSON text. */
+static void
+config_value(const struct config *c, const struct ck *k, struct sbuf *b)
+{
+	const char *p = (const char *)c + k->off;
+	char net[64];
+	size_t i;
+	bool first = true;
+
+	switch (k->type) {
+	case CK_STR:
+		json_wire_string(b, p);
+		break;
+	case CK_UINT:
+		sbuf_printf(b, "%u", *(const unsigned *)(const void *)p);
+		break;
+	case CK_BOOL:
+		sbuf_adds(b, *(const bool *)p ? "true" : "false");
+		break;
+	case CK_ENUM:
+		json_wire_string(b,
+		    k->choices[*(const unsigned *)(const void *)p]);
+		break;
+	case CK_LEVEL:
+		json_wire_string(b,
+		    log_level_name(*(const int *)(const void *)p));
+		break;
+	case CK_UNITS:
+		if (c->modbus.any_unit) {
+			sbuf_adds(b, "\"any\"");
+			break;
+		}
+		sbuf_adds(b, "[");
+		for (i = 0; i < 256; i++)
+			if (c->modbus.unit_ids[i / 8] & (1u << (i % 8))) {
+				sbuf_printf(b, "%s%zu", first ? "" : ", ", i);
+				first = false;
+			}
+		sbuf_adds(b, "]");
+		break;
+	case CK_CIDRS: {
+		const struct acl *acl = (const struct acl *)(const void *)p;
+
+		sbuf_adds(b, "[");
+		for (i = 0; i < acl->n; i++) {
+			acl_format(&acl->e[i], net, sizeof(net));
+			if (i > 0)
+				sbuf_adds(b, ", ");
+			json_wire_string(b, net);
+		}
+		sbuf_adds(b, "]");
+		break;
+	}
+	case CK_DENY:
+		sbuf_adds(b, "[");
+		for (i = 0; i < c->commands.n_deny; i++) {
+			if (i > 0)
+				sbuf_adds(b, ", ");
+			json_wire_string(b, c->commands.deny[i]);
+		}
+		sbuf_adds(b, "]");
+		break;
+	}
+}
+
+void
+config_print(const struct config *c, FILE *f)
+{
+	const char *section = NULL;
+	struct sbuf b;
+	size_t i, sl;
+
+	sbuf_init(&b);
+	sbuf_adds(&b, "{\n");
+	for (i = 0; i < N_KEYS; i++) {
+		const struct ck *k = &config_keys[i];
+
+		sl = (size_t)(strchr(k->doc.path, '.') - k->doc.path);
+		if (section == NULL || strncmp(section, k->doc.path, sl) != 0 ||
+		    section[sl] != '.') {
+			if (section != NULL)
+				sbuf_adds(&b, "\n  },\n");
+			sbuf_printf(&b, "  \"%.*s\": {\n", (int)sl, k->doc.path);
+		} else
+			sbuf_adds(&b, ",\n");
+		section = k->doc.path;
+		sbuf_printf(&b, "    \"%s\": ", k->doc.path + sl + 1);
+		config_value(c, k, &b);
+	}
+	sbuf_adds(&b, "\n  }\n}\n");
+	if (b.p != NULL)
+		fputs(b.p, f);
+	sbuf_free(&b);
+}
+
+size_t
+config_restart_keys(const struct config *a, const struct config *b,
+    char *buf, size_t len)
+{
+	struct sbuf va, vb;
+	size_t i, n = 0;
+
+	buf[0] = '\0';
+	for (i = 0; i < N_KEYS; i++) {
+		if (config_keys[i].doc.reloadable)
+			continue;
+		sbuf_init(&va);
+		sbuf_init(&vb);
+		config_value(a, &config_keys[i], &va);
+		config_value(b, &config_keys[i], &vb);
+		if (va.p != NULL && vb.p != NULL && strcmp(va.p, vb.p) != 0) {
+			if (n++ > 0)
+				strncat(buf, ", ", len - strlen(buf) - 1);
+			strncat(buf, config_keys[i].doc.path, len - strlen(buf) - 1);
+		}
+		sbuf_free(&va);
+		sbuf_free(&vb);
+	}
+	return n;
+}
+
+bool
+config_unit_allowed(const struct config *c, uint8_t unit)
+{
+	return c->modbus.any_unit ||
+	    (c->modbus.unit_ids[unit / 8] & (1u << (unit % 8))) != 0;
+}
+
+bool
+config_denied(const struct config *c, const char *cmdname)
+{
+	size_t i;
+
+	for (i = 0; i < c->commands.n_deny; i++)
+		if (strcmp(c->commands.deny[i], cmdname) == 0)
+			return true;
+	return false;
+}
+
+const char *
+config_word_order_name(enum word_order wo)
+{
+	return wo_names[wo];
+}
+
+const struct config_key_doc *
+config_key_doc(size_t i)
+{
+	return i < N_KEYS ? &config_keys[i].doc : NULL;
+}
