@@ -27,14 +27,13 @@ TEST_LDLIBS := $(shell $(PKG_CONFIG) --libs $(TEST_PKGS) 2>/dev/null) -lpthread
 COMMON_SRCS := src/log.c src/jsplit.c src/json_wire.c src/feed_fields.c
 
 # The daemon's modules (everything but main.c), also linked into tests.
-DAEMON_SRCS := src/config.c src/robot_link.c src/robot_cmd.c \
-	src/robot_feed.c src/feed_decode.c src/reply.c
+DAEMON_SRCS := src/config.c src/acl.c src/cmd_table.c src/robot_link.c \
+	src/robot_cmd.c src/robot_feed.c src/feed_decode.c src/reply.c
 
 MOCK_SRCS := src/mock/mock.c src/mock/mock_state.c src/mock/mock_feed.c \
 	src/mock/mock_cmds.c
 
-TESTS := test_jsplit test_feed_decode test_config test_robot_cmd \
-	test_robot_feed test_mock_conformance
+TESTS := test_jsplit test_feed_decode test_cmd_table test_mock_conformance
 TEST_UTIL_SRCS := tests/util.c
 
 COMMON_OBJS := $(COMMON_SRCS:%.c=$(BUILD)/%.o)
@@ -43,34 +42,52 @@ MOCK_OBJS := $(MOCK_SRCS:%.c=$(BUILD)/%.o)
 TEST_UTIL_OBJS := $(TEST_UTIL_SRCS:%.c=$(BUILD)/%.o)
 TEST_BINS := $(TESTS:%=$(BUILD)/tests/%)
 
+# `make V=1` shows the full commands.
+ifeq ($(V),1)
+Q :=
+else
+Q := @
+endif
+
 LIBJB := $(BUILD)/libjb.a
 LIBMOCK := $(BUILD)/libjbmock.a
 
+.SECONDARY:
 .PHONY: all deps test test-run check run clean $(TEST_BINS:%=%.run)
 all: $(BUILD)/jakabridged $(BUILD)/jaka-mock
 
+$(BUILD)/src/mock/%.o: src/mock/%.c
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(CPPFLAGS) -Isrc/mock $(CFLAGS) -c -o $@ $<
+
 $(BUILD)/%.o: %.c
 	@mkdir -p $(@D)
-	$(CC) $(CPPFLAGS) $(CFLAGS) -c -o $@ $<
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(CPPFLAGS) $(CFLAGS) -c -o $@ $<
 
 $(BUILD)/tests/%.o: tests/%.c
 	@mkdir -p $(@D)
-	$(CC) $(CPPFLAGS) -Itests $(CFLAGS) $(TEST_CFLAGS) -c -o $@ $<
+	@$(if $(Q),echo "  CC      $<")
+	$(Q)$(CC) $(CPPFLAGS) -Itests -Isrc/mock $(CFLAGS) $(TEST_CFLAGS) -c -o $@ $<
 
 $(LIBJB): $(COMMON_OBJS) $(DAEMON_OBJS)
-	$(AR) rcs $@ $^
+	$(Q)$(AR) rcs $@ $^
 
 $(LIBMOCK): $(MOCK_OBJS)
-	$(AR) rcs $@ $^
+	$(Q)$(AR) rcs $@ $^
 
 $(BUILD)/jakabridged: $(BUILD)/src/main.o $(LIBJB)
-	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
 
 $(BUILD)/jaka-mock: $(BUILD)/src/mock/mock_main.o $(LIBMOCK) $(LIBJB)
-	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
 
 $(BUILD)/tests/%: $(BUILD)/tests/%.o $(TEST_UTIL_OBJS) $(LIBMOCK) $(LIBJB)
-	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS) $(TEST_LDLIBS)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS) $(TEST_LDLIBS)
 
 # Installs missing Debian packages when root, else prints the command.
 deps:

@@ -83,6 +83,45 @@ tu_wait(bool (*cond)(void *), void *arg, unsigned timeout_ms)
 	}
 }
 
+static void
+tu_tick_cb(evutil_socket_t fd, short what, void *arg)
+{
+	(void)fd;
+	(void)what;
+	(void)arg;
+}
+
+bool
+tu_loop_until(struct event_base *base, bool (*cond)(void *), void *arg,
+    unsigned timeout_ms)
+{
+	uint64_t end = now_ms() + timeout_ms;
+	struct timeval tv = {0, 5000};
+	struct event *tick;
+	bool ok;
+
+	/* A 5 ms tick bounds each pass, so cond is checked often. */
+	tick = event_new(base, -1, EV_PERSIST, tu_tick_cb, NULL);
+	event_add(tick, &tv);
+	while (!(ok = cond(arg)) && now_ms() < end)
+		event_base_loop(base, EVLOOP_ONCE);
+	event_free(tick);
+	return ok;
+}
+
+static bool
+tu_never(void *arg)
+{
+	(void)arg;
+	return false;
+}
+
+void
+tu_loop_for(struct event_base *base, unsigned ms)
+{
+	tu_loop_until(base, tu_never, NULL, ms);
+}
+
 int
 tu_connect(uint16_t port, int timeout_ms)
 {

@@ -9,6 +9,15 @@
 #include <stdint.h>
 
 #include <cmocka.h>
+#include <math.h>
+
+/* Doubles within eps (cmocka 1.1.5 compares floats only as float). */
+#define assert_near(a, b, eps)                                                 \
+	do {                                                                   \
+		double a_ = (a), b_ = (b);                                     \
+		if (!(fabs(a_ - b_) <= (eps)))                                 \
+			fail_msg("%s = %.17g, expected %.17g", #a, a_, b_);    \
+	} while (0)
 
 struct event_base;
 struct mock;
@@ -53,6 +62,15 @@ struct tmock *tm_start(const struct mock_opts *o);
 void tm_stop(struct tmock *tm);
 /* Runs fn(mock, arg) in the mock's thread. */
 void tm_call(struct tmock *tm, void (*fn)(struct mock *, void *), void *arg);
+
+/*
+ * Runs base in this thread until cond(arg) holds or timeout_ms passed;
+ * returns cond's last value. For tests that keep everything in one loop.
+ */
+bool tu_loop_until(struct event_base *base, bool (*cond)(void *), void *arg,
+    unsigned timeout_ms);
+/* Runs base for ms milliseconds. */
+void tu_loop_for(struct event_base *base, unsigned ms);
 
 /* Sleeps for ms milliseconds. */
 void tu_sleep_ms(unsigned ms);

@@ -1,0 +1,93 @@
+/*
+ * robot_cmd.h: the command link (port 10001). A bounded queue of JSON
+ * commands sent one at a time; replies are matched in the order commands
+ * were sent. Every submitted command ends exactly once with a result.
+ */
+#ifndef JB_ROBOT_CMD_H
+#define JB_ROBOT_CMD_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "robot_link.h"
+
+struct cJSON;
+struct event_base;
+struct evdns_base;
+struct robot_cmd;
+
+enum cmd_status {
+	CMDS_OK,		/* errorCode 0 */
+	CMDS_ROBOT_ERROR,	/* errorCode != 0: see error_code, error_msg */
+	CMDS_TIMEOUT,		/* no reply in time (the link is then reset) */
+	CMDS_LINK_DOWN,		/* the link was not up, or dropped */
+	CMDS_QUEUE_FULL,
+	CMDS_BAD_REPLY,		/* a reply without a usable errorCode */
+	CMDS_CANCELLED,		/* the bridge is stopping */
+	CMDS__COUNT
+};
+const char *cmd_status_name(enum cmd_status s);
+
+struct cmd_result {
+	enum cmd_status status;
+	uint64_t id;
+	const char *cmdname;
+	int32_t error_code;	/* the robot's errorCode (ROBOT_ERROR) */
+	const char *error_msg;	/* the robot's errorMsg, or why it failed */
+	const struct cJSON *reply; /* the parsed reply, during the callback */
+	const char *raw;	/* the reply text as received */
+	size_t raw_len;
+	unsigned elapsed_ms;	/* from submit to result */
+};
+
+typedef void robot_cmd_done_fn(const struct cmd_result *res, void *arg);
+/* Told whenever the command link changes state. */
+typedef void robot_cmd_state_fn(enum link_state s, void *arg);
+
+#define RC_URGENT   0x01	/* send at once, ahead of the queue */
+#define RC_NO_REPLY 0x02	/* done once written (shutdown) */
+
+struct robot_cmd_opts {
+	const char *host;
+	uint16_t port;
+	unsigned connect_timeout_ms;
+	unsigned backoff_min_ms, backoff_max_ms;
+	size_t max_frame;
+	unsigned command_timeout_ms;
+	unsigned queue_length;
+};
+
+struct robot_cmd_stats {
+	uint64_t submitted;
+	uint64_t by_status[CMDS__COUNT];
+	uint64_t unmatched;	/* replies with nothing in flight */
+	uint64_t name_mismatch;	/* replies naming another command */
+	uint64_t bad_json;	/* frames that were not JSON */
+};
+
+struct robot_cmd *robot_cmd_new(struct event_base *base,
+    struct evdns_base *dns, const struct robot_cmd_opts *o);
+/* Fails everything still queued with CMDS_CANCELLED, then frees. */
+void robot_cmd_free(struct robot_cmd *rc);
+void robot_cmd_set_state_cb(struct robot_cmd *rc, robot_cmd_state_fn *fn,
+    void *arg);
+void robot_cmd_start(struct robot_cmd *rc);
+void robot_cmd_stop(struct robot_cmd *rc);
+void robot_cmd_set_timing(struct robot_cmd *rc, unsigned connect_timeout_ms,
+    unsigned backoff_min_ms, unsigned backoff_max_ms,
+    unsigned command_timeout_ms);
+/*
+ * Submits a command object (with its cmdName); takes ownership of req.
+ * done runs exactly once, never from inside this call. timeout_ms 0
+ * means the configured command timeout. Returns the command's id.
+ */
+uint64_t robot_cmd_submit(struct robot_cmd *rc, struct cJSON *req,
+    unsigned flags, unsigned timeout_ms, robot_cmd_done_fn *done, void *arg);
+enum link_state robot_cmd_state(const struct robot_cmd *rc);
+size_t robot_cmd_queued(const struct robot_cmd *rc);
+size_t robot_cmd_in_flight(const struct robot_cmd *rc);
+const struct robot_cmd_stats *robot_cmd_stats(const struct robot_cmd *rc);
+const struct robot_link_stats *robot_cmd_link_stats(const struct robot_cmd *rc);
+
+#endif

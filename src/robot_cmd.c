@@ -1,0 +1,478 @@
+/*
+ * robot_cmd.c: the command link's queue.
+ *
+ * A command moves pending -> in flight -> done. Only one ordinary command
+ * is in flight at a time, so the next reply belongs to the oldest command
+ * in flight (replies may lack cmdName). Urgent commands (stop, pause) are
+ * sent at once, even behind one in flight; the controller answers in
+ * order, so matching stays right. A command that times out resets the
+ * link: a late reply would otherwise be taken for the next command's.
+ */
+#include <sys/queue.h>
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cjson/cJSON.h>
+#include <event2/event.h>
+
+#include "log.h"
+#include "reply.h"
+#include "robot_cmd.h"
+
+struct rc_entry {
+	TAILQ_ENTRY(rc_entry) q;
+	struct robot_cmd *rc;
+	uint64_t id;
+	char cmdname[REPLY_NAME_MAX];
+	char *text;
+	size_t len;
+	unsigned flags;
+	unsigned timeout_ms;
+	uint64_t submitted_ms;
+	struct event *timer;
+	robot_cmd_done_fn *done;
+	void *arg;
+	/* A result decided before it can be delivered (deferred). */
+	enum cmd_status status;
+	char why[128];
+};
+TAILQ_HEAD(rc_list, rc_entry);
+
+struct robot_cmd {
+	struct event_base *base;
+	struct robot_link *link;
+	struct rc_list pending, in_flight, draining, deferred;
+	size_t n_pending, n_in_flight;
+	unsigned queue_length;
+	unsigned command_timeout_ms;
+	uint64_t next_id;
+	struct event *defer_ev;
+	robot_cmd_state_fn *state_fn;
+	void *state_arg;
+	struct robot_cmd_stats st;
+	struct log_ratelimit rl_mismatch, rl_unmatched, rl_bad;
+};
+
+const char *
+cmd_status_name(enum cmd_status s)
+{
+	switch (s) {
+	case CMDS_OK:
+		return "ok";
+	case CMDS_ROBOT_ERROR:
+		return "robot error";
+	case CMDS_TIMEOUT:
+		return "timeout";
+	case CMDS_LINK_DOWN:
+		return "link down";
+	case CMDS_QUEUE_FULL:
+		return "queue full";
+	case CMDS_BAD_REPLY:
+		return "bad reply";
+	case CMDS_CANCELLED:
+		return "cancelled";
+	case CMDS__COUNT:
+		break;
+	}
+	return "?";
+}
+
+static void
+rc_entry_free(struct rc_entry *e)
+{
+	if (e->timer != NULL)
+		event_free(e->timer);
+	free(e->text);
+	free(e);
+}
+
+/* Delivers a result and frees the entry (already off every list). */
+static void
+rc_finish(struct rc_entry *e, enum cmd_status status, const struct robot_reply
+    *rr, const cJSON *reply, const char *raw, size_t raw_len, const char *why)
+{
+	struct robot_cmd *rc = e->rc;
+	struct cmd_result res;
+
+	memset(&res, 0, sizeof(res));
+	res.status = status;
+	res.id = e->id;
+	res.cmdname = e->cmdname;
+	res.reply = reply;
+	res.raw = raw;
+	res.raw_len = raw_len;
+	res.elapsed_ms = (unsigned)(now_ms() - e->submitted_ms);
+	if (rr != NULL) {
+		res.error_code = rr->error_code;
+		res.error_msg = rr->error_msg;
+	} else
+		res.error_msg = why != NULL ? why : cmd_status_name(status);
+	if ((unsigned)status < CMDS__COUNT)
+		rc->st.by_status[status]++;
+	log_debug("robot command %s (#%llu): %s in %u ms", e->cmdname,
+	    (unsigned long long)e->id, cmd_status_name(status),
+	    res.elapsed_ms);
+	if (e->done != NULL)
+		e->done(&res, e->arg);
+	rc_entry_free(e);
+}
+
+/* Queues a result for delivery from the loop, not from the caller. */
+static void
+rc_defer(struct robot_cmd *rc, struct rc_entry *e, enum cmd_status status,
+    const char *why)
+{
+	e->status = status;
+	snprintf(e->why, sizeof(e->why), "%s", why);
+	TAILQ_INSERT_TAIL(&rc->deferred, e, q);
+	event_active(rc->defer_ev, EV_TIMEOUT, 1);
+}
+
+static void
+rc_defer_cb(evutil_socket_t fd, short what, void *arg)
+{
+	struct robot_cmd *rc = arg;
+	struct rc_entry *e;
+
+	(void)fd;
+	(void)what;
+	while ((e = TAILQ_FIRST(&rc->deferred)) != NULL) {
+		TAILQ_REMOVE(&rc->deferred, e, q);
+		rc_finish(e, e->status, NULL, NULL, NULL, 0, e->why);
+	}
+}
+
+/* Fails every command queued, in flight or draining. */
+static void
+rc_fail_all(struct robot_cmd *rc, enum cmd_status status, const char *why)
+{
+	struct rc_list lists[3];
+	struct rc_entry *e;
+	int i;
+
+	/* Detach first: callbacks may submit again. */
+	TAILQ_INIT(&lists[0]);
+	TAILQ_INIT(&lists[1]);
+	TAILQ_INIT(&lists[2]);
+	TAILQ_CONCAT(&lists[0], &rc->in_flight, q);
+	TAILQ_CONCAT(&lists[1], &rc->draining, q);
+	TAILQ_CONCAT(&lists[2], &rc->pending, q);
+	rc->n_pending = rc->n_in_flight = 0;
+	for (i = 0; i < 3; i++)
+		while ((e = TAILQ_FIRST(&lists[i])) != NULL) {
+			TAILQ_REMOVE(&lists[i], e, q);
+			rc_finish(e, status, NULL, NULL, NULL, 0, why);
+		}
+}
+
+static void
+rc_timeout_cb(evutil_socket_t fd, short what, void *arg)
+{
+	struct rc_entry *e = arg;
+	struct robot_cmd *rc = e->rc;
+	char why[160];
+
+	(void)fd;
+	(void)what;
+	TAILQ_REMOVE(&rc->in_flight, e, q);
+	rc->n_in_flight--;
+	snprintf(why, sizeof(why), "command %s got no reply within %u ms; "
+	    "resetting the link so that replies stay in step", e->cmdname,
+	    e->timeout_ms);
+	log_warnx("robot %s", why);
+	/* Reset first, so that nothing the callback submits is sent on the
+	   link that is about to go. */
+	robot_link_reset(rc->link, why);
+	rc_finish(e, CMDS_TIMEOUT, NULL, NULL, NULL, 0, "timeout");
+}
+
+/* Writes one command and moves it to in flight (or draining). */
+static void
+rc_send(struct robot_cmd *rc, struct rc_entry *e)
+{
+	struct timeval tv = {(time_t)(e->timeout_ms / 1000),
+	    (suseconds_t)((e->timeout_ms % 1000) * 1000)};
+
+	if (robot_link_send(rc->link, e->text, e->len) == -1) {
+		rc_defer(rc, e, CMDS_LINK_DOWN, "link down");
+		return;
+	}
+	log_debug("robot command %s (#%llu) sent", e->cmdname,
+	    (unsigned long long)e->id);
+	if (e->flags & RC_NO_REPLY) {
+		TAILQ_INSERT_TAIL(&rc->draining, e, q);
+		return;
+	}
+	TAILQ_INSERT_TAIL(&rc->in_flight, e, q);
+	rc->n_in_flight++;
+	evtimer_add(e->timer, &tv);
+}
+
+/* Sends the next ordinary command when nothing is in flight. */
+static void
+rc_pump(struct robot_cmd *rc)
+{
+	struct rc_entry *e;
+
+	while (robot_link_state(rc->link) == LINK_UP && rc->n_in_flight == 0 &&
+	    (e = TAILQ_FIRST(&rc->pending)) != NULL) {
+		TAILQ_REMOVE(&rc->pending, e, q);
+		rc->n_pending--;
+		rc_send(rc, e);
+	}
+}
+
+/* A reply arrived: it answers the oldest command in flight. */
+static bool
+rc_frame_cb(struct robot_link *l, const char *frame, size_t len, void *arg)
+{
+	struct robot_cmd *rc = arg;
+	struct robot_reply rr;
+	struct rc_entry *e;
+	cJSON *reply;
+
+	(void)l;
+	reply = cJSON_ParseWithLength(frame, len);
+	if (reply == NULL || !cJSON_IsObject(reply)) {
+		rc->st.bad_json++;
+		log_limited(&rc->rl_bad, LOG_LVL_WARN, "robot command link: "
+		    "skipped a reply that is not a JSON object (%zu bytes)",
+		    len);
+		cJSON_Delete(reply);
+		return true;
+	}
+	e = TAILQ_FIRST(&rc->in_flight);
+	if (e == NULL) {
+		rc->st.unmatched++;
+		log_limited(&rc->rl_unmatched, LOG_LVL_WARN, "robot command "
+		    "link: reply with no command in flight: %.80s", frame);
+		cJSON_Delete(reply);
+		return true;
+	}
+	TAILQ_REMOVE(&rc->in_flight, e, q);
+	rc->n_in_flight--;
+	evtimer_del(e->timer);
+	if (reply_decode(reply, &rr) == -1) {
+		rc_finish(e, CMDS_BAD_REPLY, NULL, reply, frame, len,
+		    "reply without a valid errorCode");
+	} else {
+		if (rr.has_cmdname && strcmp(rr.cmdname, e->cmdname) != 0) {
+			rc->st.name_mismatch++;
+			log_limited(&rc->rl_mismatch, LOG_LVL_WARN, "robot "
+			    "command link: reply names %s, matched in order to "
+			    "%s", rr.cmdname, e->cmdname);
+		}
+		rc_finish(e, rr.error_code == 0 ? CMDS_OK : CMDS_ROBOT_ERROR,
+		    &rr, reply, frame, len, NULL);
+	}
+	cJSON_Delete(reply);
+	rc_pump(rc);
+	return true;
+}
+
+static void
+rc_up_cb(struct robot_link *l, void *arg)
+{
+	struct robot_cmd *rc = arg;
+
+	(void)l;
+	if (rc->state_fn != NULL)
+		rc->state_fn(LINK_UP, rc->state_arg);
+	rc_pump(rc);
+}
+
+static void
+rc_down_cb(struct robot_link *l, const char *why, bool was_up, void *arg)
+{
+	struct robot_cmd *rc = arg;
+
+	if (was_up)
+		log_warnx("robot command link closed (%s); if another client "
+		    "connected to port 10001, the controller gave it the port",
+		    why);
+	rc_fail_all(rc, CMDS_LINK_DOWN, "link down");
+	if (rc->state_fn != NULL)
+		rc->state_fn(robot_link_state(l), rc->state_arg);
+}
+
+static void
+rc_drained_cb(struct robot_link *l, void *arg)
+{
+	struct robot_cmd *rc = arg;
+	struct rc_entry *e;
+
+	(void)l;
+	while ((e = TAILQ_FIRST(&rc->draining)) != NULL) {
+		TAILQ_REMOVE(&rc->draining, e, q);
+		rc_finish(e, CMDS_OK, NULL, NULL, NULL, 0, "sent, no reply "
+		    "expected");
+	}
+}
+
+struct robot_cmd *
+robot_cmd_new(struct event_base *base, struct evdns_base *dns,
+    const struct robot_cmd_opts *o)
+{
+	static const struct robot_link_cbs cbs = {rc_up_cb, rc_down_cb,
+	    rc_frame_cb, rc_drained_cb};
+	struct robot_link_opts lo;
+	struct robot_cmd *rc = calloc(1, sizeof(*rc));
+
+	if (rc == NULL)
+		return NULL;
+	rc->base = base;
+	TAILQ_INIT(&rc->pending);
+	TAILQ_INIT(&rc->in_flight);
+	TAILQ_INIT(&rc->draining);
+	TAILQ_INIT(&rc->deferred);
+	rc->queue_length = o->queue_length > 0 ? o->queue_length : 32;
+	rc->command_timeout_ms = o->command_timeout_ms;
+	rc->next_id = 1;
+	rc->rl_mismatch.interval_ms = 10000;
+	rc->rl_unmatched.interval_ms = 10000;
+	rc->rl_bad.interval_ms = 10000;
+	memset(&lo, 0, sizeof(lo));
+	lo.name = "command";
+	lo.host = o->host;
+	lo.port = o->port;
+	lo.connect_timeout_ms = o->connect_timeout_ms;
+	lo.backoff_min_ms = o->backoff_min_ms;
+	lo.backoff_max_ms = o->backoff_max_ms;
+	lo.max_frame = o->max_frame;
+	rc->link = robot_link_new(base, dns, &lo, &cbs, rc);
+	rc->defer_ev = event_new(base, -1, 0, rc_defer_cb, rc);
+	if (rc->link == NULL || rc->defer_ev == NULL) {
+		robot_cmd_free(rc);
+		return NULL;
+	}
+	return rc;
+}
+
+void
+robot_cmd_free(struct robot_cmd *rc)
+{
+	if (rc == NULL)
+		return;
+	if (rc->defer_ev != NULL)
+		rc_defer_cb(-1, 0, rc);
+	rc_fail_all(rc, CMDS_CANCELLED, "bridge stopping");
+	if (rc->link != NULL)
+		robot_link_free(rc->link);
+	if (rc->defer_ev != NULL)
+		event_free(rc->defer_ev);
+	free(rc);
+}
+
+void
+robot_cmd_set_state_cb(struct robot_cmd *rc, robot_cmd_state_fn *fn,
+    void *arg)
+{
+	rc->state_fn = fn;
+	rc->state_arg = arg;
+}
+
+void
+robot_cmd_start(struct robot_cmd *rc)
+{
+	robot_link_start(rc->link);
+	if (rc->state_fn != NULL)
+		rc->state_fn(robot_link_state(rc->link), rc->state_arg);
+}
+
+void
+robot_cmd_stop(struct robot_cmd *rc)
+{
+	robot_link_stop(rc->link, "bridge stopping");
+}
+
+void
+robot_cmd_set_timing(struct robot_cmd *rc, unsigned connect_timeout_ms,
+    unsigned backoff_min_ms, unsigned backoff_max_ms,
+    unsigned command_timeout_ms)
+{
+	robot_link_set_timing(rc->link, connect_timeout_ms, backoff_min_ms,
+	    backoff_max_ms);
+	rc->command_timeout_ms = command_timeout_ms;
+}
+
+uint64_t
+robot_cmd_submit(struct robot_cmd *rc, cJSON *req, unsigned flags,
+    unsigned timeout_ms, robot_cmd_done_fn *done, void *arg)
+{
+	struct rc_entry *e;
+	const cJSON *name;
+
+	e = calloc(1, sizeof(*e));
+	if (e == NULL) {
+		cJSON_Delete(req);
+		return 0;	/* out of memory: nothing to call back */
+	}
+	e->rc = rc;
+	e->id = rc->next_id++;
+	e->flags = flags;
+	e->timeout_ms = timeout_ms > 0 ? timeout_ms : rc->command_timeout_ms;
+	e->submitted_ms = now_ms();
+	e->done = done;
+	e->arg = arg;
+	rc->st.submitted++;
+	name = cJSON_GetObjectItemCaseSensitive(req, "cmdName");
+	snprintf(e->cmdname, sizeof(e->cmdname), "%s",
+	    cJSON_IsString(name) ? name->valuestring : "?");
+	e->text = cJSON_PrintUnformatted(req);
+	cJSON_Delete(req);
+	e->timer = evtimer_new(rc->base, rc_timeout_cb, e);
+	if (e->text == NULL || e->timer == NULL) {
+		rc_defer(rc, e, CMDS_QUEUE_FULL, "out of memory");
+		return e->id;
+	}
+	e->len = strlen(e->text);
+	if (robot_link_state(rc->link) != LINK_UP) {
+		rc_defer(rc, e, CMDS_LINK_DOWN, "link down");
+		return e->id;
+	}
+	if (flags & RC_URGENT) {
+		/* Ahead of everything queued, even with one in flight. */
+		rc_send(rc, e);
+		return e->id;
+	}
+	if (rc->n_pending >= rc->queue_length) {
+		rc_defer(rc, e, CMDS_QUEUE_FULL, "queue full");
+		return e->id;
+	}
+	TAILQ_INSERT_TAIL(&rc->pending, e, q);
+	rc->n_pending++;
+	rc_pump(rc);
+	return e->id;
+}
+
+enum link_state
+robot_cmd_state(const struct robot_cmd *rc)
+{
+	return robot_link_state(rc->link);
+}
+
+size_t
+robot_cmd_queued(const struct robot_cmd *rc)
+{
+	return rc->n_pending;
+}
+
+size_t
+robot_cmd_in_flight(const struct robot_cmd *rc)
+{
+	return rc->n_in_flight;
+}
+
+const struct robot_cmd_stats *
+robot_cmd_stats(const struct robot_cmd *rc)
+{
+	return &rc->st;
+}
+
+const struct robot_link_stats *
+robot_cmd_link_stats(const struct robot_cmd *rc)
+{
+	return robot_link_stats(rc->link);
+}

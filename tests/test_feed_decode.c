@@ -1,0 +1,252 @@
+/* test_feed_decode.c: real controller frames decode to the values they hold. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+#include <cjson/cJSON.h>
+
+#include "feed.h"
+#include "reply.h"
+#include "util.h"
+
+static struct feed_snapshot snap;
+
+static void
+decode_fixture(const char *name, struct feed_decode_stats *st)
+{
+	size_t len;
+	char *text = tu_fixture(name, &len);
+
+	memset(st, 0, sizeof(*st));
+	assert_int_equal(feed_decode(&snap, text, len, st), 0);
+	assert_int_equal(snap.claimed_len, len);
+	free(text);
+}
+
+/* The full frame (every optional field on, firmware 1.7). */
+static void
+test_full_frame(void **state)
+{
+	struct feed_decode_stats st;
+
+	(void)state;
+	decode_fixture("feed-frame-full-len8979.json", &st);
+	assert_int_equal(st.type_errors, 0);
+	assert_int_equal(st.truncated, 0);
+	assert_int_equal(st.unknown_keys, 0);
+
+	assert_true(feed_has(&snap, FF_JOINT_ACTUAL_POSITION));
+	assert_near(snap.joint_actual_position[0], -90.93589, 1e-9);
+	assert_near(snap.joint_actual_position[5], 286.68364, 1e-9);
+	assert_near(snap.actual_position[1], 577.1048922193936, 1e-9);
+	assert_near(snap.position[3], -91.16764, 1e-9);
+	assert_int_equal(snap.n[FF_DIN], 199);
+	assert_int_equal(snap.n[FF_DOUT], 199);
+	assert_int_equal(snap.n[FF_AIN], 128);
+	assert_int_equal(snap.n[FF_TIO_AIN], 2);
+	assert_near(snap.tio_ain[0], 466.0, 0);
+	assert_near(snap.tio_ain[1], 469.0, 0);
+	assert_int_equal(snap.n[FF_MB_SLAVE_DIN], 128);
+	assert_int_equal(snap.n[FF_EIP_ADPT_AIN], 48);
+	assert_int_equal(snap.n[FF_RELAY_IO], 2);
+	assert_int_equal(snap.task_state, 4);
+	assert_int_equal(snap.task_mode, 1);
+	assert_int_equal(snap.interp_state, 0);
+	assert_int_equal(snap.enabled, 1);
+	assert_int_equal(snap.powered_on, 1);
+	assert_int_equal(snap.inpos, 1);
+	assert_int_equal(snap.current_tool_id, 1);
+	assert_int_equal(snap.current_user_id, 0);
+	assert_near(snap.rapidrate, 1.0, 0);
+	assert_int_equal(snap.motion_line, 0);
+	assert_true(feed_has(&snap, FF_MOTION_LINE));
+	assert_true(feed_has(&snap, FF_ERR_ADD_LINE));
+	assert_int_equal(snap.net_state, 1);
+	assert_int_equal(snap.errcode, 0);
+	assert_string_equal(snap.errmsg, "");
+	assert_int_equal(snap.n[FF_FUNCDI], 15);
+	assert_int_equal(snap.funcdi[0][0], -1);
+
+	/* monitor_data with 10 entries: 5 cabinet values, joints, 4 more. */
+	assert_true(feed_has(&snap, FF_MONITOR_DATA));
+	assert_near(snap.monitor.scb_major, 12338, 0);
+	assert_near(snap.monitor.cab_temp, 49.0, 0);
+	assert_near(snap.monitor.cab_current, 1.0720000267028809, 1e-12);
+	assert_int_equal(snap.monitor.joint_n, 6);
+	assert_int_equal(snap.monitor.jval_n, 11);
+	assert_near(snap.monitor.joint[1][0], -2.7093505859375, 1e-12);
+	assert_near(snap.monitor.joint[1][2], 52.0, 0);
+	assert_int_equal(snap.monitor.extra_n, 4);
+	assert_near(snap.monitor.extra[3], 23.389999389648438, 1e-12);
+
+	/* torqsensor: settings then status with three 6-vectors. */
+	assert_string_equal(snap.torq.ip, "192.168.2.100");
+	assert_int_equal(snap.torq.port, 8080);
+	assert_near(snap.torq.payload_mass, 0.449, 1e-12);
+	assert_near(snap.torq.payload_centroid[2], 20.0, 0);
+	assert_int_equal(snap.torq.has_extra, 1);
+
+	/* extio with one module of 10 DI, 10 DO, 8 AI, 8 AO. */
+	assert_true(feed_has(&snap, FF_EXTIO));
+	assert_int_equal(snap.extio.num, 1);
+	assert_int_equal(snap.extio.setup_n, 1);
+	assert_int_equal(snap.extio.di_n, 10);
+	assert_int_equal(snap.extio.ao_n, 8);
+	assert_int_equal(snap.n[FF_TIO_RS_SIGNALS], 8);
+	assert_int_equal(snap.n[FF_INSTVEL], 6);
+}
+
+/* The 1.5 frame: fewer fields, din of 135, monitor_data of 6. */
+static void
+test_v15_frame(void **state)
+{
+	struct feed_decode_stats st;
+
+	(void)state;
+	decode_fixture("feed-frame-v1.5-len3208.json", &st);
+	assert_int_equal(st.type_errors, 0);
+	assert_int_equal(snap.n[FF_DIN], 135);
+	assert_int_equal(snap.n[FF_AIN], 64);
+	assert_false(feed_has(&snap, FF_EXTIO));
+	assert_false(feed_has(&snap, FF_JOINT_POSITION));
+	assert_false(feed_has(&snap, FF_MB_SLAVE_DIN));
+	assert_false(feed_has(&snap, FF_MOTION_LINE));
+	assert_false(feed_has(&snap, FF_TIO_KEY));
+	assert_near(snap.joint_actual_position[0], -263.40236, 1e-9);
+	assert_near(snap.actual_position[5], -159.85328, 1e-9);
+	assert_int_equal(snap.task_state, 1);
+	assert_int_equal(snap.powered_on, 0);
+	assert_int_equal(snap.enabled, 0);
+	assert_int_equal(snap.current_user_id, 1);
+	assert_near(snap.tio_ain[0], 474.0, 0);
+	assert_int_equal(snap.monitor.joint_n, 6);
+	assert_int_equal(snap.monitor.extra_n, 0);
+	assert_near(snap.monitor.cab_temp, 47.0, 0);
+	assert_int_equal(snap.torq.has_extra, 0);
+}
+
+/* A get_data reply on port 10001 decodes with the same code. */
+static void
+test_get_data_reply(void **state)
+{
+	struct feed_decode_stats st;
+
+	(void)state;
+	decode_fixture("get_data-reply-len6838.json", &st);
+	assert_int_equal(snap.n[FF_DIN], 199);
+	assert_int_equal(snap.din[5], 1);
+	assert_near(snap.actual_position[2], 767.4883880615234, 1e-9);
+	assert_int_equal(snap.task_state, 4);
+	/* cmdName, errorCode, errorMsg and executing_line are not feed keys. */
+	assert_int_equal(st.unknown_keys, 4);
+}
+
+/* Wrong types are counted and skipped; nothing crashes. */
+static void
+test_tolerance(void **state)
+{
+	static const char *bad =
+	    "{\"len\": 1, \"din\": \"no\", \"dout\": [1, \"x\", true, null],"
+	    " \"task_state\": \"4\", \"enabled\": 1, \"errcode\": \"0x10f0005\","
+	    " \"rapidrate\": {}, \"joint_actual_position\": [1, 2, 3],"
+	    " \"monitor_data\": [1, 2], \"torqsensor\": 7,"
+	    " \"extio\": {\"status\": \"[[1, 0], [], [2.5], []]\", \"num\": 1,"
+	    " \"setup\": \"[]\", \"mode\": 0}, \"new_key\": 1,"
+	    " \"funcdi\": [[1, 2], \"x\"], \"ain\": [" ;
+	struct feed_decode_stats st;
+	char big[8192];
+	size_t i;
+
+	(void)state;
+	snprintf(big, sizeof(big), "%s", bad);
+	for (i = 0; i < 300; i++)
+		strcat(big, i ? ", 1.5" : "1.5");
+	strcat(big, "]}");
+	memset(&st, 0, sizeof(st));
+	assert_int_equal(feed_decode(&snap, big, strlen(big), &st), 0);
+	assert_false(feed_has(&snap, FF_DIN));
+	assert_true(feed_has(&snap, FF_DOUT));
+	assert_int_equal(snap.n[FF_DOUT], 4);
+	assert_int_equal(snap.dout[2], 1);
+	assert_int_equal(snap.task_state, 4);
+	assert_int_equal(snap.enabled, 1);
+	assert_int_equal(snap.errcode, 0x10f0005);
+	assert_false(feed_has(&snap, FF_RAPIDRATE));
+	assert_int_equal(snap.n[FF_JOINT_ACTUAL_POSITION], 3);
+	assert_false(feed_has(&snap, FF_TORQSENSOR));
+	assert_true(feed_has(&snap, FF_EXTIO));
+	assert_int_equal(snap.extio.di_n, 2);
+	assert_near(snap.extio.ai[0], 2.5, 0);
+	assert_int_equal(snap.n[FF_AIN], FEED_MAX_AIO);
+	assert_int_equal(st.truncated, 1);
+	assert_int_equal(st.unknown_keys, 1);
+	/* din, rapidrate, torqsensor; "x", null in dout; "x" in funcdi. */
+	assert_true(st.type_errors >= 6);
+
+	assert_int_equal(feed_decode(&snap, "[1, 2]", 6, &st), -1);
+	assert_int_equal(feed_decode(&snap, "{\"a\": ", 6, &st), -1);
+	assert_int_equal(st.bad_json, 2);
+}
+
+/* Reply envelopes as real controllers send them. */
+static void
+test_replies(void **state)
+{
+	char *text = tu_fixture("port10001-replies.txt", NULL);
+	char *line, *save = NULL;
+	struct robot_reply rr;
+	int n = 0, errors = 0, nameless = 0;
+
+	(void)state;
+	for (line = strtok_r(text, "\n", &save); line != NULL;
+	     line = strtok_r(NULL, "\n", &save)) {
+		cJSON *j = cJSON_Parse(line);
+
+		assert_non_null(j);
+		assert_int_equal(reply_decode(j, &rr), 0);
+		if (rr.error_code != 0)
+			errors++;
+		if (!rr.has_cmdname)
+			nameless++;
+		n++;
+		cJSON_Delete(j);
+	}
+	assert_int_equal(n, 9);
+	assert_int_equal(errors, 5);
+	assert_int_equal(nameless, 1);
+	free(text);
+	{
+		cJSON *j = cJSON_Parse("{\"errorCode\": -4, \"errorMsg\": \"x\","
+		    " \"cmdName\": \" get_tcp_pos\"}");
+
+		assert_int_equal(reply_decode(j, &rr), 0);
+		assert_int_equal(rr.error_code, -4);
+		assert_string_equal(rr.cmdname, "get_tcp_pos");
+		cJSON_Delete(j);
+		j = cJSON_Parse("{\"errorCode\": null, \"cmdName\": \"x\"}");
+		assert_int_equal(reply_decode(j, &rr), -1);
+		cJSON_Delete(j);
+		j = cJSON_Parse("{\"errorCode\": \"0x\", \"cmdName\": \"x\"}");
+		assert_int_equal(reply_decode(j, &rr), -1);
+		cJSON_Delete(j);
+	}
+}
+
+int
+main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_full_frame),
+		cmocka_unit_test(test_v15_frame),
+		cmocka_unit_test(test_get_data_reply),
+		cmocka_unit_test(test_tolerance),
+		cmocka_unit_test(test_replies),
+	};
+
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
