@@ -33,7 +33,8 @@ DAEMON_SRCS := src/config.c src/acl.c src/cmd_table.c src/robot_link.c \
 MOCK_SRCS := src/mock/mock.c src/mock/mock_state.c src/mock/mock_feed.c \
 	src/mock/mock_cmds.c
 
-TESTS := test_jsplit test_feed_decode test_cmd_table test_mock_conformance
+TESTS := test_jsplit test_feed_decode test_cmd_table test_robot_cmd test_robot_feed \
+	test_mock_conformance
 TEST_UTIL_SRCS := tests/util.c
 
 COMMON_OBJS := $(COMMON_SRCS:%.c=$(BUILD)/%.o)

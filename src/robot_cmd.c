@@ -288,10 +288,10 @@ rc_down_cb(struct robot_link *l, const char *why, bool was_up, void *arg)
 {
 	struct robot_cmd *rc = arg;
 
-	if (was_up)
-		log_warnx("robot command link closed (%s); if another client "
-		    "connected to port 10001, the controller gave it the port",
-		    why);
+	if (was_up && strstr(why, "closed by the controller") != NULL)
+		log_notice("robot command link: the controller lets one client "
+		    "hold port 10001 and gives it to the newest; check that no "
+		    "other program (SDK, script) connects to it");
 	rc_fail_all(rc, CMDS_LINK_DOWN, "link down");
 	if (rc->state_fn != NULL)
 		rc->state_fn(robot_link_state(l), rc->state_arg);

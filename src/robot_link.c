@@ -215,9 +215,9 @@ robot_link_event_cb(struct bufferevent *bev, short what, void *arg)
 		l->up_since_ms = now_ms();
 		l->st.connects++;
 		robot_link_set_state(l, LINK_UP);
-		if (l->rl_fail.suppressed > 0 || l->failures > 0)
-			log_notice("robot %s link to %s:%u up after %u failed "
-			    "attempts", l->name, l->host, l->port, l->failures);
+		if (l->failures > 0)
+			log_notice("robot %s link to %s:%u up again (attempt "
+			    "%u)", l->name, l->host, l->port, l->failures + 1);
 		else
 			log_notice("robot %s link to %s:%u up", l->name, l->host,
 			    l->port);

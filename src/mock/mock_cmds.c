@@ -378,8 +378,9 @@ field_value(const cJSON *req, cJSON *reply, const struct field *f,
 			return -1;
 		for (i = 0; i < f->len; i++)
 			if (vec[i] < f->min || vec[i] > f->max) {
-				fail(reply, ERR_PARAM, "%s: %s[%d] out of range",
-				    rname(reply), f->name, i);
+				fail(reply, ERR_PARAM,
+				    "%s: %s[%d] out of range", rname(reply),
+				    f->name, i);
 				return -1;
 			}
 		*out = cJSON_CreateDoubleArray(vec, f->len);
@@ -593,15 +594,19 @@ pose_to_joints(const struct mock *m, const double pose[6],
 	int it, r, c;
 
 	memcpy(j, ref, sizeof(j));
-	for (it = 0; it < 20; it++) {
+	for (it = 0;; it++) {
 		mock_tcp_pose(m, j, p);
 		pose_sub(pose, p, e);
-		if (max_abs(e, 6) < 1e-6) {
+		/* Polish to rounding noise; accept 1e-6 when that is all. */
+		if (max_abs(e, 6) < 1e-10 ||
+		    (it == 20 && max_abs(e, 6) < 1e-6)) {
 			if (max_abs(j, 6) > 720.0)
 				return -1;
 			memcpy(out, j, sizeof(j));
 			return 0;
 		}
+		if (it == 20)
+			return -1;
 		for (c = 0; c < 6; c++) {
 			memcpy(jh, j, sizeof(jh));
 			jh[c] += h;
@@ -618,7 +623,6 @@ pose_to_joints(const struct mock *m, const double pose[6],
 				return -1;
 		}
 	}
-	return -1;
 }
 
 /*
@@ -734,8 +738,8 @@ static int
 set_period(struct mock *m, cJSON *reply, double v)
 {
 	if (v < 1.0 || v > 60000.0) {
-		fail(reply, ERR_PARAM, "%s: port10000_delay_ms must be 1..60000",
-		    rname(reply));
+		fail(reply, ERR_PARAM,
+		    "%s: port10000_delay_ms must be 1..60000", rname(reply));
 		return -1;
 	}
 	m->st.feed_period_ms = (unsigned)floor(v + 0.5);
@@ -2366,7 +2370,8 @@ HANDLER(get_ft_sensor_basic_info)
 }
 
 #define FT_RULES_DEF							\
-	"{\"rules\": [{\"rule_id\": 0, \"active\": 1, \"sensor_id\": 1, "	\
+	"{\"rules\": [{\"rule_id\": 0, \"active\": 1, "			\
+	"\"sensor_id\": 1, "						\
 	"\"torque_sensor_limit\": [10.0, 10.0, 10.0, 5.0, 5.0, 5.0]}, "	\
 	"{\"rule_id\": 1, \"active\": 0, \"sensor_id\": 0, "		\
 	"\"torque_sensor_limit\": [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]}, "	\
@@ -2397,8 +2402,8 @@ HANDLER(set_ft_sensor_soft_limit_rules)
 	/* Check them all on copies first, then swap the copies in. */
 	cJSON_ArrayForEach(r, rules) {
 		if (!cJSON_IsObject(r)) {
-			fail(reply, ERR_PARAM, "%s: each rule must be an object",
-			    rname(reply));
+			fail(reply, ERR_PARAM,
+			    "%s: each rule must be an object", rname(reply));
 			goto bad;
 		}
 		if (req_int(r, reply, "rule_id", REQ, 0, 2, &id) == -1)
@@ -2536,8 +2541,9 @@ HANDLER(get_cst_force_ctrl_frame)
 }
 
 #define ADMIT_DEF							\
-	"{\"admitConfig\": [[0, 5.0, 0.0, 0.0, 0], [0, 5.0, 0.0, 0.0, 0], "	\
-	"[1, 25.0, 0.0, 5.0, 0], [0, 0.20000000298023224, 0.0, 0.0, 0], "	\
+	"{\"admitConfig\": [[0, 5.0, 0.0, 0.0, 0], "			\
+	"[0, 5.0, 0.0, 0.0, 0], [1, 25.0, 0.0, 5.0, 0], "		\
+	"[0, 0.20000000298023224, 0.0, 0.0, 0], "			\
 	"[0, 0.20000000298023224, 0.0, 0.0, 0], "			\
 	"[0, 0.20000000298023224, 0.0, 0.0, 0]]}"
 
@@ -2855,8 +2861,10 @@ HANDLER(get_compliant_speed_limit)
 
 #define TOOL_DRIVE_DEF							\
 	"{\"force_ctrl_config\": [[1, 0.0, 100.0], "			\
-	"[1, 0.30000001192092896, 0.0], [1, 0.30000001192092896, 0.0], "	\
-	"[1, 0.30000001192092896, 0.0], [1, 0.30000001192092896, 0.0], "	\
+	"[1, 0.30000001192092896, 0.0], "				\
+	"[1, 0.30000001192092896, 0.0], "				\
+	"[1, 0.30000001192092896, 0.0], "				\
+	"[1, 0.30000001192092896, 0.0], "				\
 	"[1, 0.30000001192092896, 0.0]]}"
 
 HANDLER(set_tool_drive_config)
