@@ -1,0 +1,163 @@
+/*
+ * regmap.h: the Modbus register map. One `static const` table of rows
+ * (regmap_table.c) is the single source of truth: the code that fills
+ * and reads the registers, `jakabridged --print-map` and docs/ all read
+ * it. Addresses are 0-based and never move between releases.
+ */
+#ifndef JB_REGMAP_H
+#define JB_REGMAP_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "config.h"
+
+#define REGMAP_VERSION 1
+
+enum mb_table {
+	MT_COIL,	/* FC 1, 5, 15 */
+	MT_DISCRETE,	/* FC 2 */
+	MT_INPUT,	/* FC 4 */
+	MT_HOLDING,	/* FC 3, 6, 16, 22, 23 */
+	MT__COUNT
+};
+
+enum reg_type {
+	RT_BOOL,	/* a bit (coils, discrete inputs) or 0/1 register */
+	RT_U16,
+	RT_I16,
+	RT_U32,		/* two registers, modbus.float_word_order */
+	RT_I32,
+	RT_F32,
+	RT_STR,		/* count characters, two per register, high first */
+};
+
+enum reg_access {
+	RA_R,
+	RA_RW,
+};
+
+/* Where a row's value comes from, for the code that fills registers. */
+enum reg_src {
+	RS_NONE,	/* owned by a module that writes it directly */
+	RS_FEED,	/* struct feed_snapshot, off/vkind; field = validity */
+	RS_STATUS,	/* struct bridge_status, off/vkind */
+	RS_VALID,	/* feed field validity bits */
+};
+
+/* The C type of the source value. */
+enum val_kind {
+	VK_F64,
+	VK_I32,
+	VK_U8,
+	VK_U32,
+	VK_I16,
+	VK_U16,
+	VK_STR,
+};
+
+/* What writing a row does (see regmap_write hooks in bridge.c). */
+enum reg_write {
+	RW_NONE,	/* read-only */
+	RW_STORE,	/* just stored (mailbox code, params) */
+	RW_DOUT,	/* set_digital_output, arg = IO type */
+	RW_AOUT,	/* set_analog_output, arg = IO type */
+	RW_ACTION,	/* one-shot command `cmd` */
+	RW_CMD_SEQ,	/* mailbox: a new seq submits */
+	RW_RAW_SEQ,	/* raw passthrough: a new seq submits */
+	RW_FEED_PERIOD,	/* set_port10000_delay_ms */
+	RW_FEED_FIELD,	/* setOptionalInfoConfig, arg = feed_opt_keys index */
+	RW_HEARTBEAT,	/* PLC heartbeat */
+	RW_ARM,		/* arm coil */
+	RW_FAULT_RESET,	/* watchdog fault reset coil */
+};
+
+struct reg_def {
+	const char *name;
+	enum mb_table table;
+	uint16_t addr;
+	enum reg_type type;
+	uint16_t count;		/* values (characters for RT_STR) */
+	const char *unit;
+	enum reg_access access;
+	const char *maps_to;	/* feed field, command, or bridge value */
+	const char *desc;
+
+	enum reg_src src;
+	int16_t field;		/* enum feed_field whose validity applies */
+	uint16_t off;		/* offset of the value in its source */
+	uint8_t vkind;		/* enum val_kind */
+	uint8_t stride;		/* bytes between values, 0 = natural */
+	int32_t scale;		/* 1, or 1000 for milli-unit mirrors */
+	enum reg_write wr;
+	int16_t arg;
+	const char *cmd;	/* command a write sends */
+	int32_t min, max;	/* values a write may carry (holding) */
+};
+
+extern const struct reg_def regmap_rows[];
+extern const size_t regmap_rows_len;
+/* Size of each table (addresses 0..size-1 answer; holes read 0). */
+extern const uint16_t regmap_size[MT__COUNT];
+
+const char *regmap_table_name(enum mb_table t);
+unsigned reg_def_regs(const struct reg_def *d);	/* registers or bits */
+const struct reg_def *regmap_find(const char *name);
+/* The row that holds address addr of table t, or NULL. */
+const struct reg_def *regmap_at(enum mb_table t, uint16_t addr);
+
+/* Addresses the code uses directly (checked against the table by tests). */
+enum {
+	/* coils */
+	CO_DOUT = 0,
+	CO_TIO_DOUT = 256,
+	CO_ACTION = 300,
+	CO_ARM = 320,
+	CO_FAULT_RESET = 321,
+	/* discrete inputs */
+	DI_VALID = 1000,
+	DI_ACTION_FAILED = 320,
+	DI_CMD_BUSY = 314,
+	/* input registers */
+	IR_VALID = 70,
+	IR_ACTION_ERROR = 6400,
+	IR_CMD = 7000,		/* state, ack, done, source, error(2), code */
+	IR_CMD_RESULT = 7010,
+	IR_CMD_REPLY_LEN = 7130,
+	IR_CMD_REPLY_TRUNC = 7131,
+	IR_CMD_REPLY = 7132,
+	IR_RAW = 9200,
+	IR_RAW_REPLY_LEN = 9206,
+	IR_RAW_REPLY_TRUNC = 9207,
+	IR_RAW_REPLY = 9210,
+	/* holding registers */
+	HR_CMD_CODE = 0,
+	HR_CMD_SEQ = 1,
+	HR_CMD_NUM_FORMAT = 2,
+	HR_CMD_PARAMS = 10,
+	HR_RAW_SEQ = 200,
+	HR_RAW_LEN = 201,
+	HR_RAW_TEXT = 210,
+	HR_FEED_PERIOD = 4000,
+	HR_FEED_FIELD = 4010,
+	HR_HEARTBEAT = 4100,
+};
+
+#define REPLY_TEXT_REGS 2048	/* 4096 characters */
+#define RAW_TEXT_REGS	512	/* 1024 characters */
+#define N_ACTIONS	9
+
+/* Offsets in the IR_CMD / IR_RAW status blocks. */
+enum {
+	MB_STATE = 0,
+	MB_ACK_SEQ = 1,
+	MB_DONE_SEQ = 2,
+	MB_ERROR_SOURCE = 3,
+	MB_ERROR = 4,		/* i32, 2 registers */
+	MB_CODE = 6,
+	MB_BUSY = 7,
+	MB_ELAPSED = 8,		/* u32, 2 registers */
+};
+
+#endif
