@@ -27,8 +27,11 @@ TEST_LDLIBS := $(shell $(PKG_CONFIG) --libs $(TEST_PKGS) 2>/dev/null) -lpthread
 COMMON_SRCS := src/log.c src/jsplit.c src/json_wire.c src/feed_fields.c
 
 # The daemon's modules (everything but main.c), also linked into tests.
-DAEMON_SRCS := src/config.c src/acl.c src/cmd_table.c src/robot_link.c \
-	src/robot_cmd.c src/robot_feed.c src/feed_decode.c src/reply.c
+DAEMON_SRCS := src/config.c src/acl.c src/cmd_table.c src/cmd_codec.c \
+	src/robot_link.c src/robot_cmd.c src/robot_feed.c src/feed_decode.c \
+	src/reply.c src/regmap_table.c src/regmap.c src/mbap.c src/mb_engine.c \
+	src/mb_server.c src/bridge.c src/mailbox.c src/actions.c src/feedctl.c \
+	src/safety.c src/print.c
 
 MOCK_SRCS := src/mock/mock.c src/mock/mock_state.c src/mock/mock_feed.c \
 	src/mock/mock_cmds.c

@@ -88,12 +88,37 @@ struct reg_def {
 	int16_t field;		/* enum feed_field whose validity applies */
 	uint16_t off;		/* offset of the value in its source */
 	uint8_t vkind;		/* enum val_kind */
-	uint8_t stride;		/* bytes between values, 0 = natural */
 	int32_t scale;		/* 1, or 1000 for milli-unit mirrors */
 	enum reg_write wr;
 	int16_t arg;
 	const char *cmd;	/* command a write sends */
 	int32_t min, max;	/* values a write may carry (holding) */
+};
+
+/*
+ * The bridge's own values that rows of source RS_STATUS show; the bridge
+ * refreshes it before answering a request.
+ */
+struct bridge_status {
+	uint16_t map_version;
+	uint16_t ver_major, ver_minor, ver_patch;
+	uint32_t uptime_s;
+	uint16_t heartbeat;		/* +1 every 100 ms */
+	uint16_t cmd_link, feed_link;	/* enum link_state */
+	uint16_t cmd_link_up, feed_link_up, feed_fresh;
+	uint32_t feed_age_ms;		/* 0xffffffff before the first frame */
+	uint32_t frames, decode_errors, len_mismatch;
+	uint32_t cmd_reconnects, feed_reconnects;
+	uint32_t robot_errcode;		/* last errcode the feed reported */
+	char robot_errmsg[64];
+	uint16_t robot_error;		/* robot_errcode != 0 */
+	uint16_t clients;
+	uint16_t cmd_queue;		/* commands queued or in flight */
+	uint32_t cmds_ok, cmds_failed;
+	uint16_t safety_state;		/* enum safety_state */
+	uint16_t hb_fault, armed;
+	uint16_t word_order;		/* enum word_order */
+	uint32_t modbus_requests, modbus_exceptions;
 };
 
 extern const struct reg_def regmap_rows[];
@@ -159,5 +184,49 @@ enum {
 	MB_BUSY = 7,
 	MB_ELAPSED = 8,		/* u32, 2 registers */
 };
+
+/* The engine (regmap.c): a libmodbus mapping filled from the rows. */
+struct regmap;
+struct feed_snapshot;
+struct _modbus_mapping_t;
+
+struct regmap *regmap_new(enum word_order wo);
+void regmap_free(struct regmap *rm);
+struct _modbus_mapping_t *regmap_mapping(struct regmap *rm);
+enum word_order regmap_word_order(const struct regmap *rm);
+/* The caller re-applies feed and status after a change. */
+void regmap_set_word_order(struct regmap *rm, enum word_order wo);
+/* Every feed row from one frame; absent fields read 0 and invalid. */
+void regmap_apply_feed(struct regmap *rm, const struct feed_snapshot *s);
+/* Stale clears every validity bit; values keep their last frame. */
+void regmap_set_fresh(struct regmap *rm, bool fresh);
+bool regmap_field_valid(const struct regmap *rm, int field);
+void regmap_apply_status(struct regmap *rm, const struct bridge_status *st);
+/* Shows the feed's value again in a writable feed row (after a write). */
+void regmap_restore_row(struct regmap *rm, const struct reg_def *d,
+    const struct feed_snapshot *s);
+
+/* Typed access to a table, in the configured word order. */
+void regmap_put_u16(struct regmap *rm, enum mb_table t, uint16_t addr,
+    uint16_t v);
+uint16_t regmap_get_u16(struct regmap *rm, enum mb_table t, uint16_t addr);
+void regmap_put_u32(struct regmap *rm, enum mb_table t, uint16_t addr,
+    uint32_t v);
+uint32_t regmap_get_u32(struct regmap *rm, enum mb_table t, uint16_t addr);
+void regmap_put_f32(struct regmap *rm, enum mb_table t, uint16_t addr,
+    double v);
+double regmap_get_f32(struct regmap *rm, enum mb_table t, uint16_t addr);
+/* ASCII, two characters a register, high byte first, NUL padded. */
+void regmap_put_str(struct regmap *rm, enum mb_table t, uint16_t addr,
+    uint16_t nregs, const char *s, size_t len);
+size_t regmap_get_str(struct regmap *rm, enum mb_table t, uint16_t addr,
+    uint16_t nregs, char *out, size_t outlen);
+int32_t regmap_clamp_i32(double d);
+
+/* 32-bit values over two registers (word order), for any buffer. */
+void wo_put32(enum word_order wo, uint32_t v, uint16_t *dst);
+uint32_t wo_get32(enum word_order wo, const uint16_t *src);
+void wo_put_f32(enum word_order wo, float f, uint16_t *dst);
+float wo_get_f32(enum word_order wo, const uint16_t *src);
 
 #endif

@@ -77,7 +77,7 @@ static const struct ck config_keys[] = {
 	    600000, NULL, {"robot.backoff_max_ms", "integer", "10000",
 	    "10..600000", true, "Longest reconnect delay (with 20% jitter)."}},
 	{CK_UINT, OFF(robot.feed_period_ms), 0, 0,
-	    60000, NULL, {"robot.feed_period_ms", "integer", "0",
+	    60000, NULL, {"robot.feed_period_ms", "integer", "100",
 	    "0, 8..60000", true, "Feed period set on every connect "
 	    "(set_port10000_delay_ms); 0 leaves the controller's."}},
 	{CK_UINT, OFF(robot.feed_stale_ms), 0, 20,
@@ -148,7 +148,7 @@ config_defaults(struct config *c)
 	c->robot.command_timeout_ms = 3000;
 	c->robot.backoff_min_ms = 200;
 	c->robot.backoff_max_ms = 10000;
-	c->robot.feed_period_ms = 0;
+	c->robot.feed_period_ms = 100;
 	c->robot.feed_stale_ms = 1000;
 	c->robot.max_frame_bytes = 65536;
 	c->robot.queue_length = 32;

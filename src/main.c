@@ -1,9 +1,242 @@
-/* main.c: jakabridged, placeholder until the bridge lands. */
+/*
+ * main.c: jakabridged. Parses the command line, loads the configuration,
+ * runs the bridge in the foreground (systemd supervises it), and handles
+ * signals: SIGTERM/SIGINT stop cleanly, SIGHUP reloads.
+ */
+#include <getopt.h>
+#include <signal.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <event2/event.h>
+#include <systemd/sd-daemon.h>
+
+#include "bridge.h"
+#include "config.h"
+#include "log.h"
+#include "print.h"
+
+#define STOP_BOUND_MS 2000	/* commands in flight get this long on exit */
+
+struct daemon_ctx {
+	struct event_base *base;
+	struct bridge *b;
+	const char *config_path;
+	int verbose;
+	bool stopping;
+	uint64_t watchdog_usec;
+	struct event *watchdog_ev;
+	char last_status[256];
+};
+
+static void
+usage(FILE *f)
+{
+	fprintf(f,
+	    "usage: jakabridged [-c FILE] [-v ...] [--check-config]\n"
+	    "                   [--print-map md|csv|json] "
+	    "[--print-commands md|json]\n"
+	    "                   [--version] [--help]\n"
+	    "  -c, --config FILE   configuration (default %s)\n"
+	    "  -v, --verbose       log more; repeat for more\n"
+	    "  --check-config      validate, print the effective configuration, "
+	    "exit\n"
+	    "  --print-map FMT     print the Modbus register map, exit\n"
+	    "  --print-commands FMT print the command table, exit\n"
+	    "  --version           print the version, exit\n",
+	    CONFIG_DEFAULT_PATH);
+}
+
+/* The configured level raised by one step per -v. */
+static int
+effective_level(int configured, int verbose)
+{
+	int level = configured + verbose;
+
+	return level > LOG_LVL_DEBUG ? LOG_LVL_DEBUG : level;
+}
+
+static void
+notify_status(void *arg)
+{
+	struct daemon_ctx *d = arg;
+	char line[256];
+
+	bridge_status_line(d->b, line, sizeof(line));
+	if (strcmp(line, d->last_status) == 0)
+		return;
+	snprintf(d->last_status, sizeof(d->last_status), "%s", line);
+	sd_notifyf(0, "STATUS=%s", line);
+}
+
+static void
+watchdog_cb(evutil_socket_t fd, short what, void *arg)
+{
+	(void)fd;
+	(void)what;
+	(void)arg;
+	sd_notify(0, "WATCHDOG=1");
+}
+
+static void
+stopped_cb(void *arg)
+{
+	struct daemon_ctx *d = arg;
+
+	log_notice("stopped");
+	event_base_loopbreak(d->base);
+}
+
+static void
+signal_cb(evutil_socket_t sig, short what, void *arg)
+{
+	struct daemon_ctx *d = arg;
+	struct config cfg;
+	char err[768];
+
+	(void)what;
+	if (sig == SIGHUP) {
+		log_notice("SIGHUP: reloading %s", d->config_path);
+		if (config_load(d->config_path, &cfg, err, sizeof(err)) == -1) {
+			log_warnx("reload refused, keeping the running "
+			    "configuration: %s", err);
+			return;
+		}
+		log_set_level(effective_level(cfg.log.level, d->verbose));
+		bridge_reload(d->b, &cfg);
+		return;
+	}
+	if (d->stopping) {
+		log_notice("second signal %d: stopping now", (int)sig);
+		event_base_loopbreak(d->base);
+		return;
+	}
+	d->stopping = true;
+	log_notice("signal %d: stopping", (int)sig);
+	sd_notify(0, "STOPPING=1");
+	bridge_shutdown(d->b, STOP_BOUND_MS, stopped_cb, d);
+}
 
 int
-main(void)
+main(int argc, char **argv)
 {
-	fprintf(stderr, "jakabridged: not built yet\n");
-	return 1;
+	static const struct option longopts[] = {
+		{"config", required_argument, NULL, 'c'},
+		{"verbose", no_argument, NULL, 'v'},
+		{"check-config", no_argument, NULL, 'C'},
+		{"print-map", required_argument, NULL, 'M'},
+		{"print-commands", required_argument, NULL, 'P'},
+		{"version", no_argument, NULL, 'V'},
+		{"help", no_argument, NULL, 'h'},
+		{NULL, 0, NULL, 0},
+	};
+	struct daemon_ctx d;
+	struct config cfg;
+	struct event *sig[3];
+	const char *map_fmt = NULL, *cmd_fmt = NULL;
+	bool check = false;
+	char err[768];
+	int ch, i, signals[3] = {SIGTERM, SIGINT, SIGHUP};
+
+	memset(&d, 0, sizeof(d));
+	d.config_path = CONFIG_DEFAULT_PATH;
+	while ((ch = getopt_long(argc, argv, "c:vh", longopts, NULL)) != -1) {
+		switch (ch) {
+		case 'c':
+			d.config_path = optarg;
+			break;
+		case 'v':
+			d.verbose++;
+			break;
+		case 'C':
+			check = true;
+			break;
+		case 'M':
+			map_fmt = optarg;
+			break;
+		case 'P':
+			cmd_fmt = optarg;
+			break;
+		case 'V':
+			printf("jakabridged %s (register map %d)\n", JB_VERSION,
+			    REGMAP_VERSION);
+			return 0;
+		case 'h':
+			usage(stdout);
+			return 0;
+		default:
+			usage(stderr);
+			return 64;
+		}
+	}
+	if (optind != argc) {
+		usage(stderr);
+		return 64;
+	}
+	if (map_fmt != NULL || cmd_fmt != NULL) {
+		if ((map_fmt != NULL && print_map(map_fmt, stdout) == -1) ||
+		    (cmd_fmt != NULL && print_commands(cmd_fmt, stdout) == -1)) {
+			fprintf(stderr, "jakabridged: unknown format (use md, csv "
+			    "or json; commands: md or json)\n");
+			return 64;
+		}
+		return 0;
+	}
+	log_init("jakabridged", LOG_LVL_NOTICE);
+	if (config_load(d.config_path, &cfg, err, sizeof(err)) == -1) {
+		fprintf(stderr, "jakabridged: %s\n", err);
+		return CONFIG_EX_CONFIG;
+	}
+	if (check) {
+		config_print(&cfg, stdout);
+		fprintf(stderr, "jakabridged: %s: configuration OK\n",
+		    d.config_path);
+		return 0;
+	}
+	log_set_level(effective_level(cfg.log.level, d.verbose));
+	log_route_libevent();
+	signal(SIGPIPE, SIG_IGN);
+	srandom((unsigned)time(NULL) ^ (unsigned)getpid());
+
+	d.base = event_base_new();
+	if (d.base == NULL)
+		fatalx("cannot create the event loop");
+	d.b = bridge_new(d.base, &cfg);
+	if (d.b == NULL) {
+		log_msg(LOG_LVL_ERR, "cannot start the bridge (see above)");
+		event_base_free(d.base);
+		return 1;
+	}
+	for (i = 0; i < 3; i++) {
+		sig[i] = evsignal_new(d.base, signals[i], signal_cb, &d);
+		event_add(sig[i], NULL);
+	}
+	bridge_set_changed_cb(d.b, notify_status, &d);
+	bridge_start(d.b);
+	log_notice("jakabridged %s running, configuration %s", JB_VERSION,
+	    d.config_path);
+	sd_notify(0, "READY=1");
+	notify_status(&d);
+	if (sd_watchdog_enabled(0, &d.watchdog_usec) > 0) {
+		struct timeval tv = {(time_t)(d.watchdog_usec / 2000000),
+		    (suseconds_t)(d.watchdog_usec / 2 % 1000000)};
+
+		d.watchdog_ev = event_new(d.base, -1, EV_PERSIST, watchdog_cb,
+		    &d);
+		event_add(d.watchdog_ev, &tv);
+		log_info("systemd watchdog: pinging every %llu ms",
+		    (unsigned long long)(d.watchdog_usec / 2000));
+	}
+	event_base_dispatch(d.base);
+
+	for (i = 0; i < 3; i++)
+		event_free(sig[i]);
+	if (d.watchdog_ev != NULL)
+		event_free(d.watchdog_ev);
+	bridge_free(d.b);
+	event_base_free(d.base);
+	return 0;
 }

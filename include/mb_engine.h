@@ -1,0 +1,45 @@
+/*
+ * mb_engine.h: answers one Modbus TCP request (a whole ADU) from the
+ * register map. Unit-id, function-code, read-only, address and value
+ * checks come first; what passes goes to libmodbus' modbus_reply(), whose
+ * answer is collected through a socketpair so the caller can buffer it.
+ * No sockets of clients here: the server (mb_server.c) owns those.
+ */
+#ifndef JB_MB_ENGINE_H
+#define JB_MB_ENGINE_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "regmap.h"
+
+struct mb_engine;
+
+struct mb_engine_hooks {
+	/* Before any request: bring time-derived registers up to date. */
+	void (*refresh)(void *arg);
+	/* After a write was stored: addresses addr..addr+n-1 of t. */
+	void (*written)(void *arg, enum mb_table t, uint16_t addr, uint16_t n);
+	/* Whether requests for this unit id are answered. */
+	bool (*unit_allowed)(void *arg, uint8_t unit);
+};
+
+struct mb_engine_stats {
+	uint64_t requests;
+	uint64_t exceptions[16];	/* by exception code */
+	uint64_t by_fc[32];		/* requests by function code */
+};
+
+struct mb_engine *mb_engine_new(struct regmap *rm,
+    const struct mb_engine_hooks *h, void *arg);
+void mb_engine_free(struct mb_engine *e);
+/*
+ * Answers adu (a whole ADU as mbap_frame found it); the response goes to
+ * rsp. Returns its length, or 0 when nothing is to be sent.
+ */
+size_t mb_engine_handle(struct mb_engine *e, const uint8_t *adu, size_t len,
+    bool read_only, uint8_t *rsp, size_t cap);
+const struct mb_engine_stats *mb_engine_stats(const struct mb_engine *e);
+
+#endif

@@ -1,0 +1,475 @@
+/*
+ * bridge.c: wires the robot links, the register map and the Modbus server
+ * together in one event loop, and routes PLC writes to the module that
+ * owns the row written.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cjson/cJSON.h>
+#include <event2/dns.h>
+#include <event2/event.h>
+
+#include "bridge.h"
+#include "log.h"
+#include "mb_engine.h"
+#include "mb_server.h"
+
+#define BRIDGE_TICK_MS 50
+
+const char *
+bridge_err_name(int code)
+{
+	switch (code) {
+	case BE_NONE:
+		return "none";
+	case BE_LINK_DOWN:
+		return "link down";
+	case BE_TIMEOUT:
+		return "timeout";
+	case BE_BAD_PARAMS:
+		return "bad parameters";
+	case BE_BUSY:
+		return "busy";
+	case BE_UNKNOWN_CODE:
+		return "unknown code";
+	case BE_DENIED:
+		return "denied";
+	case BE_WATCHDOG:
+		return "heartbeat watchdog";
+	case BE_QUEUE_FULL:
+		return "queue full";
+	case BE_NOT_ARMED:
+		return "not armed";
+	case BE_STOPPED:
+		return "motion stopped";
+	case BE_MOTION_TIMEOUT:
+		return "motion timeout";
+	case BE_BAD_REPLY:
+		return "bad reply";
+	case BE_BAD_JSON:
+		return "bad JSON";
+	case BE_CANCELLED:
+		return "cancelled";
+	case BE_IGNORED:
+		return "motion ignored by the controller";
+	}
+	return "?";
+}
+
+int
+bridge_err_of_status(enum cmd_status s)
+{
+	switch (s) {
+	case CMDS_OK:
+	case CMDS_ROBOT_ERROR:
+		return BE_NONE;
+	case CMDS_TIMEOUT:
+		return BE_TIMEOUT;
+	case CMDS_LINK_DOWN:
+		return BE_LINK_DOWN;
+	case CMDS_QUEUE_FULL:
+		return BE_QUEUE_FULL;
+	case CMDS_BAD_REPLY:
+		return BE_BAD_REPLY;
+	case CMDS_CANCELLED:
+	case CMDS__COUNT:
+		break;
+	}
+	return BE_CANCELLED;
+}
+
+void
+bridge_notify(struct bridge *b)
+{
+	if (b->changed != NULL)
+		b->changed(b->changed_arg);
+}
+
+uint64_t
+bridge_submit(struct bridge *b, cJSON *req, unsigned flags,
+    robot_cmd_done_fn *done, void *arg)
+{
+	return robot_cmd_submit(b->rc, req, flags, 0, done, arg);
+}
+
+int32_t
+bridge_next_line_id(struct bridge *b)
+{
+	/* Ids of our own, far above what a PLC would pick; they repeat only
+	   after a billion motions. */
+	if (b->next_line_id < 1000000000 || b->next_line_id == INT32_MAX)
+		b->next_line_id = 1000000000;
+	return b->next_line_id++;
+}
+
+/* Brings the bridge's own registers (uptime, links, counters) up to date. */
+static void
+bridge_refresh(void *arg)
+{
+	struct bridge *b = arg;
+	struct bridge_status *st = &b->st;
+	const struct robot_feed_stats *fs = robot_feed_stats(b->rf);
+	const struct robot_cmd_stats *cs = robot_cmd_stats(b->rc);
+	const struct mb_engine_stats *es = mb_engine_stats(b->eng);
+	uint64_t up = now_ms() - b->start_ms, age = robot_feed_age_ms(b->rf);
+	size_t i;
+
+	st->uptime_s = (uint32_t)(up / 1000);
+	st->heartbeat = (uint16_t)(up / 100);
+	st->cmd_link = (uint16_t)robot_cmd_state(b->rc);
+	st->feed_link = (uint16_t)robot_feed_state(b->rf);
+	st->cmd_link_up = st->cmd_link == LINK_UP;
+	st->feed_link_up = st->feed_link == LINK_UP;
+	st->feed_fresh = robot_feed_fresh(b->rf);
+	st->feed_age_ms = age > UINT32_MAX ? UINT32_MAX : (uint32_t)age;
+	st->frames = (uint32_t)fs->frames;
+	st->decode_errors = (uint32_t)(fs->bad_frames + fs->decode.type_errors +
+	    cs->bad_json);
+	st->len_mismatch =
+	    (uint32_t)robot_feed_link_stats(b->rf)->split.len_mismatch;
+	st->cmd_reconnects = (uint32_t)robot_cmd_link_stats(b->rc)->connects;
+	st->feed_reconnects = (uint32_t)robot_feed_link_stats(b->rf)->connects;
+	st->clients = (uint16_t)(b->srv != NULL ? mb_server_clients(b->srv) : 0);
+	st->cmd_queue = (uint16_t)(robot_cmd_queued(b->rc) +
+	    robot_cmd_in_flight(b->rc));
+	st->cmds_ok = (uint32_t)cs->by_status[CMDS_OK];
+	st->cmds_failed = 0;
+	for (i = CMDS_ROBOT_ERROR; i < CMDS__COUNT; i++)
+		st->cmds_failed += (uint32_t)cs->by_status[i];
+	st->safety_state = (uint16_t)b->sf.state;
+	st->hb_fault = b->sf.state == SS_FAULT;
+	st->armed = safety_motion_check(b) == 0;
+	st->word_order = (uint16_t)regmap_word_order(b->rm);
+	st->modbus_requests = (uint32_t)es->requests;
+	st->modbus_exceptions = 0;
+	for (i = 0; i < 16; i++)
+		st->modbus_exceptions += (uint32_t)es->exceptions[i];
+	regmap_apply_status(b->rm, st);
+}
+
+/* A PLC wrote addresses addr..addr+n-1 of t: tell each row's owner. */
+static void
+bridge_written(void *arg, enum mb_table t, uint16_t addr, uint16_t n)
+{
+	struct bridge *b = arg;
+	const struct reg_def *d;
+	unsigned a = addr;
+
+	while (a < (unsigned)addr + n) {
+		d = regmap_at(t, (uint16_t)a);
+		if (d == NULL) {
+			a++;
+			continue;
+		}
+		a = d->addr + reg_def_regs(d);	/* each row once */
+		switch (d->wr) {
+		case RW_DOUT:
+			outputs_dout_written(b, d, addr, n);
+			break;
+		case RW_AOUT:
+			outputs_aout_written(b, d, addr, n);
+			break;
+		case RW_ACTION:
+			actions_written(b, d, addr, n);
+			break;
+		case RW_CMD_SEQ:
+			mailbox_seq_written(b, &b->mbx);
+			break;
+		case RW_RAW_SEQ:
+			mailbox_seq_written(b, &b->raw);
+			break;
+		case RW_FEED_PERIOD:
+			feedctl_period_written(b);
+			break;
+		case RW_FEED_FIELD:
+			feedctl_field_written(b, addr, n);
+			break;
+		case RW_HEARTBEAT:
+			safety_heartbeat_written(b);
+			break;
+		case RW_ARM:
+			safety_arm_written(b);
+			break;
+		case RW_FAULT_RESET:
+			safety_reset_written(b);
+			break;
+		case RW_NONE:
+		case RW_STORE:
+			break;
+		}
+	}
+}
+
+static bool
+bridge_unit_allowed(void *arg, uint8_t unit)
+{
+	struct bridge *b = arg;
+
+	return config_unit_allowed(&b->cfg, unit);
+}
+
+/* A feed frame: the registers, then the motion the mailbox waits for. */
+static void
+bridge_feed_frame(const struct feed_snapshot *s, void *arg)
+{
+	struct bridge *b = arg;
+
+	regmap_apply_feed(b->rm, s);
+	regmap_set_fresh(b->rm, true);
+	if (feed_has(s, FF_ERRCODE)) {
+		b->st.robot_errcode = s->errcode;
+		b->st.robot_error = s->errcode != 0;
+	}
+	if (feed_has(s, FF_ERRMSG)) {
+		/* Keep the first 64 characters: the register block's size. */
+		size_t n = strnlen(s->errmsg, sizeof(b->st.robot_errmsg) - 1);
+
+		memcpy(b->st.robot_errmsg, s->errmsg, n);
+		b->st.robot_errmsg[n] = '\0';
+	}
+	mailbox_on_feed(b, s);
+}
+
+static void
+bridge_feed_state(void *arg)
+{
+	struct bridge *b = arg;
+
+	regmap_set_fresh(b->rm, robot_feed_fresh(b->rf));
+	bridge_notify(b);
+}
+
+static void
+bridge_cmd_state(enum link_state s, void *arg)
+{
+	struct bridge *b = arg;
+
+	if (s == LINK_UP && !b->stopping)
+		feedctl_link_up(b);
+	bridge_notify(b);
+}
+
+static void
+bridge_tick_cb(evutil_socket_t fd, short what, void *arg)
+{
+	struct bridge *b = arg;
+
+	(void)fd;
+	(void)what;
+	safety_tick(b);
+	mailbox_tick(b);
+	if (b->stopping && ((robot_cmd_queued(b->rc) == 0 &&
+	    robot_cmd_in_flight(b->rc) == 0) || now_ms() >= b->stop_deadline_ms)) {
+		b->stopping = false;
+		robot_cmd_stop(b->rc);
+		robot_feed_stop(b->rf);
+		if (b->stopped != NULL)
+			b->stopped(b->stopped_arg);
+	}
+}
+
+static void
+bridge_server_opts(const struct config *c, struct mb_server_opts *o)
+{
+	memset(o, 0, sizeof(*o));
+	o->listen = c->modbus.listen;
+	o->port = (uint16_t)c->modbus.port;
+	o->max_clients = c->modbus.max_clients;
+	o->idle_timeout_s = c->modbus.idle_timeout_s;
+	o->allow = &c->modbus.allow;
+	o->read_only = &c->modbus.read_only;
+}
+
+struct bridge *
+bridge_new(struct event_base *base, const struct config *cfg)
+{
+	static const struct mb_engine_hooks hooks = {bridge_refresh,
+	    bridge_written, bridge_unit_allowed};
+	struct robot_cmd_opts co;
+	struct robot_feed_opts fo;
+	struct mb_server_opts so;
+	struct timeval tick = {0, BRIDGE_TICK_MS * 1000};
+	struct bridge *b;
+
+	b = calloc(1, sizeof(*b));
+	if (b == NULL)
+		return NULL;
+	b->base = base;
+	b->cfg = *cfg;
+	b->start_ms = now_ms();
+	b->fc.key = -1;
+	b->rl_out.interval_ms = 10000;
+	b->dns = evdns_base_new(base, EVDNS_BASE_INITIALIZE_NAMESERVERS |
+	    EVDNS_BASE_DISABLE_WHEN_INACTIVE);
+	if (b->dns == NULL)	/* no resolv.conf: numeric hosts still work */
+		b->dns = evdns_base_new(base, 0);
+	memset(&co, 0, sizeof(co));
+	co.host = cfg->robot.host;
+	co.port = (uint16_t)cfg->robot.command_port;
+	co.connect_timeout_ms = cfg->robot.connect_timeout_ms;
+	co.backoff_min_ms = cfg->robot.backoff_min_ms;
+	co.backoff_max_ms = cfg->robot.backoff_max_ms;
+	co.max_frame = cfg->robot.max_frame_bytes;
+	co.command_timeout_ms = cfg->robot.command_timeout_ms;
+	co.queue_length = cfg->robot.queue_length;
+	memset(&fo, 0, sizeof(fo));
+	fo.host = cfg->robot.host;
+	fo.port = (uint16_t)cfg->robot.feed_port;
+	fo.connect_timeout_ms = cfg->robot.connect_timeout_ms;
+	fo.backoff_min_ms = cfg->robot.backoff_min_ms;
+	fo.backoff_max_ms = cfg->robot.backoff_max_ms;
+	fo.max_frame = cfg->robot.max_frame_bytes;
+	fo.stale_ms = cfg->robot.feed_stale_ms;
+	b->rm = regmap_new(cfg->modbus.float_word_order);
+	b->rc = robot_cmd_new(base, b->dns, &co);
+	b->rf = robot_feed_new(base, b->dns, &fo, bridge_feed_frame,
+	    bridge_feed_state, b);
+	b->tick_ev = event_new(base, -1, EV_PERSIST, bridge_tick_cb, b);
+	if (b->rm == NULL || b->rc == NULL || b->rf == NULL ||
+	    b->tick_ev == NULL)
+		goto fail;
+	b->eng = mb_engine_new(b->rm, &hooks, b);
+	if (b->eng == NULL)
+		goto fail;
+	bridge_server_opts(&b->cfg, &so);
+	b->srv = mb_server_new(base, b->eng, &so);
+	if (b->srv == NULL)
+		goto fail;
+	robot_cmd_set_state_cb(b->rc, bridge_cmd_state, b);
+	mailbox_init(b, &b->mbx, false);
+	mailbox_init(b, &b->raw, true);
+	safety_init(b);
+	b->st.map_version = REGMAP_VERSION;
+	sscanf(JB_VERSION, "%hu.%hu.%hu", &b->st.ver_major, &b->st.ver_minor,
+	    &b->st.ver_patch);
+	feedctl_init(b);
+	bridge_refresh(b);
+	event_add(b->tick_ev, &tick);
+	if (b->cfg.modbus.allow.n == 0)
+		log_notice("modbus.allow is empty: any host that reaches port "
+		    "%u may connect", mb_server_port(b->srv));
+	return b;
+fail:
+	bridge_free(b);
+	return NULL;
+}
+
+void
+bridge_free(struct bridge *b)
+{
+	if (b == NULL)
+		return;
+	mb_server_free(b->srv);
+	mb_engine_free(b->eng);
+	robot_cmd_free(b->rc);
+	robot_feed_free(b->rf);
+	if (b->tick_ev != NULL)
+		event_free(b->tick_ev);
+	regmap_free(b->rm);
+	if (b->dns != NULL)
+		evdns_base_free(b->dns, 0);
+	free(b);
+}
+
+int
+bridge_start(struct bridge *b)
+{
+	log_notice("bridge: robot %s (commands %u, feed %u), Modbus port %u",
+	    b->cfg.robot.host, b->cfg.robot.command_port,
+	    b->cfg.robot.feed_port, mb_server_port(b->srv));
+	robot_cmd_start(b->rc);
+	robot_feed_start(b->rf);
+	return 0;
+}
+
+void
+bridge_reload(struct bridge *b, const struct config *cfg)
+{
+	struct mb_server_opts so;
+	char restart[512];
+
+	if (config_restart_keys(&b->cfg, cfg, restart, sizeof(restart)) > 0)
+		log_warnx("reload: these keys changed but need a restart to "
+		    "take effect: %s", restart);
+	/* Keep the values that cannot change while running. */
+	memcpy(&b->cfg.modbus.allow, &cfg->modbus.allow,
+	    sizeof(cfg->modbus.allow));
+	memcpy(&b->cfg.modbus.read_only, &cfg->modbus.read_only,
+	    sizeof(cfg->modbus.read_only));
+	b->cfg.modbus.any_unit = cfg->modbus.any_unit;
+	memcpy(b->cfg.modbus.unit_ids, cfg->modbus.unit_ids,
+	    sizeof(cfg->modbus.unit_ids));
+	b->cfg.modbus.max_clients = cfg->modbus.max_clients;
+	b->cfg.modbus.idle_timeout_s = cfg->modbus.idle_timeout_s;
+	b->cfg.robot.connect_timeout_ms = cfg->robot.connect_timeout_ms;
+	b->cfg.robot.command_timeout_ms = cfg->robot.command_timeout_ms;
+	b->cfg.robot.backoff_min_ms = cfg->robot.backoff_min_ms;
+	b->cfg.robot.backoff_max_ms = cfg->robot.backoff_max_ms;
+	b->cfg.robot.feed_stale_ms = cfg->robot.feed_stale_ms;
+	b->cfg.robot.feed_period_ms = cfg->robot.feed_period_ms;
+	b->cfg.commands = cfg->commands;
+	b->cfg.safety = cfg->safety;
+	b->cfg.log = cfg->log;
+	snprintf(b->cfg.path, sizeof(b->cfg.path), "%s", cfg->path);
+	robot_cmd_set_timing(b->rc, cfg->robot.connect_timeout_ms,
+	    cfg->robot.backoff_min_ms, cfg->robot.backoff_max_ms,
+	    cfg->robot.command_timeout_ms);
+	robot_feed_set_timing(b->rf, cfg->robot.connect_timeout_ms,
+	    cfg->robot.backoff_min_ms, cfg->robot.backoff_max_ms,
+	    cfg->robot.feed_stale_ms);
+	if (cfg->modbus.float_word_order != regmap_word_order(b->rm)) {
+		const struct feed_snapshot *s = robot_feed_snapshot(b->rf);
+
+		b->cfg.modbus.float_word_order = cfg->modbus.float_word_order;
+		regmap_set_word_order(b->rm, cfg->modbus.float_word_order);
+		if (s != NULL)
+			regmap_apply_feed(b->rm, s);
+		regmap_set_fresh(b->rm, robot_feed_fresh(b->rf));
+	}
+	bridge_server_opts(&b->cfg, &so);
+	mb_server_reconfigure(b->srv, &so);
+	if (b->cfg.safety.heartbeat_timeout_ms == 0)
+		b->sf.state = SS_OFF;
+	bridge_refresh(b);
+	log_notice("reload: configuration %s applied", cfg->path);
+}
+
+void
+bridge_shutdown(struct bridge *b, unsigned bound_ms, void (*done)(void *arg),
+    void *arg)
+{
+	log_notice("bridge: stopping (commands in flight get %u ms)",
+	    bound_ms);
+	mb_server_stop_accepting(b->srv);
+	b->stopping = true;
+	b->stop_deadline_ms = now_ms() + bound_ms;
+	b->stopped = done;
+	b->stopped_arg = arg;
+}
+
+void
+bridge_set_changed_cb(struct bridge *b, void (*fn)(void *), void *arg)
+{
+	b->changed = fn;
+	b->changed_arg = arg;
+}
+
+uint16_t
+bridge_modbus_port(const struct bridge *b)
+{
+	return mb_server_port(b->srv);
+}
+
+void
+bridge_status_line(struct bridge *b, char *buf, size_t len)
+{
+	static const char *const ss[] = {"off", "waiting", "ok", "FAULT"};
+
+	snprintf(buf, len, "robot commands %s, feed %s%s; %u Modbus clients; "
+	    "heartbeat %s", link_state_name(robot_cmd_state(b->rc)),
+	    link_state_name(robot_feed_state(b->rf)),
+	    robot_feed_fresh(b->rf) ? "" : " (stale)",
+	    mb_server_clients(b->srv), ss[b->sf.state]);
+}

@@ -1,0 +1,194 @@
+/*
+ * feedctl.c: the feed's period and fields, from the PLC.
+ *
+ * feed.period and feed.field[i] read what the controller says
+ * (get_port10000_delay_ms, getOptionalInfoConfig), read back once per
+ * connection, one command at a time so that the PLC's own commands are
+ * not crowded out, and again after every change.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cjson/cJSON.h>
+
+#include "bridge.h"
+#include "feed.h"
+#include "log.h"
+
+#define FIELD_UNKNOWN 0xFFFF
+
+static void feedctl_next(struct bridge *b);
+
+struct fc_ctx {
+	struct bridge *b;
+	int key;		/* feed_opt_keys index, -1 for the period */
+	bool chain;		/* part of the connect readback */
+};
+
+static struct fc_ctx *
+fc_ctx_new(struct bridge *b, int key, bool chain)
+{
+	struct fc_ctx *x = calloc(1, sizeof(*x));
+
+	if (x != NULL) {
+		x->b = b;
+		x->key = key;
+		x->chain = chain;
+	}
+	return x;
+}
+
+/* A readback reply: the value goes to its register. */
+static void
+fc_readback_done(const struct cmd_result *res, void *arg)
+{
+	struct fc_ctx *x = arg;
+	struct bridge *b = x->b;
+	const cJSON *v = NULL;
+	double d;
+
+	if (res->status == CMDS_OK && res->reply != NULL)
+		v = cJSON_GetObjectItemCaseSensitive(res->reply,
+		    x->key < 0 ? "port10000_delay_ms" : "value");
+	if (cJSON_IsString(v))
+		d = atof(v->valuestring);
+	else if (cJSON_IsNumber(v))
+		d = v->valuedouble;
+	else
+		d = -1;
+	if (x->key < 0)
+		regmap_put_u16(b->rm, MT_HOLDING, HR_FEED_PERIOD,
+		    d >= 0 && d <= 65535 ? (uint16_t)d : 0);
+	else
+		regmap_put_u16(b->rm, MT_HOLDING,
+		    (uint16_t)(HR_FEED_FIELD + x->key),
+		    d == 0 || d == 1 ? (uint16_t)d : FIELD_UNKNOWN);
+	if (x->chain && res->status != CMDS_LINK_DOWN &&
+	    res->status != CMDS_CANCELLED)
+		feedctl_next(b);
+	else if (x->chain)
+		b->fc.key = -1;
+	free(x);
+}
+
+/* Asks for the current value of the period (key -1) or a field. */
+static void
+fc_readback(struct bridge *b, int key, bool chain)
+{
+	struct fc_ctx *x = fc_ctx_new(b, key, chain);
+	cJSON *req = cJSON_CreateObject();
+
+	if (x == NULL || req == NULL) {
+		free(x);
+		cJSON_Delete(req);
+		return;
+	}
+	if (key < 0)
+		cJSON_AddStringToObject(req, "cmdName", "get_port10000_delay_ms");
+	else {
+		cJSON_AddStringToObject(req, "cmdName", "getOptionalInfoConfig");
+		cJSON_AddStringToObject(req, "section",
+		    feed_section_name(feed_opt_keys[key].section));
+		cJSON_AddStringToObject(req, "key", feed_opt_keys[key].key);
+	}
+	bridge_submit(b, req, 0, fc_readback_done, x);
+}
+
+/* The connect readback: the period first, then each key in turn. */
+static void
+feedctl_next(struct bridge *b)
+{
+	int key = b->fc.key;
+
+	if (key < 0 || (size_t)key >= feed_opt_keys_len) {
+		b->fc.key = -1;
+		log_debug("feed control: read back period and %zu fields",
+		    feed_opt_keys_len);
+		return;
+	}
+	b->fc.key = key + 1;
+	fc_readback(b, key, true);
+}
+
+static void
+fc_set_done(const struct cmd_result *res, void *arg)
+{
+	struct fc_ctx *x = arg;
+
+	if (res->status != CMDS_OK)
+		log_warnx("feed control: %s failed: %s", res->cmdname,
+		    res->error_msg);
+	/* Whatever happened, show what the controller now says. */
+	if (res->status != CMDS_LINK_DOWN && res->status != CMDS_CANCELLED)
+		fc_readback(x->b, x->key, false);
+	free(x);
+}
+
+void
+feedctl_init(struct bridge *b)
+{
+	uint16_t i;
+
+	b->fc.key = -1;
+	regmap_put_u16(b->rm, MT_HOLDING, HR_FEED_PERIOD, 0);
+	for (i = 0; i < feed_opt_keys_len; i++)
+		regmap_put_u16(b->rm, MT_HOLDING, (uint16_t)(HR_FEED_FIELD + i),
+		    FIELD_UNKNOWN);
+}
+
+void
+feedctl_link_up(struct bridge *b)
+{
+	cJSON *req;
+
+	feedctl_init(b);
+	if (b->cfg.robot.feed_period_ms > 0) {
+		req = cJSON_CreateObject();
+		cJSON_AddStringToObject(req, "cmdName", "set_port10000_delay_ms");
+		cJSON_AddNumberToObject(req, "port10000_delay_ms",
+		    b->cfg.robot.feed_period_ms);
+		bridge_submit(b, req, 0, fc_set_done, fc_ctx_new(b, -1, false));
+		log_info("feed control: setting the feed period to %u ms",
+		    b->cfg.robot.feed_period_ms);
+	}
+	b->fc.key = 0;
+	fc_readback(b, -1, true);
+}
+
+void
+feedctl_period_written(struct bridge *b)
+{
+	uint16_t v = regmap_get_u16(b->rm, MT_HOLDING, HR_FEED_PERIOD);
+	cJSON *req = cJSON_CreateObject();
+
+	log_info("feed control: PLC sets the feed period to %u ms", v);
+	cJSON_AddStringToObject(req, "cmdName", "set_port10000_delay_ms");
+	cJSON_AddNumberToObject(req, "port10000_delay_ms", v);
+	bridge_submit(b, req, 0, fc_set_done, fc_ctx_new(b, -1, false));
+}
+
+void
+feedctl_field_written(struct bridge *b, uint16_t addr, uint16_t n)
+{
+	unsigned a;
+
+	for (a = addr; a < (unsigned)addr + n; a++) {
+		unsigned key = a - HR_FEED_FIELD;
+		uint16_t v = regmap_get_u16(b->rm, MT_HOLDING, (uint16_t)a);
+		cJSON *req;
+
+		if (a < HR_FEED_FIELD || key >= feed_opt_keys_len)
+			continue;
+		log_info("feed control: PLC switches %s %s", feed_opt_keys[key].key,
+		    v ? "on" : "off");
+		req = cJSON_CreateObject();
+		cJSON_AddStringToObject(req, "cmdName", "setOptionalInfoConfig");
+		cJSON_AddStringToObject(req, "section",
+		    feed_section_name(feed_opt_keys[key].section));
+		cJSON_AddStringToObject(req, "key", feed_opt_keys[key].key);
+		cJSON_AddNumberToObject(req, "value", v);
+		bridge_submit(b, req, 0, fc_set_done,
+		    fc_ctx_new(b, (int)key, false));
+	}
+}

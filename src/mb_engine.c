@@ -1,0 +1,282 @@
+/*
+ * mb_engine.c: one request in, one response out.
+ *
+ * libmodbus 3.1.6 decides the design: modbus_reply() writes its answer
+ * with send() on the context's socket and, for a bad quantity or an
+ * unknown function, sleeps the response timeout and flushes. So the
+ * engine validates everything itself first (modbus_reply then never takes
+ * those paths), points the context at one end of a socketpair, and reads
+ * the answer from the other end.
+ */
+#include <sys/socket.h>
+
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <modbus.h>
+
+#include "log.h"
+#include "mb_engine.h"
+#include "mbap.h"
+
+#define SERVER_ID 0x4A	/* 'J' */
+
+struct mb_engine {
+	struct regmap *rm;
+	modbus_t *ctx;
+	int sp[2];		/* sp[0]: libmodbus writes, sp[1]: we read */
+	struct mb_engine_hooks h;
+	void *arg;
+	struct mb_engine_stats st;
+	/* The row of every address, so that checks cost O(1) each. */
+	const struct reg_def **row[MT__COUNT];
+};
+
+struct mb_engine *
+mb_engine_new(struct regmap *rm, const struct mb_engine_hooks *h, void *arg)
+{
+	struct mb_engine *e = calloc(1, sizeof(*e));
+	size_t i, t;
+	unsigned a;
+
+	if (e == NULL)
+		return NULL;
+	e->rm = rm;
+	e->h = *h;
+	e->arg = arg;
+	e->sp[0] = e->sp[1] = -1;
+	for (t = 0; t < MT__COUNT; t++) {
+		e->row[t] = calloc(regmap_size[t], sizeof(e->row[t][0]));
+		if (e->row[t] == NULL)
+			goto fail;
+	}
+	for (i = 0; i < regmap_rows_len; i++) {
+		const struct reg_def *d = &regmap_rows[i];
+
+		for (a = d->addr; a < d->addr + reg_def_regs(d) &&
+		    a < regmap_size[d->table]; a++)
+			e->row[d->table][a] = d;
+	}
+	if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, e->sp) == -1) {
+		log_warn("modbus: socketpair");
+		goto fail;
+	}
+	fcntl(e->sp[1], F_SETFL, O_NONBLOCK);
+	fcntl(e->sp[0], F_SETFL, O_NONBLOCK);
+	/* A context for building replies only: it never connects. */
+	e->ctx = modbus_new_tcp("127.0.0.1", 502);
+	if (e->ctx == NULL)
+		goto fail;
+	modbus_set_socket(e->ctx, e->sp[0]);
+	modbus_set_response_timeout(e->ctx, 0, 1);
+	return e;
+fail:
+	mb_engine_free(e);
+	return NULL;
+}
+
+void
+mb_engine_free(struct mb_engine *e)
+{
+	size_t t;
+
+	if (e == NULL)
+		return;
+	if (e->ctx != NULL)
+		modbus_free(e->ctx);	/* does not close the socket */
+	if (e->sp[0] != -1)
+		close(e->sp[0]);
+	if (e->sp[1] != -1)
+		close(e->sp[1]);
+	for (t = 0; t < MT__COUNT; t++)
+		free(e->row[t]);
+	free(e);
+}
+
+const struct mb_engine_stats *
+mb_engine_stats(const struct mb_engine *e)
+{
+	return &e->st;
+}
+
+/* Collects what libmodbus wrote to its end of the socketpair. */
+static size_t
+mb_engine_collect(struct mb_engine *e, uint8_t *rsp, size_t cap)
+{
+	size_t n = 0;
+	ssize_t r;
+
+	while (n < cap) {
+		r = recv(e->sp[1], rsp + n, cap - n, MSG_DONTWAIT);
+		if (r > 0)
+			n += (size_t)r;
+		else if (r == -1 && errno == EINTR)
+			continue;
+		else
+			break;
+	}
+	return n;
+}
+
+static size_t
+mb_engine_exception(struct mb_engine *e, const uint8_t *adu, unsigned code,
+    uint8_t *rsp, size_t cap)
+{
+	if ((size_t)code < sizeof(e->st.exceptions) / sizeof(e->st.exceptions[0]))
+		e->st.exceptions[code]++;
+	if (modbus_reply_exception(e->ctx, adu, code) == -1)
+		return 0;
+	return mb_engine_collect(e, rsp, cap);
+}
+
+/* FC 17: server id, run indicator, and what we are. */
+static size_t
+mb_engine_server_id(const uint8_t *adu, uint8_t *rsp, size_t cap)
+{
+	static const char ident[] = "jakabridge " JB_VERSION;
+	size_t n = sizeof(ident) - 1, pdu = 3 + n;
+
+	if (cap < MBAP_HEADER_LEN + pdu)
+		return 0;
+	memcpy(rsp, adu, 4);			/* tid, protocol */
+	rsp[4] = (uint8_t)((pdu + 1) >> 8);
+	rsp[5] = (uint8_t)(pdu + 1);
+	rsp[6] = adu[6];			/* unit */
+	rsp[7] = 0x11;
+	rsp[8] = (uint8_t)(n + 2);		/* byte count */
+	rsp[9] = SERVER_ID;
+	rsp[10] = 0xFF;				/* running */
+	memcpy(rsp + 11, ident, n);
+	return MBAP_HEADER_LEN + pdu;
+}
+
+/* A read range must lie inside its table; holes read as 0. */
+static bool
+mb_engine_read_ok(uint8_t table, uint16_t addr, uint16_t qty)
+{
+	return (unsigned)addr + qty <= regmap_size[table];
+}
+
+/*
+ * A write range must fall on writable rows only and cover every 32-bit
+ * value it touches whole. Returns 0 or an exception code.
+ */
+static unsigned
+mb_engine_write_ok(struct mb_engine *e, uint8_t table, uint16_t addr,
+    uint16_t qty)
+{
+	unsigned a, end = (unsigned)addr + qty;
+	const struct reg_def *d;
+
+	if (end > regmap_size[table])
+		return MBX_ILLEGAL_ADDRESS;
+	for (a = addr; a < end; a++) {
+		d = e->row[table][a];
+		if (d == NULL || d->access != RA_RW)
+			return MBX_ILLEGAL_ADDRESS;
+		if ((d->type == RT_F32 || d->type == RT_I32 ||
+		    d->type == RT_U32) &&
+		    (((a - d->addr) % 2 == 0 && a + 1 >= end) ||
+		    ((a - d->addr) % 2 == 1 && a == addr)))
+			return MBX_ILLEGAL_ADDRESS;
+	}
+	return 0;
+}
+
+/* Register value i of a write request (FC 6, 16, 22, 23). */
+static uint16_t
+mb_engine_value(struct mb_engine *e, const struct mb_request *r, size_t i,
+    uint16_t addr)
+{
+	const uint8_t *v = r->values;
+	uint16_t cur, and, or;
+
+	if (r->fc == 0x16) {
+		cur = regmap_get_u16(e->rm, MT_HOLDING, addr);
+		and = (uint16_t)(v[0] << 8 | v[1]);
+		or = (uint16_t)(v[2] << 8 | v[3]);
+		return (uint16_t)((cur & and) | (or & ~and));
+	}
+	return (uint16_t)(v[2 * i] << 8 | v[2 * i + 1]);
+}
+
+/* Values a row accepts: its min..max, and finite floats. */
+static unsigned
+mb_engine_values_ok(struct mb_engine *e, const struct mb_request *r,
+    uint16_t addr, uint16_t qty)
+{
+	enum word_order wo = regmap_word_order(e->rm);
+	const struct reg_def *d;
+	uint16_t pair[2];
+	size_t i;
+
+	if (r->table != MT_HOLDING)
+		return 0;
+	for (i = 0; i < qty; i++) {
+		uint16_t a = (uint16_t)(addr + i), v = mb_engine_value(e, r, i, a);
+
+		d = e->row[MT_HOLDING][a];
+		if (d->type == RT_U16 && d->max > d->min &&
+		    (v < d->min || v > d->max))
+			return MBX_ILLEGAL_VALUE;
+		if (d->type == RT_F32 && (a - d->addr) % 2 == 0) {
+			pair[0] = v;
+			pair[1] = mb_engine_value(e, r, i + 1, (uint16_t)(a + 1));
+			if (!isfinite(wo_get_f32(wo, pair)))
+				return MBX_ILLEGAL_VALUE;
+		}
+	}
+	return 0;
+}
+
+size_t
+mb_engine_handle(struct mb_engine *e, const uint8_t *adu, size_t len,
+    bool read_only, uint8_t *rsp, size_t cap)
+{
+	struct mb_request r;
+	unsigned exc;
+	uint16_t waddr, wqty;
+	int parsed;
+
+	if (len < MBAP_HEADER_LEN + 1 || len > MBAP_MAX_ADU)
+		return 0;
+	e->st.requests++;
+	e->st.by_fc[adu[7] & 0x1f]++;
+	parsed = mbap_parse(adu, len, &r);
+	if (e->h.unit_allowed != NULL && !e->h.unit_allowed(e->arg, r.unit))
+		return mb_engine_exception(e, adu, MBX_GATEWAY_TARGET, rsp, cap);
+	if (parsed == MBX_ILLEGAL_FUNCTION)
+		return mb_engine_exception(e, adu, MBX_ILLEGAL_FUNCTION, rsp, cap);
+	if (read_only && r.write)
+		return mb_engine_exception(e, adu, MBX_ILLEGAL_FUNCTION, rsp, cap);
+	if (parsed != 0)
+		return mb_engine_exception(e, adu, (unsigned)parsed, rsp, cap);
+	if (e->h.refresh != NULL)
+		e->h.refresh(e->arg);
+	if (r.fc == 0x11)
+		return mb_engine_server_id(adu, rsp, cap);
+
+	waddr = r.fc == 0x17 ? r.waddr : r.addr;
+	wqty = r.fc == 0x17 ? r.wqty : r.qty;
+	if (r.read && !mb_engine_read_ok(r.table, r.addr, r.qty))
+		return mb_engine_exception(e, adu, MBX_ILLEGAL_ADDRESS, rsp, cap);
+	if (r.write) {
+		exc = mb_engine_write_ok(e, r.table, waddr, wqty);
+		if (exc == 0)
+			exc = mb_engine_values_ok(e, &r, waddr, wqty);
+		if (exc != 0)
+			return mb_engine_exception(e, adu, exc, rsp, cap);
+	}
+	if (modbus_reply(e->ctx, adu, (int)len, regmap_mapping(e->rm)) == -1) {
+		log_warn("modbus: reply to function 0x%02x failed", r.fc);
+		return mb_engine_exception(e, adu, MBX_DEVICE_FAILURE, rsp, cap);
+	}
+	len = mb_engine_collect(e, rsp, cap);
+	if (r.write && e->h.written != NULL)
+		e->h.written(e->arg, (enum mb_table)r.table, waddr, wqty);
+	return len;
+}

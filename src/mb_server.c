@@ -1,0 +1,389 @@
+/*
+ * mb_server.c: Modbus TCP clients in the event loop.
+ *
+ * Each client owns one bufferevent. Requests are framed by the MBAP
+ * length as bytes arrive; a client that stalls mid-frame only stalls
+ * itself. Responses go into the client's output buffer, so a slow reader
+ * costs memory (bounded: past MB_OUT_MAX it is dropped), never time.
+ */
+#include <sys/queue.h>
+#include <sys/socket.h>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <event2/buffer.h>
+#include <event2/bufferevent.h>
+#include <event2/event.h>
+#include <event2/listener.h>
+
+#include "log.h"
+#include "mb_engine.h"
+#include "mb_server.h"
+#include "mbap.h"
+
+#define MB_OUT_MAX	  (64u * 1024u)	/* unread responses before a drop */
+#define MB_WRITE_TMO_S	  10		/* responses pending this long: drop */
+#define MB_ACCEPT_PAUSE_MS 1000		/* after EMFILE */
+
+struct mb_client {
+	TAILQ_ENTRY(mb_client) entry;
+	struct mb_server *srv;
+	struct bufferevent *bev;
+	struct sockaddr_storage addr;
+	char peer[INET6_ADDRSTRLEN + 8];
+	bool read_only;
+	uint64_t requests;
+};
+TAILQ_HEAD(mb_clients, mb_client);
+
+struct mb_server {
+	struct event_base *base;
+	struct mb_engine *engine;
+	struct evconnlistener *lst;
+	struct event *resume_ev;
+	struct mb_clients clients;
+	unsigned n_clients;
+	unsigned max_clients;
+	unsigned idle_timeout_s;
+	struct acl allow, read_only;
+	uint16_t port;
+	struct mb_server_stats st;
+	struct log_ratelimit rl_refuse, rl_emfile;
+};
+
+static void mb_client_close(struct mb_client *c, const char *why);
+
+static void
+mb_peer_name(const struct sockaddr *sa, char *buf, size_t len)
+{
+	char host[INET6_ADDRSTRLEN] = "?";
+	unsigned port = 0;
+
+	if (sa->sa_family == AF_INET) {
+		const struct sockaddr_in *sin = (const void *)sa;
+
+		inet_ntop(AF_INET, &sin->sin_addr, host, sizeof(host));
+		port = ntohs(sin->sin_port);
+		snprintf(buf, len, "%s:%u", host, port);
+	} else if (sa->sa_family == AF_INET6) {
+		const struct sockaddr_in6 *sin6 = (const void *)sa;
+
+		inet_ntop(AF_INET6, &sin6->sin6_addr, host, sizeof(host));
+		port = ntohs(sin6->sin6_port);
+		snprintf(buf, len, "[%s]:%u", host, port);
+	} else
+		snprintf(buf, len, "?");
+}
+
+/* Frames and answers every whole request in the client's input. */
+static void
+mb_client_read_cb(struct bufferevent *bev, void *arg)
+{
+	struct mb_client *c = arg;
+	struct mb_server *s = c->srv;
+	struct evbuffer *in = bufferevent_get_input(bev);
+	struct evbuffer *out = bufferevent_get_output(bev);
+	uint8_t hdr[MBAP_HEADER_LEN], rsp[MBAP_MAX_ADU + 16];
+	const uint8_t *adu;
+	const char *why = NULL;
+	size_t adu_len, rlen;
+
+	for (;;) {
+		if (evbuffer_copyout(in, hdr, sizeof(hdr)) < (ssize_t)sizeof(hdr))
+			return;
+		/* The header alone tells the frame's length (or that the
+		   stream is not Modbus TCP). */
+		if (mbap_frame(hdr, sizeof(hdr), &adu_len, &why) == MBAP_BAD) {
+			s->st.closed_bad_frame++;
+			mb_client_close(c, why);
+			return;
+		}
+		if (evbuffer_get_length(in) < adu_len)
+			return;	/* the rest of this frame is still coming */
+		adu = evbuffer_pullup(in, (ssize_t)adu_len);
+		if (adu == NULL) {
+			mb_client_close(c, "out of memory");
+			return;
+		}
+		c->requests++;
+		rlen = mb_engine_handle(s->engine, adu, adu_len, c->read_only,
+		    rsp, sizeof(rsp));
+		evbuffer_drain(in, adu_len);
+		if (rlen > 0 && evbuffer_add(out, rsp, rlen) == -1) {
+			mb_client_close(c, "out of memory");
+			return;
+		}
+		if (evbuffer_get_length(out) > MB_OUT_MAX) {
+			s->st.closed_slow++;
+			mb_client_close(c, "does not read its responses");
+			return;
+		}
+	}
+}
+
+static void
+mb_client_event_cb(struct bufferevent *bev, short what, void *arg)
+{
+	struct mb_client *c = arg;
+	struct mb_server *s = c->srv;
+	char why[96];
+
+	(void)bev;
+	if (what & BEV_EVENT_EOF)
+		mb_client_close(c, "closed by the client");
+	else if ((what & BEV_EVENT_TIMEOUT) && (what & BEV_EVENT_READING)) {
+		s->st.closed_idle++;
+		snprintf(why, sizeof(why), "idle for %u s",
+		    s->idle_timeout_s);
+		mb_client_close(c, why);
+	} else if (what & BEV_EVENT_TIMEOUT) {
+		s->st.closed_slow++;
+		mb_client_close(c, "does not read its responses");
+	} else {
+		snprintf(why, sizeof(why), "%s",
+		    evutil_socket_error_to_string(EVUTIL_SOCKET_ERROR()));
+		mb_client_close(c, why);
+	}
+}
+
+static void
+mb_client_close(struct mb_client *c, const char *why)
+{
+	struct mb_server *s = c->srv;
+
+	log_info("modbus: client %s closed after %llu requests: %s", c->peer,
+	    (unsigned long long)c->requests, why);
+	TAILQ_REMOVE(&s->clients, c, entry);
+	s->n_clients--;
+	bufferevent_free(c->bev);
+	free(c);
+	if (s->lst != NULL && s->resume_ev != NULL &&
+	    !evtimer_pending(s->resume_ev, NULL))
+		evconnlistener_enable(s->lst);
+}
+
+static void
+mb_client_timeouts(struct mb_server *s, struct mb_client *c)
+{
+	struct timeval rd = {(time_t)s->idle_timeout_s, 0};
+	struct timeval wr = {MB_WRITE_TMO_S, 0};
+
+	bufferevent_set_timeouts(c->bev, &rd, &wr);
+}
+
+static void
+mb_accept_cb(struct evconnlistener *l, evutil_socket_t fd,
+    struct sockaddr *sa, int salen, void *arg)
+{
+	struct mb_server *s = arg;
+	struct mb_client *c;
+	char peer[INET6_ADDRSTRLEN + 8];
+	int one = 1;
+
+	(void)l;
+	mb_peer_name(sa, peer, sizeof(peer));
+	if (s->allow.n > 0 && !acl_match(&s->allow, sa)) {
+		s->st.refused_acl++;
+		log_limited(&s->rl_refuse, LOG_LVL_WARN, "modbus: refused %s: "
+		    "not in modbus.allow", peer);
+		evutil_closesocket(fd);
+		return;
+	}
+	if (s->n_clients >= s->max_clients) {
+		s->st.refused_full++;
+		log_limited(&s->rl_refuse, LOG_LVL_WARN, "modbus: refused %s: "
+		    "%u clients connected (modbus.max_clients)", peer,
+		    s->n_clients);
+		evutil_closesocket(fd);
+		return;
+	}
+	c = calloc(1, sizeof(*c));
+	if (c == NULL) {
+		evutil_closesocket(fd);
+		return;
+	}
+	c->srv = s;
+	memcpy(&c->addr, sa, (size_t)salen < sizeof(c->addr) ? (size_t)salen :
+	    sizeof(c->addr));
+	snprintf(c->peer, sizeof(c->peer), "%s", peer);
+	c->read_only = s->read_only.n > 0 && acl_match(&s->read_only, sa);
+	setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
+	setsockopt(fd, SOL_SOCKET, SO_KEEPALIVE, &one, sizeof(one));
+	c->bev = bufferevent_socket_new(s->base, fd, BEV_OPT_CLOSE_ON_FREE);
+	if (c->bev == NULL) {
+		evutil_closesocket(fd);
+		free(c);
+		return;
+	}
+	bufferevent_setcb(c->bev, mb_client_read_cb, NULL, mb_client_event_cb,
+	    c);
+	mb_client_timeouts(s, c);
+	bufferevent_enable(c->bev, EV_READ | EV_WRITE);
+	TAILQ_INSERT_TAIL(&s->clients, c, entry);
+	s->n_clients++;
+	s->st.accepted++;
+	log_info("modbus: client %s connected%s (%u of %u)", peer,
+	    c->read_only ? " read-only" : "", s->n_clients, s->max_clients);
+}
+
+static void
+mb_resume_cb(evutil_socket_t fd, short what, void *arg)
+{
+	struct mb_server *s = arg;
+
+	(void)fd;
+	(void)what;
+	evconnlistener_enable(s->lst);
+}
+
+/* accept() failed: out of descriptors pauses accepting for a while. */
+static void
+mb_accept_error_cb(struct evconnlistener *l, void *arg)
+{
+	struct mb_server *s = arg;
+	int err = EVUTIL_SOCKET_ERROR();
+	struct timeval tv = {MB_ACCEPT_PAUSE_MS / 1000,
+	    (MB_ACCEPT_PAUSE_MS % 1000) * 1000};
+
+	if (err == EMFILE || err == ENFILE || err == ENOBUFS || err == ENOMEM) {
+		s->st.accept_paused++;
+		log_limited(&s->rl_emfile, LOG_LVL_WARN, "modbus: accept: %s; "
+		    "pausing new connections for %d ms",
+		    evutil_socket_error_to_string(err), MB_ACCEPT_PAUSE_MS);
+		evconnlistener_disable(l);
+		evtimer_add(s->resume_ev, &tv);
+	} else
+		log_warnx("modbus: accept: %s",
+		    evutil_socket_error_to_string(err));
+}
+
+static void
+mb_server_set_opts(struct mb_server *s, const struct mb_server_opts *o)
+{
+	s->max_clients = o->max_clients > 0 ? o->max_clients : 16;
+	s->idle_timeout_s = o->idle_timeout_s > 0 ? o->idle_timeout_s : 60;
+	s->allow = o->allow != NULL ? *o->allow : (struct acl){0};
+	s->read_only = o->read_only != NULL ? *o->read_only : (struct acl){0};
+}
+
+struct mb_server *
+mb_server_new(struct event_base *base, struct mb_engine *engine,
+    const struct mb_server_opts *o)
+{
+	struct sockaddr_storage ss;
+	struct sockaddr_in *sin = (struct sockaddr_in *)&ss;
+	struct sockaddr_in6 *sin6 = (struct sockaddr_in6 *)&ss;
+	socklen_t slen;
+	struct mb_server *s;
+
+	s = calloc(1, sizeof(*s));
+	if (s == NULL)
+		return NULL;
+	s->base = base;
+	s->engine = engine;
+	TAILQ_INIT(&s->clients);
+	mb_server_set_opts(s, o);
+	s->rl_refuse.interval_ms = 10000;
+	s->rl_emfile.interval_ms = 10000;
+	memset(&ss, 0, sizeof(ss));
+	if (inet_pton(AF_INET, o->listen, &sin->sin_addr) == 1) {
+		sin->sin_family = AF_INET;
+		sin->sin_port = htons(o->port);
+		slen = sizeof(*sin);
+	} else if (inet_pton(AF_INET6, o->listen, &sin6->sin6_addr) == 1) {
+		sin6->sin6_family = AF_INET6;
+		sin6->sin6_port = htons(o->port);
+		slen = sizeof(*sin6);
+	} else {
+		log_warnx("modbus: bad listen address %s", o->listen);
+		free(s);
+		return NULL;
+	}
+	s->resume_ev = evtimer_new(base, mb_resume_cb, s);
+	s->lst = evconnlistener_new_bind(base, mb_accept_cb, s,
+	    LEV_OPT_CLOSE_ON_FREE | LEV_OPT_REUSEABLE | LEV_OPT_CLOSE_ON_EXEC,
+	    64, (struct sockaddr *)&ss, (int)slen);
+	if (s->lst == NULL || s->resume_ev == NULL) {
+		log_warn("modbus: cannot listen on %s port %u", o->listen,
+		    o->port);
+		mb_server_free(s);
+		return NULL;
+	}
+	evconnlistener_set_error_cb(s->lst, mb_accept_error_cb);
+	slen = sizeof(ss);
+	getsockname(evconnlistener_get_fd(s->lst), (struct sockaddr *)&ss,
+	    &slen);
+	s->port = ntohs(ss.ss_family == AF_INET6 ? sin6->sin6_port :
+	    sin->sin_port);
+	log_notice("modbus: listening on %s port %u", o->listen, s->port);
+	return s;
+}
+
+void
+mb_server_free(struct mb_server *s)
+{
+	struct mb_client *c;
+
+	if (s == NULL)
+		return;
+	while ((c = TAILQ_FIRST(&s->clients)) != NULL)
+		mb_client_close(c, "bridge stopping");
+	if (s->lst != NULL)
+		evconnlistener_free(s->lst);
+	if (s->resume_ev != NULL)
+		event_free(s->resume_ev);
+	free(s);
+}
+
+void
+mb_server_stop_accepting(struct mb_server *s)
+{
+	if (s->lst != NULL) {
+		evconnlistener_free(s->lst);
+		s->lst = NULL;
+	}
+}
+
+void
+mb_server_reconfigure(struct mb_server *s, const struct mb_server_opts *o)
+{
+	struct mb_client *c, *next;
+
+	mb_server_set_opts(s, o);
+	for (c = TAILQ_FIRST(&s->clients); c != NULL; c = next) {
+		next = TAILQ_NEXT(c, entry);
+		if (s->allow.n > 0 &&
+		    !acl_match(&s->allow, (struct sockaddr *)&c->addr)) {
+			mb_client_close(c, "no longer in modbus.allow");
+			continue;
+		}
+		c->read_only = s->read_only.n > 0 &&
+		    acl_match(&s->read_only, (struct sockaddr *)&c->addr);
+		mb_client_timeouts(s, c);
+	}
+}
+
+uint16_t
+mb_server_port(const struct mb_server *s)
+{
+	return s->port;
+}
+
+unsigned
+mb_server_clients(const struct mb_server *s)
+{
+	return s->n_clients;
+}
+
+const struct mb_server_stats *
+mb_server_stats(const struct mb_server *s)
+{
+	return &s->st;
+}

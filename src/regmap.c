@@ -1,0 +1,512 @@
+/*
+ * regmap.c: the register map's engine. It fills a libmodbus mapping from
+ * the table's rows: feed rows from a snapshot, status rows from the
+ * bridge's counters, validity bits from which fields are present and
+ * whether the feed is fresh. Modules that own a block (mailbox, feed
+ * control) write it through the put/get helpers here, so that every
+ * 32-bit value honours modbus.float_word_order.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <modbus.h>
+
+#include "feed.h"
+#include "regmap.h"
+
+struct regmap {
+	modbus_mapping_t *mb;
+	enum word_order wo;
+	uint64_t valid;		/* feed fields present in the last frame */
+	bool fresh;
+};
+
+const char *
+regmap_table_name(enum mb_table t)
+{
+	switch (t) {
+	case MT_COIL:
+		return "coil";
+	case MT_DISCRETE:
+		return "discrete";
+	case MT_INPUT:
+		return "input";
+	case MT_HOLDING:
+		return "holding";
+	case MT__COUNT:
+		break;
+	}
+	return "?";
+}
+
+unsigned
+reg_def_regs(const struct reg_def *d)
+{
+	switch (d->type) {
+	case RT_BOOL:
+	case RT_U16:
+	case RT_I16:
+		return d->count;
+	case RT_U32:
+	case RT_I32:
+	case RT_F32:
+		return 2u * d->count;
+	case RT_STR:
+		return (d->count + 1u) / 2u;
+	}
+	return 0;
+}
+
+const struct reg_def *
+regmap_find(const char *name)
+{
+	size_t i;
+
+	for (i = 0; i < regmap_rows_len; i++)
+		if (strcmp(regmap_rows[i].name, name) == 0)
+			return &regmap_rows[i];
+	return NULL;
+}
+
+const struct reg_def *
+regmap_at(enum mb_table t, uint16_t addr)
+{
+	size_t i;
+
+	for (i = 0; i < regmap_rows_len; i++) {
+		const struct reg_def *d = &regmap_rows[i];
+
+		if (d->table == t && addr >= d->addr &&
+		    addr < d->addr + reg_def_regs(d))
+			return d;
+	}
+	return NULL;
+}
+
+struct regmap *
+regmap_new(enum word_order wo)
+{
+	struct regmap *rm = calloc(1, sizeof(*rm));
+
+	if (rm == NULL)
+		return NULL;
+	rm->mb = modbus_mapping_new_start_address(0, regmap_size[MT_COIL], 0,
+	    regmap_size[MT_DISCRETE], 0, regmap_size[MT_HOLDING], 0,
+	    regmap_size[MT_INPUT]);
+	if (rm->mb == NULL) {
+		free(rm);
+		return NULL;
+	}
+	rm->wo = wo;
+	return rm;
+}
+
+void
+regmap_free(struct regmap *rm)
+{
+	if (rm == NULL)
+		return;
+	modbus_mapping_free(rm->mb);
+	free(rm);
+}
+
+modbus_mapping_t *
+regmap_mapping(struct regmap *rm)
+{
+	return rm->mb;
+}
+
+enum word_order
+regmap_word_order(const struct regmap *rm)
+{
+	return rm->wo;
+}
+
+void
+regmap_set_word_order(struct regmap *rm, enum word_order wo)
+{
+	rm->wo = wo;
+}
+
+/* The 16-bit registers of a table, or NULL for bit tables. */
+static uint16_t *
+regmap_regs(struct regmap *rm, enum mb_table t)
+{
+	if (t == MT_INPUT)
+		return rm->mb->tab_input_registers;
+	if (t == MT_HOLDING)
+		return rm->mb->tab_registers;
+	return NULL;
+}
+
+static uint8_t *
+regmap_bits(struct regmap *rm, enum mb_table t)
+{
+	if (t == MT_COIL)
+		return rm->mb->tab_bits;
+	if (t == MT_DISCRETE)
+		return rm->mb->tab_input_bits;
+	return NULL;
+}
+
+static uint16_t
+bswap16(uint16_t v)
+{
+	return (uint16_t)((v << 8) | (v >> 8));
+}
+
+void
+wo_put32(enum word_order wo, uint32_t v, uint16_t *dst)
+{
+	uint16_t hi = (uint16_t)(v >> 16), lo = (uint16_t)v;
+
+	/* A is the most significant byte; registers go out high byte first. */
+	switch (wo) {
+	case WO_ABCD:
+		dst[0] = hi;
+		dst[1] = lo;
+		break;
+	case WO_CDAB:
+		dst[0] = lo;
+		dst[1] = hi;
+		break;
+	case WO_BADC:
+		dst[0] = bswap16(hi);
+		dst[1] = bswap16(lo);
+		break;
+	case WO_DCBA:
+		dst[0] = bswap16(lo);
+		dst[1] = bswap16(hi);
+		break;
+	}
+}
+
+uint32_t
+wo_get32(enum word_order wo, const uint16_t *src)
+{
+	float f;
+	uint32_t v;
+
+	/* libmodbus' getters are right on every host (its setters in 3.1.6
+	   are not on little-endian ones, upstream issues 611 and 807). */
+	switch (wo) {
+	case WO_CDAB:
+		f = modbus_get_float_cdab(src);
+		break;
+	case WO_BADC:
+		f = modbus_get_float_badc(src);
+		break;
+	case WO_DCBA:
+		f = modbus_get_float_dcba(src);
+		break;
+	case WO_ABCD:
+	default:
+		f = modbus_get_float_abcd(src);
+		break;
+	}
+	memcpy(&v, &f, sizeof(v));
+	return v;
+}
+
+void
+wo_put_f32(enum word_order wo, float f, uint16_t *dst)
+{
+	uint32_t v;
+
+	memcpy(&v, &f, sizeof(v));
+	wo_put32(wo, v, dst);
+}
+
+float
+wo_get_f32(enum word_order wo, const uint16_t *src)
+{
+	uint32_t v = wo_get32(wo, src);
+	float f;
+
+	memcpy(&f, &v, sizeof(f));
+	return f;
+}
+
+/* double -> int32 with rounding and saturation (milli mirrors). */
+int32_t
+regmap_clamp_i32(double d)
+{
+	if (!isfinite(d))
+		return 0;
+	if (d >= 2147483647.0)
+		return INT32_MAX;
+	if (d <= -2147483648.0)
+		return INT32_MIN;
+	return (int32_t)lround(d);
+}
+
+void
+regmap_put_u16(struct regmap *rm, enum mb_table t, uint16_t addr, uint16_t v)
+{
+	uint16_t *r = regmap_regs(rm, t);
+	uint8_t *b = regmap_bits(rm, t);
+
+	if (addr >= regmap_size[t])
+		return;
+	if (r != NULL)
+		r[addr] = v;
+	else if (b != NULL)
+		b[addr] = v != 0;
+}
+
+uint16_t
+regmap_get_u16(struct regmap *rm, enum mb_table t, uint16_t addr)
+{
+	uint16_t *r = regmap_regs(rm, t);
+	uint8_t *b = regmap_bits(rm, t);
+
+	if (addr >= regmap_size[t])
+		return 0;
+	if (r != NULL)
+		return r[addr];
+	return b != NULL ? b[addr] : 0;
+}
+
+void
+regmap_put_u32(struct regmap *rm, enum mb_table t, uint16_t addr, uint32_t v)
+{
+	uint16_t *r = regmap_regs(rm, t);
+
+	if (r != NULL && addr + 1u < regmap_size[t])
+		wo_put32(rm->wo, v, &r[addr]);
+}
+
+uint32_t
+regmap_get_u32(struct regmap *rm, enum mb_table t, uint16_t addr)
+{
+	uint16_t *r = regmap_regs(rm, t);
+
+	if (r == NULL || addr + 1u >= regmap_size[t])
+		return 0;
+	return wo_get32(rm->wo, &r[addr]);
+}
+
+void
+regmap_put_f32(struct regmap *rm, enum mb_table t, uint16_t addr, double v)
+{
+	uint16_t *r = regmap_regs(rm, t);
+
+	if (r != NULL && addr + 1u < regmap_size[t])
+		wo_put_f32(rm->wo, (float)v, &r[addr]);
+}
+
+double
+regmap_get_f32(struct regmap *rm, enum mb_table t, uint16_t addr)
+{
+	uint16_t *r = regmap_regs(rm, t);
+
+	if (r == NULL || addr + 1u >= regmap_size[t])
+		return 0.0;
+	return (double)wo_get_f32(rm->wo, &r[addr]);
+}
+
+void
+regmap_put_str(struct regmap *rm, enum mb_table t, uint16_t addr,
+    uint16_t nregs, const char *s, size_t len)
+{
+	uint16_t *r = regmap_regs(rm, t);
+	size_t i;
+
+	if (r == NULL || addr + (size_t)nregs > regmap_size[t])
+		return;
+	for (i = 0; i < nregs; i++) {
+		uint8_t hi = 2 * i < len ? (uint8_t)s[2 * i] : 0;
+		uint8_t lo = 2 * i + 1 < len ? (uint8_t)s[2 * i + 1] : 0;
+
+		r[addr + i] = (uint16_t)(hi << 8 | lo);
+	}
+}
+
+size_t
+regmap_get_str(struct regmap *rm, enum mb_table t, uint16_t addr,
+    uint16_t nregs, char *out, size_t outlen)
+{
+	uint16_t *r = regmap_regs(rm, t);
+	size_t i, n = 0;
+
+	if (outlen == 0)
+		return 0;
+	if (r != NULL && addr + (size_t)nregs <= regmap_size[t])
+		for (i = 0; i < nregs && n + 2 < outlen; i++) {
+			char hi = (char)(r[addr + i] >> 8);
+			char lo = (char)(r[addr + i] & 0xff);
+
+			if (hi == '\0')
+				break;
+			out[n++] = hi;
+			if (lo == '\0')
+				break;
+			out[n++] = lo;
+		}
+	out[n] = '\0';
+	return n;
+}
+
+/* Reads value i of a row's source as a double. */
+static double
+regmap_src_value(const struct reg_def *d, const void *src, unsigned i)
+{
+	const char *p = (const char *)src + d->off;
+
+	switch (d->vkind) {
+	case VK_F64:
+		return ((const double *)(const void *)p)[i];
+	case VK_I32:
+		return ((const int32_t *)(const void *)p)[i];
+	case VK_U8:
+		return ((const uint8_t *)p)[i];
+	case VK_U32:
+		return ((const uint32_t *)(const void *)p)[i];
+	case VK_I16:
+		return ((const int16_t *)(const void *)p)[i];
+	case VK_U16:
+		return ((const uint16_t *)(const void *)p)[i];
+	default:
+		return 0.0;
+	}
+}
+
+/* Writes value v as value i of row d, in the row's type. */
+static void
+regmap_put_value(struct regmap *rm, const struct reg_def *d, unsigned i,
+    double v)
+{
+	uint16_t a;
+
+	switch (d->type) {
+	case RT_BOOL:
+	case RT_U16:
+		a = (uint16_t)(d->addr + i);
+		regmap_put_u16(rm, d->table, a, d->type == RT_BOOL ? v != 0.0 :
+		    (uint16_t)(v < 0 ? 0 : v > 65535 ? 65535 : v));
+		break;
+	case RT_I16:
+		a = (uint16_t)(d->addr + i);
+		regmap_put_u16(rm, d->table, a, (uint16_t)(int16_t)(v < -32768 ?
+		    -32768 : v > 32767 ? 32767 : v));
+		break;
+	case RT_U32:
+		a = (uint16_t)(d->addr + 2 * i);
+		regmap_put_u32(rm, d->table, a, v <= 0 ? 0 : v >= 4294967295.0 ?
+		    UINT32_MAX : (uint32_t)v);
+		break;
+	case RT_I32:
+		a = (uint16_t)(d->addr + 2 * i);
+		regmap_put_u32(rm, d->table, a,
+		    (uint32_t)regmap_clamp_i32(v * d->scale));
+		break;
+	case RT_F32:
+		a = (uint16_t)(d->addr + 2 * i);
+		regmap_put_f32(rm, d->table, a, v * d->scale);
+		break;
+	case RT_STR:
+		break;
+	}
+}
+
+/* Values a feed row may take from the frame (arrays may be shorter). */
+static unsigned
+regmap_feed_avail(const struct reg_def *d, const struct feed_snapshot *s)
+{
+	const struct feed_field_def *f = &feed_fields[d->field];
+
+	if ((f->kind == FK_F64_ARRAY || f->kind == FK_U8_ARRAY) &&
+	    f->offset == d->off)
+		return s->n[d->field] < d->count ? s->n[d->field] : d->count;
+	return d->count;
+}
+
+/* Fills one row from its source; zeros when the source is absent. */
+static void
+regmap_fill_row(struct regmap *rm, const struct reg_def *d, const void *src,
+    unsigned avail)
+{
+	unsigned i;
+
+	if (d->type == RT_STR) {
+		const char *p = src != NULL ? (const char *)src + d->off : "";
+
+		regmap_put_str(rm, d->table, d->addr,
+		    (uint16_t)reg_def_regs(d), p, strnlen(p, d->count));
+		return;
+	}
+	for (i = 0; i < d->count; i++)
+		regmap_put_value(rm, d, i,
+		    src != NULL && i < avail ? regmap_src_value(d, src, i) : 0.0);
+}
+
+/* Writes the validity rows from rm->valid and rm->fresh. */
+static void
+regmap_fill_valid(struct regmap *rm)
+{
+	uint64_t v = rm->fresh ? rm->valid : 0;
+	unsigned i;
+
+	for (i = 0; i < FF_COUNT; i++)
+		regmap_put_u16(rm, MT_DISCRETE, (uint16_t)(DI_VALID + i),
+		    (v >> i) & 1u);
+	for (i = 0; i < 4; i++)
+		regmap_put_u16(rm, MT_INPUT, (uint16_t)(IR_VALID + i),
+		    (uint16_t)(v >> (16 * i)));
+}
+
+void
+regmap_apply_feed(struct regmap *rm, const struct feed_snapshot *s)
+{
+	size_t i;
+
+	rm->valid = s->present;
+	for (i = 0; i < regmap_rows_len; i++) {
+		const struct reg_def *d = &regmap_rows[i];
+
+		if (d->src != RS_FEED)
+			continue;
+		if (feed_has(s, (enum feed_field)d->field))
+			regmap_fill_row(rm, d, s, regmap_feed_avail(d, s));
+		else
+			regmap_fill_row(rm, d, NULL, 0); /* switched off: 0 */
+	}
+	regmap_fill_valid(rm);
+}
+
+void
+regmap_set_fresh(struct regmap *rm, bool fresh)
+{
+	rm->fresh = fresh;
+	regmap_fill_valid(rm);
+}
+
+bool
+regmap_field_valid(const struct regmap *rm, int field)
+{
+	return field >= 0 && rm->fresh && ((rm->valid >> field) & 1u);
+}
+
+void
+regmap_apply_status(struct regmap *rm, const struct bridge_status *st)
+{
+	size_t i;
+
+	for (i = 0; i < regmap_rows_len; i++) {
+		const struct reg_def *d = &regmap_rows[i];
+
+		if (d->src == RS_STATUS)
+			regmap_fill_row(rm, d, st, d->count);
+	}
+}
+
+void
+regmap_restore_row(struct regmap *rm, const struct reg_def *d,
+    const struct feed_snapshot *s)
+{
+	if (s != NULL && feed_has(s, (enum feed_field)d->field))
+		regmap_fill_row(rm, d, s, regmap_feed_avail(d, s));
+	else
+		regmap_fill_row(rm, d, NULL, 0);
+}

@@ -1,0 +1,574 @@
+/*
+ * regmap_table.c: the register map, one row per named value. Adding a
+ * register is adding a row here; the code, --print-map and docs/ follow.
+ * Addresses never move: new rows go into the free space of their block.
+ *
+ * Blocks (0-based):
+ *   coils      0 cabinet DO, 256 tool DO, 300 actions, 320 safety,
+ *              400/600/700 Modbus/PROFINET/EtherNet-IP DO
+ *   discrete   0 cabinet DI, 256 tool DI/keys/relays, 300 status bits,
+ *              320 action failed, 400/600/700 fieldbus DI, 800 extio,
+ *              1000 feed field validity, 1100 homed/drag limits
+ *   input      0 bridge, 100 robot scalars, 200 poses (f32), 300 poses
+ *              (milli), 400 monitor (f32), 600 monitor (milli), 800
+ *              torque sensor, 900 extio, 2000 analog IO, 3200 fieldbus
+ *              analog, 6400 action errors, 7000 mailbox, 9200 raw
+ *   holding    0 mailbox, 200 raw, 1000 analog outputs, 4000 feed
+ *              control, 4100 safety
+ */
+#include <stddef.h>
+#include <string.h>
+
+#include "feed.h"
+#include "regmap.h"
+
+#define FOFF(m) ((uint16_t)offsetof(struct feed_snapshot, m))
+#define SOFF(m) ((uint16_t)offsetof(struct bridge_status, m))
+
+/* A value from the feed. */
+#define FEED(n, t, a, ty, c, u, f, key, m, vk, sc, d)                          \
+	{n, t, a, ty, c, u, RA_R, key, d, RS_FEED, f, FOFF(m), vk, sc,         \
+	    RW_NONE, 0, NULL, 0, 0}
+/* A float in two registers and its int32 milli-unit mirror. */
+#define FEED_F32(n, a, c, u, f, key, m, d)                                     \
+	FEED(n, MT_INPUT, a, RT_F32, c, u, f, key, m, VK_F64, 1, d)
+#define FEED_MILLI(n, a, c, u, f, key, m, d)                                   \
+	FEED(n, MT_INPUT, a, RT_I32, c, u, f, key, m, VK_F64, 1000, d)
+/* A bridge value. */
+#define STAT(n, t, a, ty, c, u, m, vk, d)                                      \
+	{n, t, a, ty, c, u, RA_R, "bridge", d, RS_STATUS, -1, SOFF(m), vk, 1,  \
+	    RW_NONE, 0, NULL, 0, 0}
+/* A block written by the module that owns it. */
+#define BLOCK(n, t, a, ty, c, u, acc, wr, d)                                   \
+	{n, t, a, ty, c, u, acc, "bridge", d, RS_NONE, -1, 0, 0, 1, wr, 0,     \
+	    NULL, 0, 0}
+/* A digital output: reads the feed, a write sends set_digital_output. */
+#define DOUT(n, a, c, f, key, m, iotype, d)                                    \
+	{n, MT_COIL, a, RT_BOOL, c, "", RA_RW, key, d, RS_FEED, f, FOFF(m),    \
+	    VK_U8, 1, RW_DOUT, iotype, "set_digital_output", 0, 1}
+/* An analog output: reads the feed, a write sends set_analog_output. */
+#define AOUT(n, a, ty, sc, c, f, key, m, iotype, d)                            \
+	{n, MT_HOLDING, a, ty, c, "", RA_RW, key, d, RS_FEED, f, FOFF(m),      \
+	    VK_F64, sc, RW_AOUT, iotype, "set_analog_output", 0, 0}
+/* A one-shot command coil. */
+#define ACTION(n, a, cmdname, d)                                               \
+	{n, MT_COIL, a, RT_BOOL, 1, "", RA_RW, cmdname, d, RS_NONE, -1, 0, 0,  \
+	    1, RW_ACTION, 0, cmdname, 0, 1}
+
+#define FS(f) FF_##f
+
+const struct reg_def regmap_rows[] = {
+	/* Coils: outputs you can write, and one-shot actions. */
+	DOUT("robot.dout", CO_DOUT, 256, FS(DOUT), "dout", dout, 0,
+	    "Cabinet digital outputs DO1..; a write sends set_digital_output "
+	    "type 0, a read shows what the feed reports"),
+	DOUT("robot.tio_dout", CO_TIO_DOUT, 8, FS(TIO_DOUT), "tio_dout",
+	    tio_dout, 1, "Tool digital outputs; set_digital_output type 1"),
+	ACTION("action.power_on", CO_ACTION + 0, "power_on",
+	    "Write 1: power the arm on; reads 1 until the controller answered"),
+	ACTION("action.power_off", CO_ACTION + 1, "power_off",
+	    "Write 1: power the arm off"),
+	ACTION("action.enable_robot", CO_ACTION + 2, "enable_robot",
+	    "Write 1: enable the servo drives"),
+	ACTION("action.disable_robot", CO_ACTION + 3, "disable_robot",
+	    "Write 1: disable the servo drives"),
+	ACTION("action.play_program", CO_ACTION + 4, "play_program",
+	    "Write 1: run the loaded program (motion: arming rules apply)"),
+	ACTION("action.pause_program", CO_ACTION + 5, "pause_program",
+	    "Write 1: pause the program; sent at once, ahead of the queue"),
+	ACTION("action.resume_program", CO_ACTION + 6, "resume_program",
+	    "Write 1: resume the paused program (motion: arming rules apply)"),
+	ACTION("action.stop_program", CO_ACTION + 7, "stop_program",
+	    "Write 1: stop the program and any motion; sent at once"),
+	ACTION("action.clear_error", CO_ACTION + 8, "clear_error",
+	    "Write 1: clear a protective stop after a collision"),
+	{"safety.arm", MT_COIL, CO_ARM, RT_BOOL, 1, "", RA_RW, "bridge",
+	    "Motion enable when safety.require_arm is set; 1 -> 0 stops motion",
+	    RS_NONE, -1, 0, 0, 1, RW_ARM, 0, NULL, 0, 1},
+	{"safety.fault_reset", MT_COIL, CO_FAULT_RESET, RT_BOOL, 1, "", RA_RW,
+	    "bridge", "Write 1: clear a latched heartbeat fault (the heartbeat "
+	    "must be alive); reads 0", RS_NONE, -1, 0, 0, 1, RW_FAULT_RESET, 0,
+	    NULL, 0, 1},
+	DOUT("robot.mb_slave_dout", 400, 128, FS(MB_SLAVE_DOUT), "mb_slave_dout",
+	    mb_slave_dout, 4, "Modbus slave IO outputs; set_digital_output "
+	    "type 4"),
+	DOUT("robot.pn_dev_dout", 600, 64, FS(PN_DEV_DOUT), "pn_dev_dout",
+	    pn_dev_dout, 5, "PROFINET device outputs; set_digital_output "
+	    "type 5"),
+	DOUT("robot.eip_adpt_dout", 700, 64, FS(EIP_ADPT_DOUT), "eip_adpt_dout",
+	    eip_adpt_dout, 6, "EtherNet/IP adapter outputs; set_digital_output "
+	    "type 6"),
+
+	/* Discrete inputs: inputs and status bits. */
+	FEED("robot.din", MT_DISCRETE, 0, RT_BOOL, 256, "", FS(DIN), "din", din,
+	    VK_U8, 1, "Cabinet digital inputs DI1.. (135 or 199 on real "
+	    "cabinets; the rest read 0)"),
+	FEED("robot.tio_din", MT_DISCRETE, 256, RT_BOOL, 8, "", FS(TIO_DIN),
+	    "tio_din", tio_din, VK_U8, 1, "Tool digital inputs"),
+	FEED("robot.tio_key", MT_DISCRETE, 264, RT_BOOL, 3, "", FS(TIO_KEY),
+	    "tio_key", tio_key, VK_U8, 1, "Tool buttons"),
+	FEED("robot.relay_io", MT_DISCRETE, 272, RT_BOOL, 2, "", FS(RELAY_IO),
+	    "relay_io", relay_io, VK_U8, 1, "Cabinet relay states"),
+	STAT("bridge.cmd_link_up", MT_DISCRETE, 300, RT_BOOL, 1, "", cmd_link_up,
+	    VK_U16, "Command link (port 10001) up"),
+	STAT("bridge.feed_link_up", MT_DISCRETE, 301, RT_BOOL, 1, "",
+	    feed_link_up, VK_U16, "Feed link (port 10000) up"),
+	STAT("bridge.feed_is_fresh", MT_DISCRETE, 302, RT_BOOL, 1, "", feed_fresh,
+	    VK_U16, "A feed frame arrived within robot.feed_stale_ms"),
+	FEED("robot.powered_on", MT_DISCRETE, 303, RT_BOOL, 1, "",
+	    FS(POWERED_ON), "powered_on", powered_on, VK_I32, 1, "Arm power on"),
+	FEED("robot.enabled", MT_DISCRETE, 304, RT_BOOL, 1, "", FS(ENABLED),
+	    "enabled", enabled, VK_U8, 1, "Servo drives enabled"),
+	FEED("robot.paused", MT_DISCRETE, 305, RT_BOOL, 1, "", FS(PAUSED),
+	    "paused", paused, VK_U8, 1, "Program paused"),
+	FEED("robot.inpos", MT_DISCRETE, 306, RT_BOOL, 1, "", FS(INPOS), "inpos",
+	    inpos, VK_U8, 1, "In position: no motion running"),
+	FEED("robot.emergency_stop", MT_DISCRETE, 307, RT_BOOL, 1, "",
+	    FS(EMERGENCY_STOP), "emergency_stop", emergency_stop, VK_I32, 1,
+	    "Emergency stop pressed"),
+	FEED("robot.protective_stop", MT_DISCRETE, 308, RT_BOOL, 1, "",
+	    FS(PROTECTIVE_STOP), "protective_stop", protective_stop, VK_I32, 1,
+	    "Protective stop (collision)"),
+	FEED("robot.on_soft_limit", MT_DISCRETE, 309, RT_BOOL, 1, "",
+	    FS(ON_SOFT_LIMIT), "on_soft_limit", on_soft_limit, VK_I32, 1,
+	    "A joint is at its soft limit"),
+	FEED("robot.drag_status", MT_DISCRETE, 310, RT_BOOL, 1, "",
+	    FS(DRAG_STATUS), "drag_status", drag_status, VK_U8, 1,
+	    "Hand-guiding (drag) mode"),
+	STAT("safety.hb_fault", MT_DISCRETE, 311, RT_BOOL, 1, "", hb_fault,
+	    VK_U16, "Heartbeat fault latched: motion refused until reset"),
+	STAT("safety.armed", MT_DISCRETE, 312, RT_BOOL, 1, "", armed, VK_U16,
+	    "Motion allowed by the arming rules"),
+	STAT("robot.error", MT_DISCRETE, 313, RT_BOOL, 1, "", robot_error,
+	    VK_U16, "The feed reports a controller error (errcode != 0)"),
+	BLOCK("cmd.running", MT_DISCRETE, DI_CMD_BUSY, RT_BOOL, 1, "", RA_R, RW_NONE,
+	    "A mailbox command is running (busy or moving)"),
+	BLOCK("action.failed", MT_DISCRETE, DI_ACTION_FAILED, RT_BOOL, N_ACTIONS,
+	    "", RA_R, RW_NONE, "Per action coil (same order): the last one "
+	    "failed; see action.error"),
+	FEED("robot.mb_slave_din", MT_DISCRETE, 400, RT_BOOL, 128, "",
+	    FS(MB_SLAVE_DIN), "mb_slave_din", mb_slave_din, VK_U8, 1,
+	    "Modbus slave IO inputs"),
+	FEED("robot.pn_dev_din", MT_DISCRETE, 600, RT_BOOL, 64, "",
+	    FS(PN_DEV_DIN), "pn_dev_din", pn_dev_din, VK_U8, 1,
+	    "PROFINET device inputs"),
+	FEED("robot.eip_adpt_din", MT_DISCRETE, 700, RT_BOOL, 64, "",
+	    FS(EIP_ADPT_DIN), "eip_adpt_din", eip_adpt_din, VK_U8, 1,
+	    "EtherNet/IP adapter inputs"),
+	FEED("robot.extio.di", MT_DISCRETE, 800, RT_BOOL, 64, "", FS(EXTIO),
+	    "extio.status[0]", extio.di, VK_U8, 1, "Extended IO inputs"),
+	FEED("robot.extio.do", MT_DISCRETE, 900, RT_BOOL, 64, "", FS(EXTIO),
+	    "extio.status[1]", extio.dout, VK_U8, 1, "Extended IO outputs"),
+	{"valid", MT_DISCRETE, DI_VALID, RT_BOOL, FF_COUNT, "", RA_R, "bridge",
+	    "Validity of each feed field (bit = field number, see the field "
+	    "list); 0 when absent from the feed or the feed is stale",
+	    RS_VALID, -1, 0, 0, 1, RW_NONE, 0, NULL, 0, 0},
+	FEED("robot.homed", MT_DISCRETE, 1100, RT_BOOL, 9, "", FS(HOMED),
+	    "homed", homed, VK_U8, 1, "Home state per joint (deprecated by "
+	    "JAKA)"),
+	FEED("robot.drag_near_limit", MT_DISCRETE, 1120, RT_BOOL, 6, "",
+	    FS(DRAG_NEAR_LIMIT), "drag_near_limit", drag_near_limit, VK_U8, 1,
+	    "Joint dragged close to its limit"),
+
+	/* Input registers: the bridge. */
+	STAT("bridge.map_version", MT_INPUT, 0, RT_U16, 1, "", map_version,
+	    VK_U16, "Register map version (this document)"),
+	STAT("bridge.version", MT_INPUT, 1, RT_U16, 3, "", ver_major, VK_U16,
+	    "Software version: major, minor, patch"),
+	STAT("bridge.uptime", MT_INPUT, 4, RT_U32, 1, "s", uptime_s, VK_U32,
+	    "Seconds since the bridge started"),
+	STAT("bridge.heartbeat", MT_INPUT, 6, RT_U16, 1, "", heartbeat, VK_U16,
+	    "Counts up every 100 ms while the bridge runs (wraps)"),
+	STAT("bridge.cmd_link", MT_INPUT, 7, RT_U16, 1, "", cmd_link, VK_U16,
+	    "Command link: 0 disconnected, 1 connecting, 2 up, 3 backoff"),
+	STAT("bridge.feed_link", MT_INPUT, 8, RT_U16, 1, "", feed_link, VK_U16,
+	    "Feed link: 0 disconnected, 1 connecting, 2 up, 3 backoff"),
+	STAT("bridge.feed_fresh", MT_INPUT, 9, RT_U16, 1, "", feed_fresh,
+	    VK_U16, "1 fresh, 0 stale"),
+	STAT("bridge.feed_age", MT_INPUT, 10, RT_U32, 1, "ms", feed_age_ms,
+	    VK_U32, "Age of the last feed frame (0xFFFFFFFF: none yet)"),
+	STAT("bridge.frames", MT_INPUT, 12, RT_U32, 1, "", frames, VK_U32,
+	    "Feed frames decoded"),
+	STAT("bridge.decode_errors", MT_INPUT, 14, RT_U32, 1, "", decode_errors,
+	    VK_U32, "Robot frames that were not JSON, or values of a wrong type"),
+	STAT("bridge.cmd_reconnects", MT_INPUT, 16, RT_U32, 1, "",
+	    cmd_reconnects, VK_U32, "Command link connections made"),
+	STAT("bridge.feed_reconnects", MT_INPUT, 18, RT_U32, 1, "",
+	    feed_reconnects, VK_U32, "Feed link connections made"),
+	STAT("robot.errcode", MT_INPUT, 20, RT_U32, 1, "", robot_errcode, VK_U32,
+	    "Last controller error code from the feed (hex string as number)"),
+	STAT("robot.errmsg", MT_INPUT, 22, RT_STR, 64, "", robot_errmsg, VK_STR,
+	    "Last controller error message (first 64 characters)"),
+	STAT("bridge.len_mismatch", MT_INPUT, 54, RT_U32, 1, "", len_mismatch,
+	    VK_U32, "Feed frames whose \"len\" did not match their size"),
+	STAT("bridge.clients", MT_INPUT, 56, RT_U16, 1, "", clients, VK_U16,
+	    "Modbus clients connected"),
+	STAT("bridge.cmd_queue", MT_INPUT, 57, RT_U16, 1, "", cmd_queue, VK_U16,
+	    "Robot commands queued or in flight"),
+	STAT("bridge.cmds_ok", MT_INPUT, 58, RT_U32, 1, "", cmds_ok, VK_U32,
+	    "Robot commands that succeeded"),
+	STAT("bridge.cmds_failed", MT_INPUT, 60, RT_U32, 1, "", cmds_failed,
+	    VK_U32, "Robot commands that failed (any reason)"),
+	STAT("safety.state", MT_INPUT, 62, RT_U16, 1, "", safety_state, VK_U16,
+	    "Heartbeat watchdog: 0 off, 1 waiting for heartbeat, 2 ok, 3 fault"),
+	STAT("safety.motion_allowed", MT_INPUT, 63, RT_U16, 1, "", armed, VK_U16,
+	    "1 when motion is allowed by the arming rules"),
+	STAT("bridge.word_order", MT_INPUT, 64, RT_U16, 1, "", word_order,
+	    VK_U16, "32-bit word order: 0 ABCD, 1 CDAB, 2 BADC, 3 DCBA"),
+	STAT("bridge.modbus_requests", MT_INPUT, 65, RT_U32, 1, "",
+	    modbus_requests, VK_U32, "Modbus requests answered"),
+	STAT("bridge.modbus_exceptions", MT_INPUT, 67, RT_U32, 1, "",
+	    modbus_exceptions, VK_U32, "Modbus exception responses sent"),
+	{"valid.words", MT_INPUT, IR_VALID, RT_U16, 4, "", RA_R, "bridge",
+	    "Feed field validity as 4 words: bit (n % 16) of word n / 16",
+	    RS_VALID, -1, 0, 0, 1, RW_NONE, 0, NULL, 0, 0},
+
+	/* Input registers: robot state scalars. */
+	FEED("robot.task_state", MT_INPUT, 100, RT_I16, 1, "", FS(TASK_STATE),
+	    "task_state", task_state, VK_I32, 1,
+	    "1 powered off, 2 powered on, 3 disabled, 4 enabled"),
+	FEED("robot.task_mode", MT_INPUT, 101, RT_I16, 1, "", FS(TASK_MODE),
+	    "task_mode", task_mode, VK_I32, 1,
+	    "1 manual, 2 automatic, 3 reserved, 4 drag"),
+	FEED("robot.interp_state", MT_INPUT, 102, RT_I16, 1, "",
+	    FS(INTERP_STATE), "interp_state", interp_state, VK_I32, 1,
+	    "Program: 0 idle, 1 loading, 2 paused, 3 running"),
+	FEED("robot.status.powered_on", MT_INPUT, 103, RT_I16, 1, "", FS(POWERED_ON),
+	    "powered_on", powered_on, VK_I32, 1, "1 arm power on"),
+	FEED("robot.status.enabled", MT_INPUT, 104, RT_I16, 1, "", FS(ENABLED),
+	    "enabled", enabled, VK_U8, 1, "1 drives enabled"),
+	FEED("robot.status.paused", MT_INPUT, 105, RT_I16, 1, "", FS(PAUSED), "paused",
+	    paused, VK_U8, 1, "1 program paused"),
+	FEED("robot.status.inpos", MT_INPUT, 106, RT_I16, 1, "", FS(INPOS), "inpos",
+	    inpos, VK_U8, 1, "1 in position, 0 moving"),
+	FEED("robot.status.emergency_stop", MT_INPUT, 107, RT_I16, 1, "",
+	    FS(EMERGENCY_STOP), "emergency_stop", emergency_stop, VK_I32, 1,
+	    "1 emergency stop pressed"),
+	FEED("robot.status.protective_stop", MT_INPUT, 108, RT_I16, 1, "",
+	    FS(PROTECTIVE_STOP), "protective_stop", protective_stop, VK_I32, 1,
+	    "1 protective stop"),
+	FEED("robot.status.on_soft_limit", MT_INPUT, 109, RT_I16, 1, "",
+	    FS(ON_SOFT_LIMIT), "on_soft_limit", on_soft_limit, VK_I32, 1,
+	    "1 at a soft limit"),
+	FEED("robot.status.drag_status", MT_INPUT, 110, RT_I16, 1, "", FS(DRAG_STATUS),
+	    "drag_status", drag_status, VK_U8, 1, "1 in drag mode"),
+	FEED("robot.current_tool_id", MT_INPUT, 111, RT_I16, 1, "",
+	    FS(CURRENT_TOOL_ID), "current_tool_id", current_tool_id, VK_I32, 1,
+	    "Tool frame in use"),
+	FEED("robot.current_user_id", MT_INPUT, 112, RT_I16, 1, "",
+	    FS(CURRENT_USER_ID), "current_user_id", current_user_id, VK_I32, 1,
+	    "User frame in use"),
+	FEED("robot.motion_mode", MT_INPUT, 113, RT_I16, 1, "", FS(MOTION_MODE),
+	    "motion_mode", motion_mode, VK_I32, 1, "Motion mode"),
+	FEED("robot.point_key", MT_INPUT, 114, RT_I16, 1, "", FS(POINT_KEY),
+	    "point_key", point_key, VK_I32, 1, "Tool button state"),
+	FEED("robot.net_state", MT_INPUT, 115, RT_I16, 1, "", FS(NETSTATE),
+	    "netState", net_state, VK_I32, 1, "Controller network state"),
+	FEED("robot.motion_line", MT_INPUT, 116, RT_I32, 1, "", FS(MOTION_LINE),
+	    "motion_line", motion_line, VK_I32, 1,
+	    "executing_line_id of the motion running or last run"),
+	FEED("robot.err_add_line", MT_INPUT, 118, RT_I32, 1, "",
+	    FS(ERR_ADD_LINE), "err_add_line", err_add_line, VK_I32, 1,
+	    "Line id of a motion the controller ignored as a repeat"),
+	FEED_F32("robot.rapidrate", 120, 1, "", FS(RAPIDRATE), "rapidrate",
+	    rapidrate, "Speed override 0..1"),
+	FEED_F32("robot.tcp_speed", 122, 1, "mm/s", FS(CURR_TCP_TRANS_VEL),
+	    "curr_tcp_trans_vel", curr_tcp_trans_vel, "TCP speed"),
+	FEED_MILLI("robot.rapidrate_milli", 124, 1, "1/1000", FS(RAPIDRATE),
+	    "rapidrate", rapidrate, "Speed override in thousandths"),
+	FEED_MILLI("robot.tcp_speed_milli", 126, 1, "um/s",
+	    FS(CURR_TCP_TRANS_VEL), "curr_tcp_trans_vel", curr_tcp_trans_vel,
+	    "TCP speed in micrometres per second"),
+	FEED("robot.funcdi", MT_INPUT, 130, RT_I16, 48, "", FS(FUNCDI), "funcdi",
+	    funcdi, VK_I16, 1, "Function input pins: type, index, module for "
+	    "each of 16 functions (-1 unused)"),
+
+	/* Input registers: joints and poses. */
+	FEED_F32("robot.joint_actual", 200, 6, "deg",
+	    FS(JOINT_ACTUAL_POSITION), "joint_actual_position",
+	    joint_actual_position, "Actual joint positions J1..J6"),
+	FEED_F32("robot.joint_cmd", 212, 6, "deg", FS(JOINT_POSITION),
+	    "joint_position", joint_position, "Commanded joint positions"),
+	FEED_F32("robot.tcp_actual", 224, 6, "mm, deg", FS(ACTUAL_POSITION),
+	    "actual_position", actual_position,
+	    "Actual TCP pose x, y, z, rx, ry, rz"),
+	FEED_F32("robot.tcp_cmd", 236, 6, "mm, deg", FS(POSITION), "position",
+	    position, "Commanded TCP pose"),
+	FEED_F32("robot.joint_vel", 248, 6, "deg/s", FS(INSTVEL), "instVel",
+	    instvel, "Joint velocities (newer controllers)"),
+	FEED_MILLI("robot.joint_actual_milli", 300, 6, "mdeg",
+	    FS(JOINT_ACTUAL_POSITION), "joint_actual_position",
+	    joint_actual_position, "Actual joint positions, int32 millidegrees"),
+	FEED_MILLI("robot.joint_cmd_milli", 312, 6, "mdeg", FS(JOINT_POSITION),
+	    "joint_position", joint_position, "Commanded joints, millidegrees"),
+	FEED_MILLI("robot.tcp_actual_milli", 324, 6, "um, mdeg",
+	    FS(ACTUAL_POSITION), "actual_position", actual_position,
+	    "Actual TCP pose, micrometres and millidegrees"),
+	FEED_MILLI("robot.tcp_cmd_milli", 336, 6, "um, mdeg", FS(POSITION),
+	    "position", position, "Commanded TCP pose, um and mdeg"),
+	FEED_MILLI("robot.joint_vel_milli", 348, 6, "mdeg/s", FS(INSTVEL),
+	    "instVel", instvel, "Joint velocities, mdeg/s"),
+
+	/* Input registers: monitor data. */
+	FEED_F32("robot.monitor.cabinet", 400, 5, "", FS(MONITOR_DATA),
+	    "monitor_data[0..4]", monitor.scb_major, "SCB major, SCB minor, "
+	    "cabinet temperature (C), bus power (W), bus current (A)"),
+	FEED_F32("robot.monitor.extra", 410, 4, "", FS(MONITOR_DATA),
+	    "monitor_data[6..9]", monitor.extra,
+	    "Further cabinet values some firmware sends"),
+	FEED_F32("robot.monitor.joint1", 420, 11, "", FS(MONITOR_DATA),
+	    "monitor_data[5][0]", monitor.joint[0], "Joint 1: current A, "
+	    "voltage V, temperature C, power W, current ripple, turns, total "
+	    "run time, cycles, run time, torque Nm, extra"),
+	FEED_F32("robot.monitor.joint2", 442, 11, "", FS(MONITOR_DATA),
+	    "monitor_data[5][1]", monitor.joint[1], "Joint 2, as joint 1"),
+	FEED_F32("robot.monitor.joint3", 464, 11, "", FS(MONITOR_DATA),
+	    "monitor_data[5][2]", monitor.joint[2], "Joint 3, as joint 1"),
+	FEED_F32("robot.monitor.joint4", 486, 11, "", FS(MONITOR_DATA),
+	    "monitor_data[5][3]", monitor.joint[3], "Joint 4, as joint 1"),
+	FEED_F32("robot.monitor.joint5", 508, 11, "", FS(MONITOR_DATA),
+	    "monitor_data[5][4]", monitor.joint[4], "Joint 5, as joint 1"),
+	FEED_F32("robot.monitor.joint6", 530, 11, "", FS(MONITOR_DATA),
+	    "monitor_data[5][5]", monitor.joint[5], "Joint 6, as joint 1"),
+	FEED_MILLI("robot.monitor.cabinet_milli", 600, 5, "1/1000",
+	    FS(MONITOR_DATA), "monitor_data[0..4]", monitor.scb_major,
+	    "Cabinet values in thousandths"),
+	FEED_MILLI("robot.monitor.extra_milli", 610, 4, "1/1000",
+	    FS(MONITOR_DATA), "monitor_data[6..9]", monitor.extra,
+	    "Further cabinet values in thousandths"),
+	FEED_MILLI("robot.monitor.joint1_milli", 620, 11, "1/1000",
+	    FS(MONITOR_DATA), "monitor_data[5][0]", monitor.joint[0],
+	    "Joint 1 values in thousandths"),
+	FEED_MILLI("robot.monitor.joint2_milli", 642, 11, "1/1000",
+	    FS(MONITOR_DATA), "monitor_data[5][1]", monitor.joint[1],
+	    "Joint 2 values in thousandths"),
+	FEED_MILLI("robot.monitor.joint3_milli", 664, 11, "1/1000",
+	    FS(MONITOR_DATA), "monitor_data[5][2]", monitor.joint[2],
+	    "Joint 3 values in thousandths"),
+	FEED_MILLI("robot.monitor.joint4_milli", 686, 11, "1/1000",
+	    FS(MONITOR_DATA), "monitor_data[5][3]", monitor.joint[3],
+	    "Joint 4 values in thousandths"),
+	FEED_MILLI("robot.monitor.joint5_milli", 708, 11, "1/1000",
+	    FS(MONITOR_DATA), "monitor_data[5][4]", monitor.joint[4],
+	    "Joint 5 values in thousandths"),
+	FEED_MILLI("robot.monitor.joint6_milli", 730, 11, "1/1000",
+	    FS(MONITOR_DATA), "monitor_data[5][5]", monitor.joint[5],
+	    "Joint 6 values in thousandths"),
+
+	/* Input registers: torque sensor. */
+	FEED("robot.torq.status", MT_INPUT, 800, RT_I16, 1, "", FS(TORQSENSOR),
+	    "torqsensor[1][0]", torq.status, VK_I32, 1, "1 working, 0 off"),
+	FEED("robot.torq.errcode", MT_INPUT, 801, RT_I16, 1, "", FS(TORQSENSOR),
+	    "torqsensor[1][1]", torq.errcode, VK_I32, 1, "Sensor error code"),
+	FEED_F32("robot.torq.force", 802, 6, "N, Nm", FS(TORQSENSOR),
+	    "torqsensor[1][2]", torq.force, "Contact force fx, fy, fz, mx, my, "
+	    "mz"),
+	FEED_F32("robot.torq.raw", 814, 6, "N, Nm", FS(TORQSENSOR),
+	    "torqsensor[1][3]", torq.raw, "Raw sensor reading"),
+	FEED_F32("robot.torq.extra", 826, 6, "", FS(TORQSENSOR),
+	    "torqsensor[1][4]", torq.extra, "Third vector newer firmware sends"),
+	FEED_F32("robot.torq.payload_mass", 838, 1, "kg", FS(TORQSENSOR),
+	    "torqsensor[0][2][0]", torq.payload_mass, "Sensor payload mass"),
+	FEED_F32("robot.torq.payload_centroid", 840, 3, "mm", FS(TORQSENSOR),
+	    "torqsensor[0][2][1]", torq.payload_centroid,
+	    "Sensor payload centroid"),
+	FEED_MILLI("robot.torq.force_milli", 850, 6, "mN, mNm", FS(TORQSENSOR),
+	    "torqsensor[1][2]", torq.force, "Contact force in thousandths"),
+	FEED_MILLI("robot.torq.raw_milli", 862, 6, "mN, mNm", FS(TORQSENSOR),
+	    "torqsensor[1][3]", torq.raw, "Raw reading in thousandths"),
+	FEED_MILLI("robot.torq.extra_milli", 874, 6, "1/1000", FS(TORQSENSOR),
+	    "torqsensor[1][4]", torq.extra, "Third vector in thousandths"),
+	FEED_MILLI("robot.torq.payload_mass_milli", 886, 1, "g", FS(TORQSENSOR),
+	    "torqsensor[0][2][0]", torq.payload_mass, "Payload mass, grams"),
+	FEED_MILLI("robot.torq.payload_centroid_milli", 888, 3, "um",
+	    FS(TORQSENSOR), "torqsensor[0][2][1]", torq.payload_centroid,
+	    "Payload centroid, micrometres"),
+
+	/* Input registers: extended IO. */
+	FEED("robot.extio.num", MT_INPUT, 900, RT_I16, 1, "", FS(EXTIO),
+	    "extio.num", extio.num, VK_I32, 1, "Extended IO modules"),
+	FEED("robot.extio.mode", MT_INPUT, 901, RT_I16, 1, "", FS(EXTIO),
+	    "extio.mode", extio.mode, VK_I32, 1, "0 on, 1 off"),
+	FEED("robot.extio.setup_n", MT_INPUT, 902, RT_I16, 1, "", FS(EXTIO),
+	    "extio.setup", extio.setup_n, VK_I32, 1, "Module setups listed"),
+	FEED_F32("robot.extio.ai", 910, 32, "", FS(EXTIO), "extio.status[2]",
+	    extio.ai, "Extended IO analog inputs"),
+	FEED_F32("robot.extio.ao", 974, 32, "", FS(EXTIO), "extio.status[3]",
+	    extio.ao, "Extended IO analog outputs"),
+	FEED_MILLI("robot.extio.ai_milli", 1040, 32, "1/1000", FS(EXTIO),
+	    "extio.status[2]", extio.ai, "Extended analog inputs, thousandths"),
+	FEED_MILLI("robot.extio.ao_milli", 1104, 32, "1/1000", FS(EXTIO),
+	    "extio.status[3]", extio.ao, "Extended analog outputs, thousandths"),
+
+	/* Input registers: analog IO. */
+	FEED_F32("robot.ain", 2000, 128, "", FS(AIN), "ain", ain,
+	    "Cabinet analog inputs"),
+	FEED_F32("robot.aout", 2256, 128, "", FS(AOUT), "aout", aout,
+	    "Cabinet analog outputs (as the feed reports them)"),
+	FEED_F32("robot.tio_ain", 2512, 8, "", FS(TIO_AIN), "tio_ain", tio_ain,
+	    "Tool analog inputs"),
+	FEED_MILLI("robot.ain_milli", 2600, 128, "1/1000", FS(AIN), "ain", ain,
+	    "Cabinet analog inputs, thousandths"),
+	FEED_MILLI("robot.aout_milli", 2856, 128, "1/1000", FS(AOUT), "aout",
+	    aout, "Cabinet analog outputs, thousandths"),
+	FEED_MILLI("robot.tio_ain_milli", 3112, 8, "1/1000", FS(TIO_AIN),
+	    "tio_ain", tio_ain, "Tool analog inputs, thousandths"),
+	FEED_F32("robot.mb_slave_ain", 3200, 64, "", FS(MB_SLAVE_AIN),
+	    "mb_slave_ain", mb_slave_ain, "Modbus slave IO analog inputs"),
+	FEED_F32("robot.mb_slave_aout", 3328, 64, "", FS(MB_SLAVE_AOUT),
+	    "mb_slave_aout", mb_slave_aout, "Modbus slave IO analog outputs"),
+	FEED_F32("robot.pn_dev_ain", 3456, 64, "", FS(PN_DEV_AIN), "pn_dev_ain",
+	    pn_dev_ain, "PROFINET analog inputs"),
+	FEED_F32("robot.pn_dev_aout", 3584, 64, "", FS(PN_DEV_AOUT),
+	    "pn_dev_aout", pn_dev_aout, "PROFINET analog outputs"),
+	FEED_F32("robot.eip_adpt_ain", 3712, 64, "", FS(EIP_ADPT_AIN),
+	    "eip_adpt_ain", eip_adpt_ain, "EtherNet/IP analog inputs"),
+	FEED_F32("robot.eip_adpt_aout", 3840, 64, "", FS(EIP_ADPT_AOUT),
+	    "eip_adpt_aout", eip_adpt_aout, "EtherNet/IP analog outputs"),
+	FEED_MILLI("robot.mb_slave_ain_milli", 4000, 64, "1/1000",
+	    FS(MB_SLAVE_AIN), "mb_slave_ain", mb_slave_ain,
+	    "Modbus slave analog inputs, thousandths"),
+	FEED_MILLI("robot.mb_slave_aout_milli", 4128, 64, "1/1000",
+	    FS(MB_SLAVE_AOUT), "mb_slave_aout", mb_slave_aout,
+	    "Modbus slave analog outputs, thousandths"),
+	FEED_MILLI("robot.pn_dev_ain_milli", 4256, 64, "1/1000",
+	    FS(PN_DEV_AIN), "pn_dev_ain", pn_dev_ain,
+	    "PROFINET analog inputs, thousandths"),
+	FEED_MILLI("robot.pn_dev_aout_milli", 4384, 64, "1/1000",
+	    FS(PN_DEV_AOUT), "pn_dev_aout", pn_dev_aout,
+	    "PROFINET analog outputs, thousandths"),
+	FEED_MILLI("robot.eip_adpt_ain_milli", 4512, 64, "1/1000",
+	    FS(EIP_ADPT_AIN), "eip_adpt_ain", eip_adpt_ain,
+	    "EtherNet/IP analog inputs, thousandths"),
+	FEED_MILLI("robot.eip_adpt_aout_milli", 4640, 64, "1/1000",
+	    FS(EIP_ADPT_AOUT), "eip_adpt_aout", eip_adpt_aout,
+	    "EtherNet/IP analog outputs, thousandths"),
+
+	/* Input registers: results of action coils. */
+	BLOCK("action.error", MT_INPUT, IR_ACTION_ERROR, RT_I32, N_ACTIONS, "",
+	    RA_R, RW_NONE, "Per action coil: 0, the robot's errorCode, or a "
+	    "bridge error code (see the mailbox errors)"),
+
+	/* Input registers: the command mailbox. */
+	BLOCK("cmd.state", MT_INPUT, IR_CMD + MB_STATE, RT_U16, 1, "", RA_R,
+	    RW_NONE, "0 idle, 1 busy, 2 moving, 3 done, 4 error, 5 rejected"),
+	BLOCK("cmd.ack_seq", MT_INPUT, IR_CMD + MB_ACK_SEQ, RT_U16, 1, "", RA_R,
+	    RW_NONE, "The last cmd.seq the bridge took"),
+	BLOCK("cmd.done_seq", MT_INPUT, IR_CMD + MB_DONE_SEQ, RT_U16, 1, "",
+	    RA_R, RW_NONE, "The seq of the last command that ended (done or "
+	    "error)"),
+	BLOCK("cmd.error_source", MT_INPUT, IR_CMD + MB_ERROR_SOURCE, RT_U16, 1,
+	    "", RA_R, RW_NONE, "0 none, 1 the robot (errorCode), 2 the bridge"),
+	BLOCK("cmd.error", MT_INPUT, IR_CMD + MB_ERROR, RT_I32, 1, "", RA_R,
+	    RW_NONE, "0, the robot's errorCode, or a bridge error code"),
+	BLOCK("cmd.code", MT_INPUT, IR_CMD + MB_CODE, RT_U16, 1, "", RA_R,
+	    RW_NONE, "Code of the command ack_seq refers to"),
+	BLOCK("cmd.busy", MT_INPUT, IR_CMD + MB_BUSY, RT_U16, 1, "", RA_R,
+	    RW_NONE, "1 while a command runs; a new seq is then rejected"),
+	BLOCK("cmd.elapsed", MT_INPUT, IR_CMD + MB_ELAPSED, RT_U32, 1, "ms",
+	    RA_R, RW_NONE, "Time the last command took, submit to end"),
+	BLOCK("cmd.result", MT_INPUT, IR_CMD_RESULT, RT_U16, 120, "", RA_R,
+	    RW_NONE, "Typed results of the command (layout per command: see "
+	    "commands.md)"),
+	BLOCK("cmd.reply_len", MT_INPUT, IR_CMD_REPLY_LEN, RT_U16, 1, "bytes",
+	    RA_R, RW_NONE, "Length of the reply text"),
+	BLOCK("cmd.reply_truncated", MT_INPUT, IR_CMD_REPLY_TRUNC, RT_U16, 1, "",
+	    RA_R, RW_NONE, "1 when the reply was longer than the text block"),
+	BLOCK("cmd.reply_text", MT_INPUT, IR_CMD_REPLY, RT_STR,
+	    2 * REPLY_TEXT_REGS, "", RA_R, RW_NONE,
+	    "The controller's reply as JSON text, two characters a register"),
+
+	/* Input registers: raw passthrough. */
+	BLOCK("raw.state", MT_INPUT, IR_RAW + MB_STATE, RT_U16, 1, "", RA_R,
+	    RW_NONE, "0 idle, 1 busy, 3 done, 4 error, 5 rejected"),
+	BLOCK("raw.ack_seq", MT_INPUT, IR_RAW + MB_ACK_SEQ, RT_U16, 1, "", RA_R,
+	    RW_NONE, "The last raw.seq taken"),
+	BLOCK("raw.done_seq", MT_INPUT, IR_RAW + MB_DONE_SEQ, RT_U16, 1, "",
+	    RA_R, RW_NONE, "The seq of the last raw command that ended"),
+	BLOCK("raw.error_source", MT_INPUT, IR_RAW + MB_ERROR_SOURCE, RT_U16, 1,
+	    "", RA_R, RW_NONE, "0 none, 1 robot, 2 bridge"),
+	BLOCK("raw.error", MT_INPUT, IR_RAW + MB_ERROR, RT_I32, 1, "", RA_R,
+	    RW_NONE, "0, the robot's errorCode, or a bridge error code"),
+	BLOCK("raw.reply_len", MT_INPUT, IR_RAW_REPLY_LEN, RT_U16, 1, "bytes",
+	    RA_R, RW_NONE, "Length of the reply text"),
+	BLOCK("raw.reply_truncated", MT_INPUT, IR_RAW_REPLY_TRUNC, RT_U16, 1, "",
+	    RA_R, RW_NONE, "1 when the reply was longer than the block"),
+	BLOCK("raw.reply_text", MT_INPUT, IR_RAW_REPLY, RT_STR,
+	    2 * REPLY_TEXT_REGS, "", RA_R, RW_NONE,
+	    "The controller's reply as JSON text"),
+
+	/* Holding registers: the command mailbox. */
+	BLOCK("cmd.code_in", MT_HOLDING, HR_CMD_CODE, RT_U16, 1, "", RA_RW,
+	    RW_STORE, "Command code to run (see commands.md)"),
+	BLOCK("cmd.seq", MT_HOLDING, HR_CMD_SEQ, RT_U16, 1, "", RA_RW,
+	    RW_CMD_SEQ, "Change to submit cmd.code with the parameters; "
+	    "writing the same value again does nothing"),
+	{"cmd.num_format", MT_HOLDING, HR_CMD_NUM_FORMAT, RT_U16, 1, "", RA_RW,
+	    "bridge", "0: real parameters and results are float32; 1: int32 "
+	    "milli-units", RS_NONE, -1, 0, 0, 1, RW_STORE, 0, NULL, 0, 1},
+	BLOCK("cmd.params", MT_HOLDING, HR_CMD_PARAMS, RT_U16, 120, "", RA_RW,
+	    RW_STORE, "Parameters of the command (layout per command: see "
+	    "commands.md)"),
+
+	/* Holding registers: raw passthrough. */
+	BLOCK("raw.seq", MT_HOLDING, HR_RAW_SEQ, RT_U16, 1, "", RA_RW,
+	    RW_RAW_SEQ, "Change to send raw.text to the controller as is"),
+	{"raw.len", MT_HOLDING, HR_RAW_LEN, RT_U16, 1, "bytes", RA_RW, "bridge",
+	    "Length of the JSON command in raw.text", RS_NONE, -1, 0, 0, 1,
+	    RW_STORE, 0, NULL, 0, 2 * RAW_TEXT_REGS},
+	BLOCK("raw.text", MT_HOLDING, HR_RAW_TEXT, RT_STR, 2 * RAW_TEXT_REGS, "",
+	    RA_RW, RW_STORE, "A JSON command with cmdName, ASCII, two "
+	    "characters a register"),
+
+	/* Holding registers: analog outputs. */
+	AOUT("robot.aout_set", 1000, RT_F32, 1, 128, FS(AOUT), "aout", aout, 0,
+	    "Cabinet analog outputs: a write sends set_analog_output type 0, "
+	    "a read shows the feed"),
+	AOUT("robot.aout_set_milli", 1300, RT_I32, 1000, 128, FS(AOUT), "aout",
+	    aout, 0, "The same in int32 thousandths"),
+	AOUT("robot.mb_slave_aout_set", 1600, RT_F32, 1, 64, FS(MB_SLAVE_AOUT),
+	    "mb_slave_aout", mb_slave_aout, 4,
+	    "Modbus slave analog outputs; set_analog_output type 4"),
+	AOUT("robot.mb_slave_aout_set_milli", 1800, RT_I32, 1000, 64,
+	    FS(MB_SLAVE_AOUT), "mb_slave_aout", mb_slave_aout, 4,
+	    "The same in int32 thousandths"),
+	AOUT("robot.pn_dev_aout_set", 2200, RT_F32, 1, 64, FS(PN_DEV_AOUT),
+	    "pn_dev_aout", pn_dev_aout, 5,
+	    "PROFINET analog outputs; set_analog_output type 5"),
+	AOUT("robot.pn_dev_aout_set_milli", 2400, RT_I32, 1000, 64,
+	    FS(PN_DEV_AOUT), "pn_dev_aout", pn_dev_aout, 5,
+	    "The same in int32 thousandths"),
+	AOUT("robot.eip_adpt_aout_set", 2800, RT_F32, 1, 64, FS(EIP_ADPT_AOUT),
+	    "eip_adpt_aout", eip_adpt_aout, 6,
+	    "EtherNet/IP analog outputs; set_analog_output type 6"),
+	AOUT("robot.eip_adpt_aout_set_milli", 3000, RT_I32, 1000, 64,
+	    FS(EIP_ADPT_AOUT), "eip_adpt_aout", eip_adpt_aout, 6,
+	    "The same in int32 thousandths"),
+
+	/* Holding registers: feed control. */
+	{"feed.period", MT_HOLDING, HR_FEED_PERIOD, RT_U16, 1, "ms", RA_RW,
+	    "set_port10000_delay_ms", "Feed period: a write sets it, a read "
+	    "shows get_port10000_delay_ms (0 until read back)", RS_NONE, -1, 0,
+	    0, 1, RW_FEED_PERIOD, 0, "set_port10000_delay_ms", 8, 60000},
+	{"feed.field", MT_HOLDING, HR_FEED_FIELD, RT_U16, 57, "", RA_RW,
+	    "setOptionalInfoConfig", "One register per optionalInfoConfig key, "
+	    "in the order of the field list: 1 sent, 0 left out, 0xFFFF not "
+	    "read back yet", RS_NONE, -1, 0, 0, 1, RW_FEED_FIELD, 0,
+	    "setOptionalInfoConfig", 0, 1},
+
+	/* Holding registers: safety. */
+	{"safety.heartbeat", MT_HOLDING, HR_HEARTBEAT, RT_U16, 1, "", RA_RW,
+	    "bridge", "Change this at least every safety.heartbeat_timeout_ms "
+	    "(any new value)", RS_NONE, -1, 0, 0, 1, RW_HEARTBEAT, 0, NULL, 0,
+	    65535},
+};
+
+const size_t regmap_rows_len = sizeof(regmap_rows) / sizeof(regmap_rows[0]);
+
+/* Each table ends after its last block, leaving room to grow. */
+const uint16_t regmap_size[MT__COUNT] = {
+	[MT_COIL] = 1000,
+	[MT_DISCRETE] = 1200,
+	[MT_INPUT] = 12000,
+	[MT_HOLDING] = 4200,
+};
