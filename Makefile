@@ -36,8 +36,8 @@ DAEMON_SRCS := src/config.c src/acl.c src/cmd_table.c src/cmd_codec.c \
 MOCK_SRCS := src/mock/mock.c src/mock/mock_state.c src/mock/mock_feed.c \
 	src/mock/mock_cmds.c
 
-TESTS := test_jsplit test_feed_decode test_cmd_table test_robot_cmd test_robot_feed \
-	test_mock_conformance
+# Every tests/test_*.c is a CMocka program; tests/*.sh are run too.
+TESTS := $(sort $(basename $(notdir $(wildcard tests/test_*.c))))
 TEST_UTIL_SRCS := tests/util.c
 
 COMMON_OBJS := $(COMMON_SRCS:%.c=$(BUILD)/%.o)
@@ -57,7 +57,7 @@ LIBJB := $(BUILD)/libjb.a
 LIBMOCK := $(BUILD)/libjbmock.a
 
 .SECONDARY:
-.PHONY: all deps test test-run check run clean $(TEST_BINS:%=%.run)
+.PHONY: all deps test test-run check run clean docs FORCE
 all: $(BUILD)/jakabridged $(BUILD)/jaka-mock
 
 $(BUILD)/src/mock/%.o: src/mock/%.c
@@ -104,7 +104,7 @@ test: deps
 test-run: all $(TEST_BINS:%=%.run)
 	@echo "tests: all $(words $(TEST_BINS)) test programs passed ($(BUILD))"
 
-$(BUILD)/tests/%.run: $(BUILD)/tests/% $(BUILD)/jakabridged $(BUILD)/jaka-mock
+$(BUILD)/tests/%.run: $(BUILD)/tests/% $(BUILD)/jakabridged $(BUILD)/jaka-mock FORCE
 	@scripts/run-test $< $<.log
 
 check: deps
@@ -115,6 +115,12 @@ check: deps
 run: deps
 	@$(MAKE) --no-print-directory all
 	@scripts/demo
+
+# docs/ is generated from the tables the daemon runs on; a test fails when
+# it is out of date.
+docs: $(BUILD)/jakabridged
+	$(BUILD)/jakabridged --print-map md > docs/register-map.md
+	$(BUILD)/jakabridged --print-commands md > docs/commands.md
 
 clean:
 	rm -rf build

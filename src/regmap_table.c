@@ -506,6 +506,9 @@ const struct reg_def regmap_rows[] = {
 	{"cmd.num_format", MT_HOLDING, HR_CMD_NUM_FORMAT, RT_U16, 1, "", RA_RW,
 	    "bridge", "0: real parameters and results are float32; 1: int32 "
 	    "milli-units", RS_NONE, -1, 0, 0, 1, RW_STORE, 0, NULL, 0, 1},
+	BLOCK("cmd.reserved", MT_HOLDING, HR_CMD_NUM_FORMAT + 1, RT_U16, 7, "",
+	    RA_RW, RW_STORE, "Reserved (write 0): lets one FC 16 write code, "
+	    "seq and parameters together"),
 	BLOCK("cmd.params", MT_HOLDING, HR_CMD_PARAMS, RT_U16, 120, "", RA_RW,
 	    RW_STORE, "Parameters of the command (layout per command: see "
 	    "commands.md)"),

@@ -18,6 +18,10 @@
 #include <event2/event.h>
 #include <event2/thread.h>
 
+#include <modbus.h>
+
+#include "bridge.h"
+#include "config.h"
 #include "jsplit.h"
 #include "log.h"
 #include "mock.h"
@@ -493,4 +497,148 @@ tm_call(struct tmock *tm, void (*fn)(struct mock *, void *), void *arg)
 	struct tm_call_arg a = {tm, fn, arg};
 
 	tl_call(tm->tl, tm_call_cb, &a);
+}
+
+/* The bridge and the mock together. */
+struct tb_start_arg {
+	struct tbridge *tb;
+	void (*edit)(struct config *, void *);
+	void *arg;
+};
+
+static void
+tb_start_cb(void *arg)
+{
+	struct tb_start_arg *a = arg;
+	struct tbridge *tb = a->tb;
+	struct mock_opts mo = {0};
+	struct config cfg;
+
+	mo.feed_period_ms = 20;
+	tb->m = mock_new(tl_base(tb->tl), &mo);
+	if (tb->m == NULL)
+		return;
+	tb->cmd_port = mock_command_port(tb->m);
+	tb->feed_port = mock_feed_port(tb->m);
+	config_defaults(&cfg);
+	snprintf(cfg.path, sizeof(cfg.path), "(test)");
+	cfg.robot.command_port = tb->cmd_port;
+	cfg.robot.feed_port = tb->feed_port;
+	cfg.robot.feed_period_ms = 20;
+	cfg.robot.feed_stale_ms = 300;
+	cfg.robot.backoff_min_ms = 20;
+	cfg.robot.backoff_max_ms = 200;
+	cfg.robot.connect_timeout_ms = 1000;
+	cfg.robot.command_timeout_ms = 1000;
+	snprintf(cfg.modbus.listen, sizeof(cfg.modbus.listen), "127.0.0.1");
+	cfg.modbus.port = 0;
+	cfg.log.level = LOG_LVL_INFO;
+	if (a->edit != NULL)
+		a->edit(&cfg, a->arg);
+	log_set_level(cfg.log.level);
+	tb->b = bridge_new(tl_base(tb->tl), &cfg);
+	if (tb->b == NULL)
+		return;
+	tb->modbus_port = bridge_modbus_port(tb->b);
+	bridge_start(tb->b);
+}
+
+struct tbridge *
+tb_start(void (*edit)(struct config *c, void *arg), void *arg)
+{
+	struct tbridge *tb = calloc(1, sizeof(*tb));
+	struct tb_start_arg a = {tb, edit, arg};
+
+	if (tb == NULL)
+		abort();
+	log_init("test", LOG_LVL_INFO);
+	tb->tl = tl_start();
+	tl_call(tb->tl, tb_start_cb, &a);
+	if (tb->m == NULL || tb->b == NULL) {
+		fprintf(stderr, "tb_start: mock or bridge did not start\n");
+		abort();
+	}
+	return tb;
+}
+
+static void
+tb_stop_cb(void *arg)
+{
+	struct tbridge *tb = arg;
+
+	bridge_free(tb->b);
+	mock_free(tb->m);
+}
+
+void
+tb_stop(struct tbridge *tb)
+{
+	if (tb == NULL)
+		return;
+	tl_call(tb->tl, tb_stop_cb, tb);
+	tl_stop(tb->tl);
+	free(tb);
+}
+
+struct tb_call_arg {
+	struct tbridge *tb;
+	void (*fn)(struct tbridge *, void *);
+	void *arg;
+};
+
+static void
+tb_call_cb(void *arg)
+{
+	struct tb_call_arg *a = arg;
+
+	a->fn(a->tb, a->arg);
+}
+
+void
+tb_call(struct tbridge *tb, void (*fn)(struct tbridge *, void *), void *arg)
+{
+	struct tb_call_arg a = {tb, fn, arg};
+
+	tl_call(tb->tl, tb_call_cb, &a);
+}
+
+static void
+tb_ready_cb(struct tbridge *tb, void *arg)
+{
+	bool *ready = arg;
+	struct bridge *b = tb->b;
+
+	*ready = robot_cmd_state(b->rc) == LINK_UP &&
+	    robot_feed_state(b->rf) == LINK_UP && robot_feed_fresh(b->rf) &&
+	    b->fc.key < 0 && robot_cmd_queued(b->rc) == 0 &&
+	    robot_cmd_in_flight(b->rc) == 0;
+}
+
+bool
+tb_wait_ready(struct tbridge *tb, unsigned timeout_ms)
+{
+	uint64_t end = now_ms() + timeout_ms;
+	bool ready = false;
+
+	while (!ready && now_ms() < end) {
+		tb_call(tb, tb_ready_cb, &ready);
+		if (!ready)
+			tu_sleep_ms(10);
+	}
+	return ready;
+}
+
+modbus_t *
+tb_client(struct tbridge *tb)
+{
+	modbus_t *ctx = modbus_new_tcp("127.0.0.1", tb->modbus_port);
+
+	if (ctx == NULL)
+		return NULL;
+	modbus_set_response_timeout(ctx, 2, 0);
+	if (modbus_connect(ctx) == -1) {
+		modbus_free(ctx);
+		return NULL;
+	}
+	return ctx;
 }

@@ -72,6 +72,31 @@ bool tu_loop_until(struct event_base *base, bool (*cond)(void *), void *arg,
 /* Runs base for ms milliseconds. */
 void tu_loop_for(struct event_base *base, unsigned ms);
 
+/*
+ * The mock controller and a bridge in one loop thread, on free loopback
+ * ports; tests talk to the bridge with a real libmodbus client.
+ */
+struct config;
+struct bridge;
+struct _modbus;
+struct tbridge {
+	struct tloop *tl;
+	struct mock *m;
+	struct bridge *b;
+	uint16_t modbus_port, cmd_port, feed_port;
+};
+/* Default config, feed 20 ms, fast backoff; edit may change it. */
+struct tbridge *tb_start(void (*edit)(struct config *c, void *arg),
+    void *arg);
+void tb_stop(struct tbridge *tb);
+/* Runs fn in the loop thread (mock faults, bridge state). */
+void tb_call(struct tbridge *tb, void (*fn)(struct tbridge *, void *),
+    void *arg);
+/* Waits for both links up, a fresh feed and the feed readback. */
+bool tb_wait_ready(struct tbridge *tb, unsigned timeout_ms);
+/* A libmodbus TCP client connected to the bridge (2 s timeouts). */
+struct _modbus *tb_client(struct tbridge *tb);
+
 /* Sleeps for ms milliseconds. */
 void tu_sleep_ms(unsigned ms);
 /* Polls cond(arg) every 5 ms until true or timeout; returns its result. */
