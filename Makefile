@@ -105,7 +105,7 @@ test-run: all $(TEST_BINS:%=%.run)
 	@echo "tests: all $(words $(TEST_BINS)) test programs passed ($(BUILD))"
 
 $(BUILD)/tests/%.run: $(BUILD)/tests/% $(BUILD)/jakabridged $(BUILD)/jaka-mock FORCE
-	@scripts/run-test $< $<.log
+	@BUILD=$(BUILD) scripts/run-test $< $<.log
 
 check: deps
 	@$(MAKE) --no-print-directory BUILD=build/san OPT="-O1 -g" \
@@ -124,5 +124,8 @@ docs: $(BUILD)/jakabridged
 
 clean:
 	rm -rf build
+
+# Further targets (install, fuzz, bench, soak) live in mk/*.mk.
+-include $(sort $(wildcard mk/*.mk))
 
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)
