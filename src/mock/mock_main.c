@@ -9,6 +9,7 @@
 
 #include "log.h"
 #include "mock.h"
+#include "mock_ctl.h"
 
 static void
 usage(FILE *f)
@@ -19,8 +20,10 @@ usage(FILE *f)
 	    "  --command-port N      command port (10001; 0 picks one)\n"
 	    "  --feed-port N         feed port (10000; 0 picks one)\n"
 	    "  --feed-period MS      initial port10000_delay_ms (100)\n"
-	    "  --ports-file FILE     write \"CMD FEED\" ports there once "
+	    "  --ports-file FILE     write \"CMD FEED CTL\" ports there once "
 	    "listening\n"
+	    "  --control-port N      line-based control port on 127.0.0.1 "
+	    "(0 picks one)\n"
 	    "faults:\n"
 	    "  --reply-delay MS      delay every reply\n"
 	    "  --withhold N          withhold the next N replies (-1: all)\n"
@@ -66,6 +69,7 @@ main(int argc, char **argv)
 		{"feed-port", required_argument, NULL, 'f'},
 		{"feed-period", required_argument, NULL, 'p'},
 		{"ports-file", required_argument, NULL, 'P'},
+		{"control-port", required_argument, NULL, 'C'},
 		{"reply-delay", required_argument, NULL, 'd'},
 		{"withhold", required_argument, NULL, 'w'},
 		{"split", required_argument, NULL, 's'},
@@ -82,6 +86,8 @@ main(int argc, char **argv)
 	struct mock_opts o = {"127.0.0.1", 10001, 10000, 100, 8};
 	struct mock_faults f;
 	const char *ports_file = NULL;
+	struct mock_ctl *ctl = NULL;
+	long ctl_port = -1;
 	struct event_base *base;
 	struct event *sigint, *sigterm;
 	struct mock *m;
@@ -108,6 +114,9 @@ main(int argc, char **argv)
 			break;
 		case 'P':
 			ports_file = optarg;
+			break;
+		case 'C':
+			ctl_port = num_arg("--control-port", optarg, 0, 65535);
 			break;
 		case 'd':
 			f.reply_delay_ms = (unsigned)num_arg("--reply-delay",
@@ -170,12 +179,16 @@ main(int argc, char **argv)
 	if (m == NULL)
 		fatalx("cannot start the mock on %s", o.host);
 	mock_set_faults(m, &f);
+	if (ctl_port >= 0 &&
+	    (ctl = mock_ctl_new(m, (uint16_t)ctl_port)) == NULL)
+		fatalx("cannot open the control port %ld", ctl_port);
 	if (ports_file != NULL) {
 		FILE *pf = fopen(ports_file, "w");
 
 		if (pf == NULL)
 			fatal("%s", ports_file);
-		fprintf(pf, "%u %u\n", mock_command_port(m), mock_feed_port(m));
+		fprintf(pf, "%u %u %u\n", mock_command_port(m),
+		    mock_feed_port(m), ctl != NULL ? mock_ctl_port(ctl) : 0);
 		fclose(pf);
 	}
 	log_notice("jaka-mock listening on %s: commands %u, feed %u", o.host,
@@ -187,6 +200,7 @@ main(int argc, char **argv)
 	event_base_dispatch(base);
 	event_free(sigint);
 	event_free(sigterm);
+	mock_ctl_free(ctl);
 	mock_free(m);
 	event_base_free(base);
 	return 0;
