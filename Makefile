@@ -34,7 +34,10 @@ DAEMON_SRCS := src/config.c src/acl.c src/cmd_table.c src/cmd_codec.c \
 	src/safety.c src/print.c
 
 MOCK_SRCS := src/mock/mock.c src/mock/mock_state.c src/mock/mock_feed.c \
-	src/mock/mock_cmds.c src/mock/mock_ctl.c
+	src/mock/mock_cmds.c src/mock/mock_cmds_util.c \
+	src/mock/mock_cmds_robot.c src/mock/mock_cmds_motion.c \
+	src/mock/mock_cmds_io.c src/mock/mock_cmds_program.c \
+	src/mock/mock_cmds_force.c src/mock/mock_ctl.c
 
 # Every tests/test_*.c is a CMocka program; tests/*.sh are run too.
 TESTS := $(sort $(basename $(notdir $(wildcard tests/test_*.c))))
