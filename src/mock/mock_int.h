@@ -149,8 +149,9 @@ struct mock {
 /*
  * Command handlers (mock_cmds_*.c; the table is in mock_cmds.c). A
  * handler reads its parameters from req and the state, acts on the model,
- * and adds its documented reply fields to reply, which already holds errorCode "0", errorMsg "" and cmdName.
- * On failure it calls mock_reply_error() and need add nothing else.
+ * and adds its documented reply fields to reply, which already holds
+ * errorCode "0", errorMsg "" and cmdName. On failure it calls
+ * mock_reply_error() and need add nothing else.
  */
 typedef void mock_cmd_fn(struct mock *m, const cJSON *req, cJSON *reply);
 struct mock_cmd {
