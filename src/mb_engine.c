@@ -138,7 +138,8 @@ static size_t
 mb_engine_server_id(const uint8_t *adu, uint8_t *rsp, size_t cap)
 {
 	static const char ident[] = "jakabridge " JB_VERSION;
-	size_t n = sizeof(ident) - 1, pdu = 3 + n;
+	/* function, byte count, server id, run indicator, then the name */
+	size_t n = sizeof(ident) - 1, pdu = 4 + n;
 
 	if (cap < MBAP_HEADER_LEN + pdu)
 		return 0;

@@ -6,8 +6,11 @@
  * itself. Responses go into the client's output buffer, so a slow reader
  * costs memory (bounded: past MB_OUT_MAX it is dropped), never time.
  */
+#include <sys/ioctl.h>
 #include <sys/queue.h>
 #include <sys/socket.h>
+
+#include <linux/sockios.h>
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -28,6 +31,8 @@
 #include "mb_server.h"
 #include "mbap.h"
 
+#define MB_OUT_PAUSE	  (16u * 1024u)	/* stop answering a client here... */
+#define MB_OUT_RESUME	  (4u * 1024u)	/* ...and go on when it read down here */
 #define MB_OUT_MAX	  (64u * 1024u)	/* unread responses before a drop */
 #define MB_WRITE_TMO_S	  10		/* responses pending this long: drop */
 #define MB_ACCEPT_PAUSE_MS 1000		/* after EMFILE */
@@ -39,6 +44,7 @@ struct mb_client {
 	struct sockaddr_storage addr;
 	char peer[INET6_ADDRSTRLEN + 8];
 	bool read_only;
+	bool paused;		/* output full: requests wait in the input */
 	uint64_t requests;
 };
 TAILQ_HEAD(mb_clients, mb_client);
@@ -82,6 +88,41 @@ mb_peer_name(const struct sockaddr *sa, char *buf, size_t len)
 		snprintf(buf, len, "?");
 }
 
+/* Response bytes the kernel still holds for the client (sent, unread). */
+static size_t
+mb_unsent(struct bufferevent *bev)
+{
+	int n = 0;
+
+	if (ioctl(bufferevent_getfd(bev), SIOCOUTQ, &n) == -1 || n < 0)
+		return 0;
+	return (size_t)n;
+}
+
+/*
+ * Output is full: stop answering (and reading) until the client has read
+ * its responses, unless it has left so much unread that it is not going
+ * to: then it is dropped. Returns false when it was dropped.
+ */
+static bool
+mb_client_backpressure(struct mb_client *c)
+{
+	struct mb_server *s = c->srv;
+	size_t out = evbuffer_get_length(bufferevent_get_output(c->bev));
+
+	if (out < MB_OUT_PAUSE)
+		return true;
+	if (out + mb_unsent(c->bev) > MB_OUT_MAX) {
+		s->st.closed_slow++;
+		mb_client_close(c, "does not read its responses");
+		return false;
+	}
+	c->paused = true;
+	bufferevent_disable(c->bev, EV_READ);
+	bufferevent_setwatermark(c->bev, EV_WRITE, MB_OUT_RESUME, 0);
+	return true;
+}
+
 /* Frames and answers every whole request in the client's input. */
 static void
 mb_client_read_cb(struct bufferevent *bev, void *arg)
@@ -95,7 +136,7 @@ mb_client_read_cb(struct bufferevent *bev, void *arg)
 	const char *why = NULL;
 	size_t adu_len, rlen;
 
-	for (;;) {
+	while (!c->paused) {
 		if (evbuffer_copyout(in, hdr, sizeof(hdr)) < (ssize_t)sizeof(hdr))
 			return;
 		/* The header alone tells the frame's length (or that the
@@ -120,12 +161,23 @@ mb_client_read_cb(struct bufferevent *bev, void *arg)
 			mb_client_close(c, "out of memory");
 			return;
 		}
-		if (evbuffer_get_length(out) > MB_OUT_MAX) {
-			s->st.closed_slow++;
-			mb_client_close(c, "does not read its responses");
+		if (!mb_client_backpressure(c))
 			return;
-		}
 	}
+}
+
+/* The client read its responses down: answer what waited. */
+static void
+mb_client_write_cb(struct bufferevent *bev, void *arg)
+{
+	struct mb_client *c = arg;
+
+	if (!c->paused)
+		return;
+	c->paused = false;
+	bufferevent_setwatermark(bev, EV_WRITE, 0, 0);
+	bufferevent_enable(bev, EV_READ);
+	mb_client_read_cb(bev, c);
 }
 
 static void
@@ -222,8 +274,8 @@ mb_accept_cb(struct evconnlistener *l, evutil_socket_t fd,
 		free(c);
 		return;
 	}
-	bufferevent_setcb(c->bev, mb_client_read_cb, NULL, mb_client_event_cb,
-	    c);
+	bufferevent_setcb(c->bev, mb_client_read_cb, mb_client_write_cb,
+	    mb_client_event_cb, c);
 	mb_client_timeouts(s, c);
 	bufferevent_enable(c->bev, EV_READ | EV_WRITE);
 	TAILQ_INSERT_TAIL(&s->clients, c, entry);

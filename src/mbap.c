@@ -65,6 +65,10 @@ mbap_parse(const uint8_t *adu, size_t len, struct mb_request *r)
 	r->fc = pdu[0];
 	if (!mbap_fc_supported(r->fc))
 		return MBX_ILLEGAL_FUNCTION;
+	/* Known before any length check: a read-only client's write gets
+	   01 even when the PDU is also malformed. */
+	r->write = r->fc == 0x05 || r->fc == 0x06 || r->fc == 0x0F ||
+	    r->fc == 0x10 || r->fc == 0x16 || r->fc == 0x17;
 	if (r->fc == 0x11)
 		return plen == 1 ? 0 : MBX_ILLEGAL_VALUE;
 	if (plen < 5)
