@@ -84,9 +84,9 @@ action_run(struct bridge *b, const struct reg_def *d, unsigned i)
 	ac->i = i;
 	if (c->flags & CMD_URGENT)
 		flags |= RC_URGENT;
-	/* Stopping or pausing ends a motion the mailbox is waiting for. */
-	if (strcmp(c->name, "stop_program") == 0 ||
-	    strcmp(c->name, "pause_program") == 0)
+	/* Stopping ends a motion the mailbox waits for; it will not end as
+	   commanded. (Pausing only holds a program; it does not end one.) */
+	if (strcmp(c->name, "stop_program") == 0)
 		mailbox_abort(b, BE_STOPPED, c->name);
 	action_publish(b, i, true, false, 0);
 	log_info("action %s", c->name);

@@ -53,12 +53,13 @@ codec_get(const struct cmd_arg *a, const uint16_t *r, unsigned i,
 	return 0.0;
 }
 
+/* Whether the path segment at seg (up to '.' or the end) is an index. */
 static bool
 codec_is_index(const char *seg)
 {
-	if (*seg == '\0')
+	if (*seg == '\0' || *seg == '.')
 		return false;
-	for (; *seg != '\0'; seg++)
+	for (; *seg != '\0' && *seg != '.'; seg++)
 		if (!isdigit((unsigned char)*seg))
 			return false;
 	return true;
@@ -170,6 +171,8 @@ codec_string(const struct cmd_arg *a, const uint16_t *r, char *err,
 			break;
 		s[n++] = lo;
 	}
+	if (n > a->count)
+		n = a->count;	/* an odd count leaves half a register over */
 	s[n] = '\0';
 	for (i = 0; i < n; i++)
 		if ((unsigned char)s[i] < 0x20 || (unsigned char)s[i] > 0x7e) {

@@ -90,21 +90,26 @@ mbx_finish(struct bridge *b, struct mailbox *m, enum mbx_state st,
 		    src == ES_BRIDGE ? bridge_err_name(err) : "robot");
 }
 
-/* Refuses a seq without running anything. */
+/*
+ * Refuses a seq without running anything. The status registers describe
+ * the seq ack_seq names, so they show the rejection; a command still
+ * running goes on and reports its end through done_seq, state and error
+ * when it ends.
+ */
 static void
 mbx_reject(struct bridge *b, struct mailbox *m, uint16_t seq, int err,
     const char *why)
 {
 	log_info("%s: seq %u rejected: %s", mbx_name(m), seq, why);
 	regmap_put_u16(b->rm, MT_INPUT, (uint16_t)(m->ir + MB_ACK_SEQ), seq);
-	/* A rejected seq must not look like the one still running. */
-	m->state = MBX_REJECTED;
 	regmap_put_u16(b->rm, MT_INPUT, (uint16_t)(m->ir + MB_STATE),
 	    MBX_REJECTED);
 	regmap_put_u16(b->rm, MT_INPUT, (uint16_t)(m->ir + MB_ERROR_SOURCE),
 	    ES_BRIDGE);
 	regmap_put_u32(b->rm, MT_INPUT, (uint16_t)(m->ir + MB_ERROR),
 	    (uint32_t)err);
+	if (!m->running)
+		m->state = MBX_REJECTED;
 }
 
 /* The command's result arrived from the robot. */
@@ -129,7 +134,7 @@ mbx_result(const struct cmd_result *res, void *arg)
 		    bridge_err_of_status(res->status));
 		return;
 	}
-	if (m->cmd != NULL && res->reply != NULL) {
+	if (!m->raw && m->cmd != NULL && res->reply != NULL) {
 		o.wo = regmap_word_order(b->rm);
 		o.milli = regmap_get_u16(b->rm, MT_HOLDING,
 		    HR_CMD_NUM_FORMAT) == 1;
@@ -157,7 +162,7 @@ mbx_result(const struct cmd_result *res, void *arg)
 static void
 mbx_start(struct bridge *b, struct mailbox *m, uint16_t seq)
 {
-	uint16_t params[CMD_PARAM_REGS], code;
+	uint16_t params[CMD_PARAM_REGS], code = 0;
 	struct codec_opts o;
 	char err[160], text[2 * RAW_TEXT_REGS + 1];
 	const cJSON *name;
@@ -166,6 +171,11 @@ mbx_start(struct bridge *b, struct mailbox *m, uint16_t seq)
 	size_t i, n;
 	int check;
 
+	if (!m->raw) {
+		/* cmd.code names the command of the seq just taken. */
+		code = regmap_get_u16(b->rm, MT_HOLDING, HR_CMD_CODE);
+		regmap_put_u16(b->rm, MT_INPUT, (uint16_t)(m->ir + MB_CODE), code);
+	}
 	if (m->running) {
 		mbx_reject(b, m, seq, BE_BUSY, "a command is still running");
 		return;
@@ -192,8 +202,6 @@ mbx_start(struct bridge *b, struct mailbox *m, uint16_t seq)
 		m->cmd = cmd_by_name(name->valuestring);
 		snprintf(err, sizeof(err), "%s", name->valuestring);
 	} else {
-		code = regmap_get_u16(b->rm, MT_HOLDING, HR_CMD_CODE);
-		regmap_put_u16(b->rm, MT_INPUT, (uint16_t)(m->ir + MB_CODE), code);
 		m->cmd = cmd_by_code(code);
 		if (m->cmd == NULL) {
 			snprintf(err, sizeof(err), "unknown command code %u",

@@ -451,7 +451,9 @@ const struct reg_def regmap_rows[] = {
 
 	/* Input registers: the command mailbox. */
 	BLOCK("cmd.state", MT_INPUT, IR_CMD + MB_STATE, RT_U16, 1, "", RA_R,
-	    RW_NONE, "0 idle, 1 busy, 2 moving, 3 done, 4 error, 5 rejected"),
+	    RW_NONE, "0 idle, 1 busy, 2 moving, 3 done, 4 error, 5 rejected: "
+	    "the last event; it is the outcome of your seq when done_seq (or, "
+	    "for rejected, ack_seq) equals it"),
 	BLOCK("cmd.ack_seq", MT_INPUT, IR_CMD + MB_ACK_SEQ, RT_U16, 1, "", RA_R,
 	    RW_NONE, "The last cmd.seq the bridge took"),
 	BLOCK("cmd.done_seq", MT_INPUT, IR_CMD + MB_DONE_SEQ, RT_U16, 1, "",
