@@ -180,6 +180,7 @@ void actions_stop_robot(struct bridge *b, const char *cmdname,
 /* feedctl.c */
 void feedctl_init(struct bridge *b);
 void feedctl_link_up(struct bridge *b);
+void feedctl_set_period(struct bridge *b, unsigned ms);
 void feedctl_period_written(struct bridge *b);
 void feedctl_field_written(struct bridge *b, uint16_t addr, uint16_t n);
 

@@ -393,7 +393,8 @@ bridge_reload(struct bridge *b, const struct config *cfg)
 	if (config_restart_keys(&b->cfg, cfg, restart, sizeof(restart)) > 0)
 		log_warnx("reload: these keys changed but need a restart to "
 		    "take effect: %s", restart);
-	/* Keep the values that cannot change while running. */
+	/* Take the keys that can change while running; the others keep
+	   their start-up values until a restart. */
 	memcpy(&b->cfg.modbus.allow, &cfg->modbus.allow,
 	    sizeof(cfg->modbus.allow));
 	memcpy(&b->cfg.modbus.read_only, &cfg->modbus.read_only,
@@ -408,7 +409,12 @@ bridge_reload(struct bridge *b, const struct config *cfg)
 	b->cfg.robot.backoff_min_ms = cfg->robot.backoff_min_ms;
 	b->cfg.robot.backoff_max_ms = cfg->robot.backoff_max_ms;
 	b->cfg.robot.feed_stale_ms = cfg->robot.feed_stale_ms;
-	b->cfg.robot.feed_period_ms = cfg->robot.feed_period_ms;
+	if (cfg->robot.feed_period_ms != b->cfg.robot.feed_period_ms) {
+		b->cfg.robot.feed_period_ms = cfg->robot.feed_period_ms;
+		if (cfg->robot.feed_period_ms > 0 &&
+		    robot_cmd_state(b->rc) == LINK_UP)
+			feedctl_set_period(b, cfg->robot.feed_period_ms);
+	}
 	b->cfg.commands = cfg->commands;
 	b->cfg.safety = cfg->safety;
 	b->cfg.log = cfg->log;

@@ -7,6 +7,7 @@
  * controls engineer can act on.
  */
 #include <sys/socket.h>
+#include <sys/stat.h>
 
 #include <arpa/inet.h>
 
@@ -115,7 +116,7 @@ static const struct ck config_keys[] = {
 	    "Register layout of every 32-bit value (float and integer)."}},
 	{CK_DENY, 0, 0, 0, 0, NULL, {"commands.deny",
 	    "list of cmdName", "[\"shutdown\"]", "cmdNames of the protocol",
-	    true, "Commands the bridge refuses (they end in error denied)."}},
+	    true, "Commands the bridge refuses: the mailbox rejects them (error denied), an action coil reports them failed."}},
 	{CK_UINT, OFF(commands.motion_timeout_ms),
 	    0, 0, 3600000, NULL, {"commands.motion_timeout_ms", "integer",
 	    "300000", "0..3600000", true, "A motion command not finished after "
@@ -484,6 +485,13 @@ config_set(struct config_ctx *x, const struct ck *k, const cJSON *v,
 	return -1;
 }
 
+/* Of two keys a rule concerns, the one the file gives (for its line). */
+static const char *
+config_either(struct config_ctx *x, const char *a, const char *b)
+{
+	return config_locate(x->text, a) > 0 ? a : b;
+}
+
 /* Rules between keys, checked once all keys are read. */
 static int
 config_cross_check(struct config_ctx *x, const struct config *c)
@@ -491,20 +499,24 @@ config_cross_check(struct config_ctx *x, const struct config *c)
 	struct sockaddr_in6 sin6;
 
 	if (c->robot.backoff_min_ms > c->robot.backoff_max_ms)
-		return config_fail(x, "robot.backoff_min_ms", "%u must not "
+		return config_fail(x, config_either(x, "robot.backoff_min_ms",
+		    "robot.backoff_max_ms"), "robot.backoff_min_ms (%u) must not "
 		    "exceed robot.backoff_max_ms (%u)", c->robot.backoff_min_ms,
 		    c->robot.backoff_max_ms);
 	if (c->robot.command_port == c->robot.feed_port)
-		return config_fail(x, "robot.feed_port", "must differ from "
-		    "robot.command_port (%u)", c->robot.command_port);
+		return config_fail(x, config_either(x, "robot.feed_port",
+		    "robot.command_port"), "robot.command_port and "
+		    "robot.feed_port must differ (both %u)",
+		    c->robot.command_port);
 	if (c->robot.feed_period_ms != 0 && c->robot.feed_period_ms < 8)
 		return config_fail(x, "robot.feed_period_ms", "%u is out of "
 		    "range (0, 8..60000): the controller cycle is 8 ms",
 		    c->robot.feed_period_ms);
 	if (c->robot.feed_period_ms != 0 &&
 	    c->robot.feed_stale_ms <= c->robot.feed_period_ms)
-		return config_fail(x, "robot.feed_stale_ms", "%u must exceed "
-		    "robot.feed_period_ms (%u)", c->robot.feed_stale_ms,
+		return config_fail(x, config_either(x, "robot.feed_stale_ms",
+		    "robot.feed_period_ms"), "robot.feed_stale_ms (%u) must "
+		    "exceed robot.feed_period_ms (%u)", c->robot.feed_stale_ms,
 		    c->robot.feed_period_ms);
 	if (c->safety.heartbeat_timeout_ms != 0 &&
 	    c->safety.heartbeat_timeout_ms < 50)
@@ -552,11 +564,17 @@ config_parse(const char *name, const char *text, struct config *c, char *err,
 	root = cJSON_ParseWithOpts(text, &end, true);
 	if (root == NULL) {
 		size_t off = end != NULL ? (size_t)(end - text) : 0;
+		/* Show what follows the error, on one line. */
+		size_t n = strcspn(text + off, "\r\n");
 
 		config_linecol(text, off, &line, &col);
-		snprintf(err, errlen, "%s:%u:%u: syntax error: invalid JSON "
-		    "near \"%.12s\"", name, line, col,
-		    text[off] != '\0' ? text + off : "(end of file)");
+		if (text[off] == '\0')
+			snprintf(err, errlen, "%s:%u:%u: syntax error: invalid "
+			    "JSON at the end of the file", name, line, col);
+		else
+			snprintf(err, errlen, "%s:%u:%u: syntax error: invalid "
+			    "JSON near \"%.*s\"", name, line, col,
+			    (int)(n < 20 ? n : 20), text + off);
 		return -1;
 	}
 	if (!cJSON_IsObject(root)) {
@@ -615,6 +633,7 @@ int
 config_load(const char *path, struct config *c, char *err, size_t errlen)
 {
 	FILE *f = fopen(path, "rb");
+	struct stat st;
 	char *text;
 	long n;
 	int rc;
@@ -628,6 +647,11 @@ config_load(const char *path, struct config *c, char *err, size_t errlen)
 	    fseek(f, 0, SEEK_SET) == -1) {
 		snprintf(err, errlen, "%s: cannot read: %s", path,
 		    strerror(errno));
+		fclose(f);
+		return -1;
+	}
+	if (fstat(fileno(f), &st) == 0 && S_ISDIR(st.st_mode)) {
+		snprintf(err, errlen, "%s: is a directory, not a file", path);
 		fclose(f);
 		return -1;
 	}

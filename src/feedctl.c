@@ -140,32 +140,34 @@ feedctl_init(struct bridge *b)
 void
 feedctl_link_up(struct bridge *b)
 {
-	cJSON *req;
 
 	feedctl_init(b);
 	if (b->cfg.robot.feed_period_ms > 0) {
-		req = cJSON_CreateObject();
-		cJSON_AddStringToObject(req, "cmdName", "set_port10000_delay_ms");
-		cJSON_AddNumberToObject(req, "port10000_delay_ms",
-		    b->cfg.robot.feed_period_ms);
-		bridge_submit(b, req, 0, fc_set_done, fc_ctx_new(b, -1, false));
 		log_info("feed control: setting the feed period to %u ms",
 		    b->cfg.robot.feed_period_ms);
+		feedctl_set_period(b, b->cfg.robot.feed_period_ms);
 	}
 	b->fc.key = 0;
 	fc_readback(b, -1, true);
 }
 
 void
+feedctl_set_period(struct bridge *b, unsigned ms)
+{
+	cJSON *req = cJSON_CreateObject();
+
+	cJSON_AddStringToObject(req, "cmdName", "set_port10000_delay_ms");
+	cJSON_AddNumberToObject(req, "port10000_delay_ms", ms);
+	bridge_submit(b, req, 0, fc_set_done, fc_ctx_new(b, -1, false));
+}
+
+void
 feedctl_period_written(struct bridge *b)
 {
 	uint16_t v = regmap_get_u16(b->rm, MT_HOLDING, HR_FEED_PERIOD);
-	cJSON *req = cJSON_CreateObject();
 
 	log_info("feed control: PLC sets the feed period to %u ms", v);
-	cJSON_AddStringToObject(req, "cmdName", "set_port10000_delay_ms");
-	cJSON_AddNumberToObject(req, "port10000_delay_ms", v);
-	bridge_submit(b, req, 0, fc_set_done, fc_ctx_new(b, -1, false));
+	feedctl_set_period(b, v);
 }
 
 void

@@ -46,7 +46,8 @@ usage(FILE *f)
 	    "exit\n"
 	    "  --print-map FMT     print the Modbus register map, exit\n"
 	    "  --print-commands FMT print the command table, exit\n"
-	    "  --version           print the version, exit\n",
+	    "  --version           print the version, exit\n"
+	    "  -h, --help          print this help, exit\n",
 	    CONFIG_DEFAULT_PATH);
 }
 

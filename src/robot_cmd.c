@@ -52,7 +52,7 @@ struct robot_cmd {
 	robot_cmd_state_fn *state_fn;
 	void *state_arg;
 	struct robot_cmd_stats st;
-	struct log_ratelimit rl_mismatch, rl_unmatched, rl_bad;
+	struct log_ratelimit rl_mismatch, rl_unmatched, rl_bad, rl_closed;
 };
 
 const char *
@@ -289,9 +289,11 @@ rc_down_cb(struct robot_link *l, const char *why, bool was_up, void *arg)
 	struct robot_cmd *rc = arg;
 
 	if (was_up && strstr(why, "closed by the controller") != NULL)
-		log_notice("robot command link: the controller lets one client "
-		    "hold port 10001 and gives it to the newest; check that no "
-		    "other program (SDK, script) connects to it");
+		log_limited(&rc->rl_closed, LOG_LVL_NOTICE, "robot command "
+		    "link: the controller closes it when it restarts, and when "
+		    "another client connects to port 10001 (it serves only the "
+		    "newest); if this repeats, look for another program (SDK, "
+		    "script, app) connecting to it");
 	rc_fail_all(rc, CMDS_LINK_DOWN, "link down");
 	if (rc->state_fn != NULL)
 		rc->state_fn(robot_link_state(l), rc->state_arg);
@@ -333,6 +335,7 @@ robot_cmd_new(struct event_base *base, struct evdns_base *dns,
 	rc->rl_mismatch.interval_ms = 10000;
 	rc->rl_unmatched.interval_ms = 10000;
 	rc->rl_bad.interval_ms = 10000;
+	rc->rl_closed.interval_ms = 600000;
 	memset(&lo, 0, sizeof(lo));
 	lo.name = "command";
 	lo.host = o->host;

@@ -136,6 +136,8 @@ robot_link_fail(struct robot_link *l, const char *why)
 	l->failures++;
 	delay = robot_link_backoff_ms(l->backoff_min_ms, l->backoff_max_ms,
 	    l->failures, (uint32_t)random());
+	log_info("robot %s link: attempt %u in %u ms", l->name,
+	    l->failures + 1, delay);
 	robot_link_set_state(l, LINK_BACKOFF);
 	robot_link_arm_timer(l, delay);
 	if (l->cbs.down != NULL)

@@ -1,0 +1,66 @@
+# install.mk: `make install` and `make uninstall` (included by the Makefile).
+#
+#   make install                      binaries in /usr/local/bin, units in
+#                                     /lib/systemd/system, config in /etc
+#   make install PREFIX=/usr          elsewhere (ExecStart follows PREFIX)
+#   make install DESTDIR=/tmp/stage   staged, for packaging
+#
+# An existing /etc/jakabridge/jakabridge.json is never overwritten: the new
+# default goes next to it as jakabridge.json.dist.
+
+INSTALL ?= install
+SYSTEMD_UNIT_DIR ?= /lib/systemd/system
+JB_SYSCONF_DIR := /etc/jakabridge
+JB_BIN_DIR := $(PREFIX)/bin
+JB_DOC_DIR := $(PREFIX)/share/doc/jakabridge
+JB_MAN8_DIR := $(PREFIX)/share/man/man8
+JB_UNITS := jakabridge.service jakabridge@.service
+JB_DOCS := README.md docs/register-map.md docs/commands.md
+
+.PHONY: install uninstall
+
+install: all
+	$(INSTALL) -d $(DESTDIR)$(JB_BIN_DIR) $(DESTDIR)$(JB_DOC_DIR) \
+	    $(DESTDIR)$(JB_MAN8_DIR) $(DESTDIR)$(SYSTEMD_UNIT_DIR)
+	$(INSTALL) -d -m 0755 $(DESTDIR)$(JB_SYSCONF_DIR)
+	$(INSTALL) -m 0755 $(BUILD)/jakabridged $(BUILD)/jaka-mock \
+	    $(DESTDIR)$(JB_BIN_DIR)/
+	@# The units run $(PREFIX)/bin/jakabridged, not the source's default.
+	@for u in $(JB_UNITS); do \
+	    echo "sed ExecStart=$(JB_BIN_DIR) systemd/$$u > $(DESTDIR)$(SYSTEMD_UNIT_DIR)/$$u"; \
+	    sed 's|^ExecStart=/usr/local/bin/|ExecStart=$(JB_BIN_DIR)/|' \
+	        systemd/$$u > $(DESTDIR)$(SYSTEMD_UNIT_DIR)/$$u.tmp && \
+	    chmod 0644 $(DESTDIR)$(SYSTEMD_UNIT_DIR)/$$u.tmp && \
+	    mv -f $(DESTDIR)$(SYSTEMD_UNIT_DIR)/$$u.tmp \
+	        $(DESTDIR)$(SYSTEMD_UNIT_DIR)/$$u || exit 1; \
+	done
+	@# The service runs as a dynamic user: the config must be world-readable.
+	@if [ -e $(DESTDIR)$(JB_SYSCONF_DIR)/jakabridge.json ]; then \
+	    $(INSTALL) -m 0644 etc/jakabridge.json \
+	        $(DESTDIR)$(JB_SYSCONF_DIR)/jakabridge.json.dist && \
+	    echo "install: kept $(DESTDIR)$(JB_SYSCONF_DIR)/jakabridge.json;" \
+	        "the shipped defaults are in jakabridge.json.dist"; \
+	else \
+	    echo "$(INSTALL) -m 0644 etc/jakabridge.json $(DESTDIR)$(JB_SYSCONF_DIR)/jakabridge.json"; \
+	    $(INSTALL) -m 0644 etc/jakabridge.json \
+	        $(DESTDIR)$(JB_SYSCONF_DIR)/jakabridge.json; \
+	fi
+	$(INSTALL) -m 0644 $(JB_DOCS) etc/jakabridge.json $(DESTDIR)$(JB_DOC_DIR)/
+	$(INSTALL) -m 0644 docs/jakabridged.8 $(DESTDIR)$(JB_MAN8_DIR)/
+	@echo "installed. Next: edit $(JB_SYSCONF_DIR)/jakabridge.json," \
+	    "check it with '$(JB_BIN_DIR)/jakabridged --check-config'," \
+	    "then 'systemctl daemon-reload && systemctl enable --now jakabridge'"
+
+# Leaves /etc/jakabridge/jakabridge.json (and instance configs) alone.
+uninstall:
+	rm -f $(DESTDIR)$(JB_BIN_DIR)/jakabridged $(DESTDIR)$(JB_BIN_DIR)/jaka-mock
+	rm -f $(addprefix $(DESTDIR)$(SYSTEMD_UNIT_DIR)/,$(JB_UNITS))
+	rm -f $(DESTDIR)$(JB_MAN8_DIR)/jakabridged.8
+	rm -f $(addprefix $(DESTDIR)$(JB_DOC_DIR)/,$(notdir $(JB_DOCS)) \
+	    jakabridge.json)
+	rmdir $(DESTDIR)$(JB_DOC_DIR) 2>/dev/null || true
+	rm -f $(DESTDIR)$(JB_SYSCONF_DIR)/jakabridge.json.dist
+	@if [ -d $(DESTDIR)$(JB_SYSCONF_DIR) ]; then \
+	    echo "uninstall: kept $(DESTDIR)$(JB_SYSCONF_DIR) (the site's" \
+	        "configuration); remove it by hand if no longer needed"; \
+	fi

@@ -1,0 +1,954 @@
+/*
+ * test_config.c: every kind of configuration error gives a message that
+ * names the file, the line and the key, both from config_parse() and from
+ * the real daemon (which then exits 78); the shipped file is the defaults,
+ * --check-config prints every key, and the CLI's exit codes.
+ *
+ * Table-driven: each row of bad_cases becomes two CMocka tests, one
+ * in-process and one through build/jakabridged (BUILD sets the directory).
+ */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include <errno.h>
+#include <fcntl.h>
+#include <ftw.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cjson/cJSON.h>
+
+#include "config.h"
+#include "log.h"
+#include "regmap.h"
+
+#define SHIPPED "etc/jakabridge.json"
+#define NAME "plant.json"	/* the file name config_parse() reports */
+
+/*
+ * One bad configuration. msg is what follows the file name in the error:
+ * config_parse(NAME, text) must give NAME msg exactly, and the daemon run
+ * on a file PATH holding text must print "jakabridged: PATH msg" and exit
+ * 78. prefix: msg is only the start of the message.
+ */
+struct bad_case {
+	const char *name;
+	const char *text;
+	const char *msg;
+	bool prefix;
+};
+
+static const struct bad_case bad_cases[] = {
+	/* Syntax: file, line and column. */
+	{"syntax_missing_comma",
+	    "{\n"
+	    "  \"robot\": {\n"
+	    "    \"host\": \"10.0.0.5\"\n"
+	    "    \"command_port\": 10001\n"
+	    "  }\n"
+	    "}\n",
+	    ":4:5: syntax error: invalid JSON near \"\"command_port\": 1000\"", false},
+	{"syntax_bad_literal",
+	    "{\n"
+	    "  \"safety\": {\n"
+	    "    \"require_arm\": ture\n"
+	    "  }\n"
+	    "}\n",
+	    ":3:20: syntax error: invalid JSON near \"ture", true},
+	{"syntax_trailing_brace", "{\n  \"log\": {}\n}\n}\n",
+	    ":4:1: syntax error: invalid JSON near \"}", true},
+	{"syntax_empty_file", "",
+	    ":1:1: syntax error: invalid JSON at the end of the file", false},
+	{"not_an_object", "[]\n", ": the file must hold one JSON object",
+	    false},
+
+	/* Sections. */
+	{"unknown_section",
+	    "{\n"
+	    "  \"robot\": {},\n"
+	    "  \"plc\": {}\n"
+	    "}\n",
+	    ":3: plc: unknown section (known: robot, modbus, commands, safety, "
+	    "log)", false},
+	{"section_not_an_object",
+	    "{\n"
+	    "  \"robot\": \"10.0.0.5\"\n"
+	    "}\n",
+	    ":2: robot: expected an object, got a string", false},
+	{"duplicate_section",
+	    "{\n"
+	    "  \"log\": {},\n"
+	    "  \"modbus\": {},\n"
+	    "  \"log\": {\"level\": \"debug\"}\n"
+	    "}\n",
+	    ":2: log: section given twice", false},
+
+	/* Keys. */
+	{"unknown_key",
+	    "{\n"
+	    "  \"modbus\": {\n"
+	    "    \"listen\": \"0.0.0.0\",\n"
+	    "    \"prot\": 502\n"
+	    "  }\n"
+	    "}\n",
+	    ":4: modbus.prot: unknown key (known in modbus: listen, port, "
+	    "unit_ids, max_clients, idle_timeout_s, allow, read_only, "
+	    "float_word_order)", false},
+	{"unknown_key_robot",
+	    "{\n"
+	    "  \"robot\": {\n"
+	    "    \"ip\": \"10.0.0.5\"\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: robot.ip: unknown key (known in robot: host, command_port, "
+	    "feed_port, connect_timeout_ms, command_timeout_ms, backoff_min_ms, "
+	    "backoff_max_ms, feed_period_ms, feed_stale_ms, max_frame_bytes, "
+	    "queue_length)", false},
+	{"duplicate_key",
+	    "{\n"
+	    "  \"robot\": {\n"
+	    "    \"host\": \"10.0.0.5\",\n"
+	    "    \"command_port\": 10001,\n"
+	    "    \"host\": \"10.0.0.6\"\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: robot.host: key given twice", false},
+
+	/* Types. */
+	{"wrong_type_integer",
+	    "{\n"
+	    "  \"modbus\": {\n"
+	    "    \"port\": \"502\"\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: modbus.port: expected an integer, got a string", false},
+	{"wrong_type_fraction",
+	    "{\n"
+	    "  \"robot\": {\n"
+	    "    \"queue_length\": 1.5\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: robot.queue_length: expected an integer, got 1.5", false},
+	{"wrong_type_boolean",
+	    "{\n"
+	    "  \"safety\": {\n"
+	    "    \"require_arm\": \"yes\"\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: safety.require_arm: expected true or false, got a string",
+	    false},
+	{"wrong_type_string",
+	    "{\n"
+	    "  \"robot\": {\n"
+	    "    \"host\": 10\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: robot.host: expected a non-empty string (hostname or IP), got "
+	    "a number", false},
+	{"empty_string",
+	    "{\n"
+	    "  \"robot\": {\n"
+	    "    \"host\": \"\"\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: robot.host: expected a non-empty string (hostname or IP), got "
+	    "\"\"", false},
+	{"wrong_type_list",
+	    "{\n"
+	    "  \"modbus\": {\n"
+	    "    \"allow\": \"192.168.10.0/24\"\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: modbus.allow: expected a list of networks such as "
+	    "\"192.168.10.0/24\", got a string", false},
+
+	/* Ranges: the message says what is allowed. */
+	{"out_of_range_high",
+	    "{\n"
+	    "  \"modbus\": {\n"
+	    "    \"port\": 70000\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: modbus.port: 70000 is out of range (1..65535)", false},
+	{"out_of_range_low",
+	    "{\n"
+	    "  \"robot\": {\n"
+	    "    \"host\": \"10.0.0.5\",\n"
+	    "    \"connect_timeout_ms\": 50\n"
+	    "  }\n"
+	    "}\n",
+	    ":4: robot.connect_timeout_ms: 50 is out of range (100..60000)",
+	    false},
+	{"out_of_range_zero_port",
+	    "{\n"
+	    "  \"robot\": {\n"
+	    "    \"feed_port\": 0\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: robot.feed_port: 0 is out of range (1..65535)", false},
+	{"heartbeat_gap",
+	    "{\n"
+	    "  \"safety\": {\n"
+	    "    \"heartbeat_timeout_ms\": 10\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: safety.heartbeat_timeout_ms: 10 is out of range (0, "
+	    "50..600000)", false},
+
+	/* Values of a special kind. */
+	{"bad_cidr",
+	    "{\n"
+	    "  \"modbus\": {\n"
+	    "    \"allow\": [\"192.168.10.0/24\",\n"
+	    "              \"10.0.0.0/33\"]\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: modbus.allow: \"10.0.0.0/33\" is not an address or network "
+	    "(CIDR, e.g. \"10.0.0.0/8\")", false},
+	{"bad_cidr_read_only",
+	    "{\n"
+	    "  \"modbus\": {\n"
+	    "    \"read_only\": [\"plc.local\"]\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: modbus.read_only: \"plc.local\" is not an address or network "
+	    "(CIDR, e.g. \"10.0.0.0/8\")", false},
+	{"bad_unit_id",
+	    "{\n"
+	    "  \"modbus\": {\n"
+	    "    \"unit_ids\": [1, 256]\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: modbus.unit_ids: unit ids are integers 0..255", false},
+	{"bad_unit_ids_word",
+	    "{\n"
+	    "  \"modbus\": {\n"
+	    "    \"unit_ids\": \"all\"\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: modbus.unit_ids: expected \"any\" or a non-empty list of unit "
+	    "ids 0..255, got a string", false},
+	{"unknown_cmdname",
+	    "{\n"
+	    "  \"commands\": {\n"
+	    "    \"deny\": [\"shutdown\", \"self_destruct\"]\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: commands.deny: \"self_destruct\" is not a command of the JAKA "
+	    "protocol", false},
+	{"bad_word_order",
+	    "{\n"
+	    "  \"modbus\": {\n"
+	    "    \"float_word_order\": \"ABDC\"\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: modbus.float_word_order: \"ABDC\" is not one of ABCD, CDAB, "
+	    "BADC, DCBA", false},
+	{"bad_heartbeat_action",
+	    "{\n"
+	    "  \"safety\": {\n"
+	    "    \"heartbeat_action\": \"halt\"\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: safety.heartbeat_action: \"halt\" is not one of stop_program, "
+	    "pause_program, disable_robot, none", false},
+	{"bad_log_level",
+	    "{\n"
+	    "  \"log\": {\n"
+	    "    \"level\": \"loud\"\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: log.level: expected one of error, warning, notice, info, debug",
+	    false},
+	{"bad_listen",
+	    "{\n"
+	    "  \"modbus\": {\n"
+	    "    \"listen\": \"localhost\"\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: modbus.listen: \"localhost\" is not an IPv4 or IPv6 address",
+	    false},
+
+	/* Rules between keys. */
+	{"backoff_min_above_max",
+	    "{\n"
+	    "  \"robot\": {\n"
+	    "    \"backoff_min_ms\": 5000,\n"
+	    "    \"backoff_max_ms\": 1000\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: robot.backoff_min_ms: robot.backoff_min_ms (5000) must not "
+	    "exceed robot.backoff_max_ms (1000)", false},
+	{"command_port_is_feed_port",
+	    "{\n"
+	    "  \"robot\": {\n"
+	    "    \"command_port\": 10005,\n"
+	    "    \"feed_port\": 10005\n"
+	    "  }\n"
+	    "}\n",
+	    ":4: robot.feed_port: robot.command_port and robot.feed_port must "
+	    "differ (both 10005)", false},
+	{"command_port_is_default_feed_port",	/* feed_port not in the file */
+	    "{\n"
+	    "  \"robot\": {\n"
+	    "    \"command_port\": 10000\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: robot.command_port: robot.command_port and robot.feed_port "
+	    "must differ (both 10000)", false},
+	{"feed_period_5",
+	    "{\n"
+	    "  \"robot\": {\n"
+	    "    \"feed_period_ms\": 5\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: robot.feed_period_ms: 5 is out of range (0, 8..60000): the "
+	    "controller cycle is 8 ms", false},
+	{"feed_stale_equals_period",
+	    "{\n"
+	    "  \"robot\": {\n"
+	    "    \"feed_period_ms\": 500,\n"
+	    "    \"feed_stale_ms\": 500\n"
+	    "  }\n"
+	    "}\n",
+	    ":4: robot.feed_stale_ms: robot.feed_stale_ms (500) must exceed "
+	    "robot.feed_period_ms (500)", false},
+	{"feed_stale_default_below_period",
+	    "{\n"
+	    "  \"robot\": {\n"
+	    "    \"feed_period_ms\": 2000\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: robot.feed_period_ms: robot.feed_stale_ms (1000) must exceed "
+	    "robot.feed_period_ms (2000)", false},
+};
+#define N_BAD (sizeof(bad_cases) / sizeof(bad_cases[0]))
+
+static char tmpdir[64];
+
+/* The built daemon: $BUILD/jakabridged, BUILD defaulting to build. */
+static const char *
+daemon_path(void)
+{
+	static char path[512];
+	const char *b = getenv("BUILD");
+
+	snprintf(path, sizeof(path), "%s/jakabridged",
+	    b != NULL && *b != '\0' ? b : "build");
+	return path;
+}
+
+static char *
+read_file(const char *path)
+{
+	FILE *f = fopen(path, "rb");
+	char *buf = NULL;
+	size_t len = 0, n;
+	char chunk[4096];
+
+	if (f == NULL)
+		return NULL;
+	while ((n = fread(chunk, 1, sizeof(chunk), f)) > 0) {
+		char *p = realloc(buf, len + n + 1);
+
+		if (p == NULL)
+			abort();
+		buf = p;
+		memcpy(buf + len, chunk, n);
+		len += n;
+	}
+	fclose(f);
+	if (buf == NULL)
+		buf = calloc(1, 1);
+	else
+		buf[len] = '\0';
+	return buf;
+}
+
+static void
+write_file(const char *path, const char *text)
+{
+	FILE *f = fopen(path, "wb");
+
+	assert_non_null(f);
+	assert_int_equal(fwrite(text, 1, strlen(text), f), strlen(text));
+	assert_int_equal(fclose(f), 0);
+}
+
+/* A child's exit and output. status is the exit code, or -1 if killed. */
+struct run {
+	int status;
+	char *out;
+	char *err;
+};
+
+static void
+run_free(struct run *r)
+{
+	free(r->out);
+	free(r->err);
+	r->out = r->err = NULL;
+}
+
+/*
+ * Runs the daemon with args (NULL-terminated), stdin from /dev/null, and
+ * collects stdout and stderr; kills it after timeout_ms.
+ */
+static void
+run_daemon(struct run *r, unsigned timeout_ms, ...)
+{
+	char *argv[16], out_path[128], err_path[128];
+	struct timespec ts = {0, 5 * 1000000L};
+	unsigned waited = 0;
+	va_list ap;
+	int argc = 0, st;
+	pid_t pid, w;
+
+	argv[argc++] = (char *)(uintptr_t)daemon_path();
+	va_start(ap, timeout_ms);
+	while (argc < 15 && (argv[argc] = va_arg(ap, char *)) != NULL)
+		argc++;
+	va_end(ap);
+	argv[argc] = NULL;
+	snprintf(out_path, sizeof(out_path), "%s/stdout", tmpdir);
+	snprintf(err_path, sizeof(err_path), "%s/stderr", tmpdir);
+	fflush(NULL);
+	pid = fork();
+	assert_true(pid != -1);
+	if (pid == 0) {
+		int in = open("/dev/null", O_RDONLY);
+		int out = open(out_path, O_WRONLY | O_CREAT | O_TRUNC, 0600);
+		int err = open(err_path, O_WRONLY | O_CREAT | O_TRUNC, 0600);
+
+		if (in == -1 || out == -1 || err == -1)
+			_exit(127);
+		dup2(in, 0);
+		dup2(out, 1);
+		dup2(err, 2);
+		execv(argv[0], argv);
+		_exit(127);
+	}
+	for (;;) {
+		w = waitpid(pid, &st, WNOHANG);
+		if (w == pid)
+			break;
+		assert_int_equal(w, 0);
+		if (waited >= timeout_ms) {
+			kill(pid, SIGKILL);
+			waitpid(pid, &st, 0);
+			fail_msg("%s did not exit within %u ms", argv[0],
+			    timeout_ms);
+		}
+		nanosleep(&ts, NULL);
+		waited += 5;
+	}
+	r->status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+	r->out = read_file(out_path);
+	r->err = read_file(err_path);
+	assert_non_null(r->out);
+	assert_non_null(r->err);
+	if (r->status == 127 && strstr(r->err, "jakabridged") == NULL)
+		fail_msg("cannot run %s (build it first)", argv[0]);
+}
+
+static int
+rm_cb(const char *path, const struct stat *sb, int flag, struct FTW *ftw)
+{
+	(void)sb;
+	(void)flag;
+	(void)ftw;
+	remove(path);
+	return 0;
+}
+
+static int
+group_setup(void **state)
+{
+	(void)state;
+	log_init("test_config", LOG_LVL_WARN);
+	snprintf(tmpdir, sizeof(tmpdir), "/tmp/jb-test-config-XXXXXX");
+	if (mkdtemp(tmpdir) == NULL) {
+		perror("mkdtemp");
+		return -1;
+	}
+	if (access(daemon_path(), X_OK) != 0) {
+		fprintf(stderr, "%s: %s (build it first)\n", daemon_path(),
+		    strerror(errno));
+		return -1;
+	}
+	return 0;
+}
+
+static int
+group_teardown(void **state)
+{
+	(void)state;
+	if (tmpdir[0] != '\0')
+		nftw(tmpdir, rm_cb, 8, FTW_DEPTH | FTW_PHYS);
+	return 0;
+}
+
+/* Checks err against NAME-like prefix + msg (exactly unless c->prefix). */
+static void
+check_message(const struct bad_case *c, const char *file, const char *err)
+{
+	char want[1024];
+
+	snprintf(want, sizeof(want), "%s%s", file, c->msg);
+	if (c->prefix ? strncmp(err, want, strlen(want)) != 0
+		      : strcmp(err, want) != 0)
+		fail_msg("%s:\n  got      [%s]\n  expected [%s]%s", c->name, err,
+		    want, c->prefix ? " (prefix)" : "");
+}
+
+/* config_parse() refuses the text with the exact message. */
+static void
+test_bad_parse(void **state)
+{
+	const struct bad_case *c = *state;
+	struct config cfg;
+	char err[768];
+
+	err[0] = '\0';
+	if (config_parse(NAME, c->text, &cfg, err, sizeof(err)) != -1)
+		fail_msg("%s: config_parse accepted it", c->name);
+	check_message(c, NAME, err);
+}
+
+/* The daemon, on a file holding the text, exits 78 with the message. */
+static void
+test_bad_binary(void **state)
+{
+	const struct bad_case *c = *state;
+	char path[160], err[1200];
+	struct run r;
+	size_t n;
+
+	snprintf(path, sizeof(path), "%s/%s.json", tmpdir, c->name);
+	write_file(path, c->text);
+	run_daemon(&r, 10000, "-c", path, "--check-config", (char *)NULL);
+	if (r.status != CONFIG_EX_CONFIG)
+		fail_msg("%s: exit status %d, expected 78; stderr: %s", c->name,
+		    r.status, r.err);
+	assert_string_equal(r.out, "");
+	/* One line "jakabridged: PATH:LINE: key: message\n". */
+	n = strlen(r.err);
+	assert_true(n > 0 && r.err[n - 1] == '\n');
+	r.err[n - 1] = '\0';
+	assert_true(strncmp(r.err, "jakabridged: ", 13) == 0);
+	snprintf(err, sizeof(err), "%s", r.err + 13);
+	check_message(c, path, err);
+	run_free(&r);
+}
+
+/* Not only --check-config: starting the daemon on a bad file exits 78. */
+static void
+test_bad_config_daemon_mode(void **state)
+{
+	static const char *const names[] = {"syntax_missing_comma",
+	    "unknown_key", "out_of_range_high", "bad_word_order",
+	    "feed_period_5"};
+	char path[160];
+	struct run r;
+	size_t i, j;
+
+	(void)state;
+	for (i = 0; i < sizeof(names) / sizeof(names[0]); i++) {
+		for (j = 0; j < N_BAD; j++)
+			if (strcmp(bad_cases[j].name, names[i]) == 0)
+				break;
+		assert_true(j < N_BAD);
+		snprintf(path, sizeof(path), "%s/daemon-%s.json", tmpdir,
+		    names[i]);
+		write_file(path, bad_cases[j].text);
+		run_daemon(&r, 10000, "-c", path, (char *)NULL);
+		if (r.status != CONFIG_EX_CONFIG)
+			fail_msg("%s: exit %d, expected 78", names[i],
+			    r.status);
+		assert_non_null(strstr(r.err, path));
+		run_free(&r);
+	}
+}
+
+static void
+test_missing_file(void **state)
+{
+	char path[160], want[300], err[768];
+	struct config cfg;
+	struct run r;
+
+	(void)state;
+	snprintf(path, sizeof(path), "%s/no-such-dir/jakabridge.json", tmpdir);
+	assert_int_equal(config_load(path, &cfg, err, sizeof(err)), -1);
+	snprintf(want, sizeof(want), "%s: cannot open: No such file or "
+	    "directory", path);
+	assert_string_equal(err, want);
+
+	run_daemon(&r, 10000, "-c", path, "--check-config", (char *)NULL);
+	assert_int_equal(r.status, CONFIG_EX_CONFIG);
+	snprintf(want, sizeof(want), "jakabridged: %s: cannot open: No such "
+	    "file or directory\n", path);
+	assert_string_equal(r.err, want);
+	run_free(&r);
+
+	run_daemon(&r, 10000, "-c", path, (char *)NULL);
+	assert_int_equal(r.status, CONFIG_EX_CONFIG);
+	assert_string_equal(r.err, want);
+	run_free(&r);
+
+	/* A directory is not a configuration either. */
+	run_daemon(&r, 10000, "-c", tmpdir, "--check-config", (char *)NULL);
+	assert_int_equal(r.status, CONFIG_EX_CONFIG);
+	run_free(&r);
+}
+
+/* config_print into a string. */
+static char *
+print_config(const struct config *c)
+{
+	char *buf = NULL;
+	size_t len = 0;
+	FILE *f = open_memstream(&buf, &len);
+
+	assert_non_null(f);
+	config_print(c, f);
+	assert_int_equal(fclose(f), 0);
+	return buf;
+}
+
+/* The shipped file validates and holds exactly the defaults. */
+static void
+test_shipped_is_defaults(void **state)
+{
+	struct config shipped, def;
+	char err[768], *a, *b, *text;
+
+	(void)state;
+	if (config_load(SHIPPED, &shipped, err, sizeof(err)) != 0)
+		fail_msg("%s", err);
+	config_defaults(&def);
+	snprintf(def.path, sizeof(def.path), "%s", shipped.path);
+	assert_memory_equal(&shipped, &def, sizeof(def));
+	a = print_config(&shipped);
+	text = read_file(SHIPPED);
+	assert_non_null(text);
+	assert_string_equal(a, text);	/* config_print writes that file */
+	b = print_config(&def);
+	assert_string_equal(a, b);
+	free(a);
+	free(b);
+	free(text);
+}
+
+/* --check-config on the shipped file prints the file byte for byte. */
+static void
+test_check_config_shipped(void **state)
+{
+	char *text = read_file(SHIPPED);
+	struct run r;
+
+	(void)state;
+	assert_non_null(text);
+	run_daemon(&r, 10000, "-c", SHIPPED, "--check-config", (char *)NULL);
+	assert_int_equal(r.status, 0);
+	if (strcmp(r.out, text) != 0)
+		fail_msg("--check-config output differs from %s (regenerate it "
+		    "from an empty object)", SHIPPED);
+	assert_string_equal(r.err, "jakabridged: " SHIPPED ": configuration "
+	    "OK\n");
+	run_free(&r);
+	free(text);
+}
+
+/* An empty object gives the shipped file too: every key has a default. */
+static void
+test_check_config_empty_object(void **state)
+{
+	char path[160], *text = read_file(SHIPPED);
+	struct run r;
+
+	(void)state;
+	snprintf(path, sizeof(path), "%s/empty.json", tmpdir);
+	write_file(path, "{}\n");
+	run_daemon(&r, 10000, "-c", path, "--check-config", (char *)NULL);
+	assert_int_equal(r.status, 0);
+	assert_string_equal(r.out, text);
+	run_free(&r);
+	free(text);
+}
+
+/* --check-config prints every documented key, each at its documented
+   default, and nothing else. */
+static void
+test_check_config_every_key(void **state)
+{
+	const struct config_key_doc *d;
+	cJSON *root, *sec, *item, *def;
+	char path[160], section[32];
+	size_t i, n_printed = 0;
+	struct run r;
+
+	(void)state;
+	snprintf(path, sizeof(path), "%s/empty.json", tmpdir);
+	write_file(path, "{}");
+	run_daemon(&r, 10000, "-c", path, "--check-config", (char *)NULL);
+	assert_int_equal(r.status, 0);
+	root = cJSON_Parse(r.out);
+	assert_non_null(root);
+	cJSON_ArrayForEach(sec, root) {
+		assert_true(cJSON_IsObject(sec));
+		n_printed += (size_t)cJSON_GetArraySize(sec);
+	}
+	for (i = 0; (d = config_key_doc(i)) != NULL; i++) {
+		const char *dot = strchr(d->path, '.');
+		char *have, *want;
+
+		assert_non_null(dot);
+		snprintf(section, sizeof(section), "%.*s",
+		    (int)(dot - d->path), d->path);
+		sec = cJSON_GetObjectItemCaseSensitive(root, section);
+		item = cJSON_GetObjectItemCaseSensitive(sec, dot + 1);
+		if (item == NULL)
+			fail_msg("--check-config does not print %s", d->path);
+		def = cJSON_Parse(d->def);
+		if (def == NULL)
+			fail_msg("%s: documented default %s is not JSON",
+			    d->path, d->def);
+		have = cJSON_PrintUnformatted(item);
+		want = cJSON_PrintUnformatted(def);
+		if (strcmp(have, want) != 0)
+			fail_msg("%s: prints %s, documented default %s",
+			    d->path, have, want);
+		assert_true(d->type[0] != '\0' && d->range[0] != '\0' &&
+		    d->doc[0] != '\0');
+		cJSON_free(have);
+		cJSON_free(want);
+		cJSON_Delete(def);
+	}
+	assert_int_equal(n_printed, i);
+	assert_int_equal(cJSON_GetArraySize(root), 5);
+	cJSON_Delete(root);
+	run_free(&r);
+}
+
+/* A config with every key changed: parsed, printed, parsed again, the
+   same; and the daemon prints it the same way. */
+static const char *const full_config =
+    "{\n"
+    "  \"robot\": {\n"
+    "    \"host\": \"192.168.10.20\",\n"
+    "    \"command_port\": 11001,\n"
+    "    \"feed_port\": 11000,\n"
+    "    \"connect_timeout_ms\": 1500,\n"
+    "    \"command_timeout_ms\": 4000,\n"
+    "    \"backoff_min_ms\": 100,\n"
+    "    \"backoff_max_ms\": 5000,\n"
+    "    \"feed_period_ms\": 0,\n"
+    "    \"feed_stale_ms\": 700,\n"
+    "    \"max_frame_bytes\": 131072,\n"
+    "    \"queue_length\": 8\n"
+    "  },\n"
+    "  \"modbus\": {\n"
+    "    \"listen\": \"::1\",\n"
+    "    \"port\": 1502,\n"
+    "    \"unit_ids\": [1, 2, 247],\n"
+    "    \"max_clients\": 4,\n"
+    "    \"idle_timeout_s\": 30,\n"
+    "    \"allow\": [\"192.168.10.0/24\", \"10.1.2.3/32\"],\n"
+    "    \"read_only\": [\"192.168.10.128/25\"],\n"
+    "    \"float_word_order\": \"CDAB\"\n"
+    "  },\n"
+    "  \"commands\": {\n"
+    "    \"deny\": [\"shutdown\", \"power_off\"],\n"
+    "    \"motion_timeout_ms\": 0\n"
+    "  },\n"
+    "  \"safety\": {\n"
+    "    \"heartbeat_timeout_ms\": 500,\n"
+    "    \"heartbeat_action\": \"disable_robot\",\n"
+    "    \"require_arm\": true\n"
+    "  },\n"
+    "  \"log\": {\n"
+    "    \"level\": \"debug\"\n"
+    "  }\n"
+    "}\n";
+
+static void
+test_round_trip(void **state)
+{
+	struct config a, b;
+	char err[768], *pa, *pb, path[160];
+	struct run r;
+
+	(void)state;
+	if (config_parse(NAME, full_config, &a, err, sizeof(err)) != 0)
+		fail_msg("%s", err);
+	assert_string_equal(a.robot.host, "192.168.10.20");
+	assert_int_equal(a.robot.feed_period_ms, 0);
+	assert_false(a.modbus.any_unit);
+	assert_true(config_unit_allowed(&a, 247));
+	assert_false(config_unit_allowed(&a, 3));
+	assert_int_equal(a.modbus.allow.n, 2);
+	assert_int_equal(a.modbus.float_word_order, WO_CDAB);
+	assert_true(config_denied(&a, "power_off"));
+	assert_false(config_denied(&a, "power_on"));
+	assert_int_equal(a.safety.heartbeat_action, HB_DISABLE_ROBOT);
+	assert_true(a.safety.require_arm);
+	assert_int_equal(a.log.level, LOG_LVL_DEBUG);
+	pa = print_config(&a);
+	if (config_parse(NAME, pa, &b, err, sizeof(err)) != 0)
+		fail_msg("printed config does not parse: %s", err);
+	pb = print_config(&b);
+	assert_string_equal(pa, pb);
+	assert_string_equal(pa, full_config);	/* same layout as the file */
+
+	snprintf(path, sizeof(path), "%s/full.json", tmpdir);
+	write_file(path, full_config);
+	run_daemon(&r, 10000, "-c", path, "--check-config", (char *)NULL);
+	assert_int_equal(r.status, 0);
+	assert_string_equal(r.out, pa);
+	run_free(&r);
+	free(pa);
+	free(pb);
+}
+
+/* What a reload can and cannot change. */
+static void
+test_restart_keys(void **state)
+{
+	struct config a, b;
+	char buf[512];
+	const struct config_key_doc *d;
+	size_t i;
+
+	(void)state;
+	config_defaults(&a);
+	b = a;
+	b.modbus.port = 1502;
+	b.modbus.max_clients = 4;
+	b.log.level = LOG_LVL_DEBUG;
+	assert_int_equal(config_restart_keys(&a, &b, buf, sizeof(buf)), 1);
+	assert_string_equal(buf, "modbus.port");
+	snprintf(b.robot.host, sizeof(b.robot.host), "10.0.0.7");
+	assert_int_equal(config_restart_keys(&a, &b, buf, sizeof(buf)), 2);
+	assert_string_equal(buf, "robot.host, modbus.port");
+	b = a;
+	b.robot.backoff_max_ms = 500;
+	b.modbus.float_word_order = WO_DCBA;
+	assert_int_equal(config_restart_keys(&a, &b, buf, sizeof(buf)), 0);
+	assert_string_equal(buf, "");
+	/* The documentation agrees on modbus.port and log.level. */
+	for (i = 0; (d = config_key_doc(i)) != NULL; i++) {
+		if (strcmp(d->path, "modbus.port") == 0)
+			assert_false(d->reloadable);
+		if (strcmp(d->path, "log.level") == 0)
+			assert_true(d->reloadable);
+	}
+}
+
+static void
+test_cli_exit_codes(void **state)
+{
+	char want[128];
+	struct run r;
+
+	(void)state;
+	run_daemon(&r, 10000, "--version", (char *)NULL);
+	assert_int_equal(r.status, 0);
+	snprintf(want, sizeof(want), "jakabridged %s (register map %d)\n",
+	    JB_VERSION, REGMAP_VERSION);
+	assert_string_equal(r.out, want);
+	run_free(&r);
+
+	run_daemon(&r, 10000, "--help", (char *)NULL);
+	assert_int_equal(r.status, 0);
+	assert_true(strncmp(r.out, "usage: jakabridged", 18) == 0);
+	assert_non_null(strstr(r.out, "--check-config"));
+	assert_string_equal(r.err, "");
+	run_free(&r);
+
+	run_daemon(&r, 10000, "-h", (char *)NULL);
+	assert_int_equal(r.status, 0);
+	run_free(&r);
+
+	run_daemon(&r, 10000, "--print-map", "bogus", (char *)NULL);
+	assert_int_equal(r.status, 64);
+	assert_non_null(strstr(r.err, "unknown format"));
+	assert_string_equal(r.out, "");
+	run_free(&r);
+
+	run_daemon(&r, 10000, "--print-commands", "csv", (char *)NULL);
+	assert_int_equal(r.status, 64);
+	run_free(&r);
+
+	run_daemon(&r, 10000, "--print-map", "csv", (char *)NULL);
+	assert_int_equal(r.status, 0);
+	assert_true(strlen(r.out) > 1000);
+	run_free(&r);
+
+	run_daemon(&r, 10000, "--no-such-option", (char *)NULL);
+	assert_int_equal(r.status, 64);
+	assert_non_null(strstr(r.err, "usage: jakabridged"));
+	run_free(&r);
+
+	run_daemon(&r, 10000, "-c", SHIPPED, "extra-argument", (char *)NULL);
+	assert_int_equal(r.status, 64);
+	run_free(&r);
+
+	run_daemon(&r, 10000, "-c", (char *)NULL);	/* -c without a file */
+	assert_int_equal(r.status, 64);
+	run_free(&r);
+}
+
+int
+main(void)
+{
+	static const struct CMUnitTest fixed[] = {
+		cmocka_unit_test(test_bad_config_daemon_mode),
+		cmocka_unit_test(test_missing_file),
+		cmocka_unit_test(test_shipped_is_defaults),
+		cmocka_unit_test(test_check_config_shipped),
+		cmocka_unit_test(test_check_config_empty_object),
+		cmocka_unit_test(test_check_config_every_key),
+		cmocka_unit_test(test_round_trip),
+		cmocka_unit_test(test_restart_keys),
+		cmocka_unit_test(test_cli_exit_codes),
+	};
+	size_t n_fixed = sizeof(fixed) / sizeof(fixed[0]);
+	size_t n = 2 * N_BAD + n_fixed, i;
+	struct CMUnitTest *tests = calloc(n, sizeof(*tests));
+	char (*names)[96] = calloc(2 * N_BAD, sizeof(*names));
+	int rc;
+
+	if (tests == NULL || names == NULL)
+		return 1;
+	/* Two tests per bad configuration: in-process and the binary. */
+	for (i = 0; i < N_BAD; i++) {
+		snprintf(names[2 * i], sizeof(names[0]), "parse_%s",
+		    bad_cases[i].name);
+		snprintf(names[2 * i + 1], sizeof(names[0]), "binary_%s",
+		    bad_cases[i].name);
+		tests[2 * i] = (struct CMUnitTest){names[2 * i],
+		    test_bad_parse, NULL, NULL, (void *)(uintptr_t)&bad_cases[i]};
+		tests[2 * i + 1] = (struct CMUnitTest){names[2 * i + 1],
+		    test_bad_binary, NULL, NULL,
+		    (void *)(uintptr_t)&bad_cases[i]};
+	}
+	for (i = 0; i < n_fixed; i++)
+		tests[2 * N_BAD + i] = fixed[i];
+	rc = _cmocka_run_group_tests("test_config", tests, n, group_setup,
+	    group_teardown);
+	free(tests);
+	free(names);
+	return rc;
+}

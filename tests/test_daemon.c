@@ -1,0 +1,816 @@
+/*
+ * test_daemon.c: the real programs end to end. Each test starts
+ * build/jaka-mock and build/jakabridged as child processes on free
+ * loopback ports (BUILD sets the directory), talks Modbus TCP to the
+ * bridge with libmodbus, sends signals, and reads the daemon's log.
+ * Children are killed in teardown whatever happened; JB_TEST_KEEP=1
+ * keeps each test's directory (config, daemon.log, mock.log).
+ */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+
+#include <errno.h>
+#include <fcntl.h>
+#include <ftw.h>
+#include <math.h>
+#include <signal.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <modbus.h>
+
+#include "regmap.h"
+
+#define READY_MS 10000		/* bound for links up and feed fresh */
+#define WAIT_MS 5000		/* bound for one expected change */
+
+/* What a test wants from its fixture. */
+struct opts {
+	unsigned reply_delay_ms;	/* jaka-mock --reply-delay */
+	unsigned command_timeout_ms;	/* robot.command_timeout_ms */
+};
+
+struct fixture {
+	const struct opts *o;
+	char dir[64];
+	char cfg_path[128], daemon_log[128], mock_log[128], ports_path[128];
+	uint16_t cmd_port, feed_port, modbus_port, spare_port;
+	pid_t mock, daemon;
+	unsigned mock_starts;
+	modbus_t *mb;
+};
+
+static const struct opts default_opts = {0, 1000};
+static const struct opts slow_robot_opts = {5000, 20000};
+
+static const char *
+build_dir(void)
+{
+	const char *b = getenv("BUILD");
+
+	return b != NULL && *b != '\0' ? b : "build";
+}
+
+static uint64_t
+mono_ms(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (uint64_t)ts.tv_sec * 1000u + (uint64_t)ts.tv_nsec / 1000000u;
+}
+
+static void
+sleep_ms(unsigned ms)
+{
+	struct timespec ts = {(time_t)(ms / 1000), (long)(ms % 1000) * 1000000L};
+
+	while (nanosleep(&ts, &ts) == -1 && errno == EINTR)
+		;
+}
+
+/*
+ * n free loopback ports: bind port 0 for each (all open at once, so they
+ * differ), read the port, close.
+ */
+static void
+free_ports(uint16_t *ports, size_t n)
+{
+	int fds[8];
+	size_t i;
+
+	assert_true(n <= 8);
+	for (i = 0; i < n; i++) {
+		struct sockaddr_in sin;
+		socklen_t len = sizeof(sin);
+
+		fds[i] = socket(AF_INET, SOCK_STREAM, 0);
+		assert_true(fds[i] != -1);
+		memset(&sin, 0, sizeof(sin));
+		sin.sin_family = AF_INET;
+		sin.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+		assert_int_equal(bind(fds[i], (struct sockaddr *)&sin,
+		    sizeof(sin)), 0);
+		assert_int_equal(getsockname(fds[i], (struct sockaddr *)&sin,
+		    &len), 0);
+		ports[i] = ntohs(sin.sin_port);
+	}
+	for (i = 0; i < n; i++)
+		close(fds[i]);
+}
+
+static char *
+read_file(const char *path)
+{
+	FILE *f = fopen(path, "rb");
+	char *buf = NULL, chunk[4096];
+	size_t len = 0, n;
+
+	if (f == NULL)
+		return calloc(1, 1);
+	while ((n = fread(chunk, 1, sizeof(chunk), f)) > 0) {
+		char *p = realloc(buf, len + n + 1);
+
+		if (p == NULL)
+			abort();
+		buf = p;
+		memcpy(buf + len, chunk, n);
+		len += n;
+	}
+	fclose(f);
+	if (buf == NULL)
+		return calloc(1, 1);
+	buf[len] = '\0';
+	return buf;
+}
+
+/* Prints the daemon's log, so that a failure shows what it said. */
+static void
+dump_log(const struct fixture *f)
+{
+	char *log = read_file(f->daemon_log);
+	size_t n = strlen(log);
+	const char *p = n > 6000 ? log + n - 6000 : log;
+
+	fprintf(stderr, "---- %s (last %zu bytes) ----\n%s---- end ----\n",
+	    f->daemon_log, strlen(p), p);
+	free(log);
+}
+
+#define fail_log(f, ...)                                                       \
+	do {                                                                   \
+		dump_log(f);                                                   \
+		fail_msg(__VA_ARGS__);                                         \
+	} while (0)
+
+/* Starts argv with stdout and stderr appended to log; returns the pid. */
+static pid_t
+spawn(char *const argv[], const char *log)
+{
+	pid_t pid;
+
+	fflush(NULL);
+	pid = fork();
+	assert_true(pid != -1);
+	if (pid == 0) {
+		int in = open("/dev/null", O_RDONLY);
+		int out = open(log, O_WRONLY | O_CREAT | O_APPEND, 0600);
+
+		if (in == -1 || out == -1)
+			_exit(127);
+		dup2(in, 0);
+		dup2(out, 1);
+		dup2(out, 2);
+		/* Not the test runner's service manager or journal. */
+		unsetenv("NOTIFY_SOCKET");
+		unsetenv("WATCHDOG_USEC");
+		unsetenv("WATCHDOG_PID");
+		unsetenv("JOURNAL_STREAM");
+		execv(argv[0], argv);
+		_exit(127);
+	}
+	return pid;
+}
+
+/* Whether pid still runs; reaps it (status in *st) if it ended. */
+static bool
+alive(pid_t *pid, int *st)
+{
+	int s;
+
+	if (*pid <= 0)
+		return false;
+	if (waitpid(*pid, &s, WNOHANG) == *pid) {
+		*pid = 0;
+		if (st != NULL)
+			*st = s;
+		return false;
+	}
+	return true;
+}
+
+static void
+kill_child(pid_t *pid)
+{
+	if (*pid > 0) {
+		kill(*pid, SIGKILL);
+		waitpid(*pid, NULL, 0);
+		*pid = 0;
+	}
+}
+
+static void
+start_mock(struct fixture *f)
+{
+	char mock[512], cp[8], fp[8], delay[16];
+	char *argv[12];
+	int argc = 0;
+	uint64_t end = mono_ms() + WAIT_MS;
+	struct stat sb;
+
+	snprintf(mock, sizeof(mock), "%s/jaka-mock", build_dir());
+	snprintf(cp, sizeof(cp), "%u", f->cmd_port);
+	snprintf(fp, sizeof(fp), "%u", f->feed_port);
+	snprintf(delay, sizeof(delay), "%u", f->o->reply_delay_ms);
+	unlink(f->ports_path);
+	argv[argc++] = mock;
+	argv[argc++] = (char *)(uintptr_t)"--command-port";
+	argv[argc++] = cp;
+	argv[argc++] = (char *)(uintptr_t)"--feed-port";
+	argv[argc++] = fp;
+	argv[argc++] = (char *)(uintptr_t)"--ports-file";
+	argv[argc++] = f->ports_path;
+	if (f->o->reply_delay_ms > 0) {
+		argv[argc++] = (char *)(uintptr_t)"--reply-delay";
+		argv[argc++] = delay;
+	}
+	argv[argc] = NULL;
+	f->mock = spawn(argv, f->mock_log);
+	f->mock_starts++;
+	/* The mock writes the ports file once it listens. */
+	while (stat(f->ports_path, &sb) != 0 || sb.st_size == 0) {
+		if (!alive(&f->mock, NULL)) {
+			char *log = read_file(f->mock_log);
+
+			fail_msg("jaka-mock exited: %s", log);
+		}
+		if (mono_ms() >= end)
+			fail_msg("jaka-mock did not listen within %u ms",
+			    WAIT_MS);
+		sleep_ms(10);
+	}
+}
+
+/* The test config: the mock's ports, loopback Modbus, fast timing. */
+static void
+write_config(const struct fixture *f, uint16_t modbus_port,
+    unsigned max_clients, const char *level)
+{
+	FILE *cf;
+	char tmp[160];
+
+	snprintf(tmp, sizeof(tmp), "%s.tmp", f->cfg_path);
+	cf = fopen(tmp, "w");
+	assert_non_null(cf);
+	fprintf(cf,
+	    "{\n"
+	    "  \"robot\": {\n"
+	    "    \"host\": \"127.0.0.1\",\n"
+	    "    \"command_port\": %u,\n"
+	    "    \"feed_port\": %u,\n"
+	    "    \"connect_timeout_ms\": 1000,\n"
+	    "    \"command_timeout_ms\": %u,\n"
+	    "    \"backoff_min_ms\": 20,\n"
+	    "    \"backoff_max_ms\": 200,\n"
+	    "    \"feed_period_ms\": 20,\n"
+	    "    \"feed_stale_ms\": 300\n"
+	    "  },\n"
+	    "  \"modbus\": {\n"
+	    "    \"listen\": \"127.0.0.1\",\n"
+	    "    \"port\": %u,\n"
+	    "    \"max_clients\": %u\n"
+	    "  },\n"
+	    "  \"log\": {\n"
+	    "    \"level\": \"%s\"\n"
+	    "  }\n"
+	    "}\n",
+	    f->cmd_port, f->feed_port, f->o->command_timeout_ms, modbus_port,
+	    max_clients, level);
+	assert_int_equal(fclose(cf), 0);
+	/* Replace in one step: a reload never reads half a file. */
+	assert_int_equal(rename(tmp, f->cfg_path), 0);
+}
+
+static modbus_t *
+client(uint16_t port)
+{
+	modbus_t *ctx = modbus_new_tcp("127.0.0.1", port);
+
+	if (ctx == NULL)
+		return NULL;
+	modbus_set_response_timeout(ctx, 2, 0);
+	if (modbus_connect(ctx) == -1) {
+		modbus_free(ctx);
+		return NULL;
+	}
+	return ctx;
+}
+
+static void
+client_free(modbus_t **ctx)
+{
+	if (*ctx != NULL) {
+		modbus_close(*ctx);
+		modbus_free(*ctx);
+		*ctx = NULL;
+	}
+}
+
+/* Reads one input register; -1 on failure. */
+static int
+read_ir(modbus_t *ctx, int addr)
+{
+	uint16_t v;
+
+	if (ctx == NULL || modbus_read_input_registers(ctx, addr, 1, &v) != 1)
+		return -1;
+	return v;
+}
+
+static int
+read_di(modbus_t *ctx, int addr)
+{
+	uint8_t v;
+
+	if (ctx == NULL || modbus_read_input_bits(ctx, addr, 1, &v) != 1)
+		return -1;
+	return v;
+}
+
+static int
+read_coil(modbus_t *ctx, int addr)
+{
+	uint8_t v;
+
+	if (ctx == NULL || modbus_read_bits(ctx, addr, 1, &v) != 1)
+		return -1;
+	return v;
+}
+
+static void
+require_daemon(struct fixture *f)
+{
+	int st = 0;
+
+	if (!alive(&f->daemon, &st))
+		fail_log(f, "jakabridged exited (status 0x%x)", (unsigned)st);
+}
+
+/* Waits (bounded) for the command link up and the feed fresh. */
+static void
+wait_ready(struct fixture *f, unsigned ms)
+{
+	uint64_t end = mono_ms() + ms;
+
+	for (;;) {
+		require_daemon(f);
+		if (f->mb == NULL)
+			f->mb = client(f->modbus_port);
+		if (f->mb != NULL && read_ir(f->mb, 7) == 2 &&
+		    read_ir(f->mb, 9) == 1)
+			return;
+		if (mono_ms() >= end)
+			fail_log(f, "bridge not ready within %u ms (cmd link "
+			    "%d, feed fresh %d)", ms, read_ir(f->mb, 7),
+			    read_ir(f->mb, 9));
+		if (f->mb != NULL && read_ir(f->mb, 0) == -1)
+			client_free(&f->mb);	/* reconnect next time */
+		sleep_ms(20);
+	}
+}
+
+/* Waits (bounded) for needle in the daemon's log. */
+static void
+wait_log(struct fixture *f, const char *needle, unsigned ms)
+{
+	uint64_t end = mono_ms() + ms;
+
+	for (;;) {
+		char *log = read_file(f->daemon_log);
+		bool found = strstr(log, needle) != NULL;
+
+		free(log);
+		if (found)
+			return;
+		if (mono_ms() >= end)
+			fail_log(f, "the log does not say \"%s\" within %u ms",
+			    needle, ms);
+		sleep_ms(20);
+	}
+}
+
+static bool
+log_has(const struct fixture *f, const char *needle)
+{
+	char *log = read_file(f->daemon_log);
+	bool found = strstr(log, needle) != NULL;
+
+	free(log);
+	return found;
+}
+
+static int
+count_log(const struct fixture *f, const char *needle)
+{
+	char *log = read_file(f->daemon_log), *p = log;
+	int n = 0;
+
+	while ((p = strstr(p, needle)) != NULL) {
+		n++;
+		p += strlen(needle);
+	}
+	free(log);
+	return n;
+}
+
+static int
+rm_cb(const char *path, const struct stat *sb, int flag, struct FTW *ftw)
+{
+	(void)sb;
+	(void)flag;
+	(void)ftw;
+	remove(path);
+	return 0;
+}
+
+/* The fixture whose children run: teardown may not run after a failed
+   setup, so the next setup and main clean it up too. */
+static struct fixture *live;
+
+static void
+cleanup(struct fixture *f)
+{
+	if (f == NULL)
+		return;
+	client_free(&f->mb);
+	kill_child(&f->daemon);
+	kill_child(&f->mock);
+	/* JB_TEST_KEEP=1 keeps the logs and the config for a look. */
+	if (getenv("JB_TEST_KEEP") != NULL)
+		fprintf(stderr, "kept %s\n", f->dir);
+	else if (f->dir[0] != '\0')
+		nftw(f->dir, rm_cb, 8, FTW_DEPTH | FTW_PHYS);
+	free(f);
+	if (live == f)
+		live = NULL;
+}
+
+static int
+setup(void **state)
+{
+	const struct opts *o = *state != NULL ? *state : &default_opts;
+	struct fixture *f;
+	uint16_t ports[4];
+	char daemon[512];
+	char *argv[6];
+
+	cleanup(live);
+	f = calloc(1, sizeof(*f));
+	if (f == NULL)
+		return -1;
+	f->o = o;
+	*state = f;
+	live = f;
+	snprintf(f->dir, sizeof(f->dir), "/tmp/jb-test-daemon-XXXXXX");
+	if (mkdtemp(f->dir) == NULL)
+		return -1;
+	snprintf(f->cfg_path, sizeof(f->cfg_path), "%s/jakabridge.json",
+	    f->dir);
+	snprintf(f->daemon_log, sizeof(f->daemon_log), "%s/daemon.log",
+	    f->dir);
+	snprintf(f->mock_log, sizeof(f->mock_log), "%s/mock.log", f->dir);
+	snprintf(f->ports_path, sizeof(f->ports_path), "%s/ports", f->dir);
+	free_ports(ports, 4);
+	f->cmd_port = ports[0];
+	f->feed_port = ports[1];
+	f->modbus_port = ports[2];
+	f->spare_port = ports[3];
+
+	start_mock(f);
+	write_config(f, f->modbus_port, 16, "notice");
+	snprintf(daemon, sizeof(daemon), "%s/jakabridged", build_dir());
+	argv[0] = daemon;
+	argv[1] = (char *)(uintptr_t)"-c";
+	argv[2] = f->cfg_path;
+	argv[3] = (char *)(uintptr_t)"-v";
+	argv[4] = NULL;
+	f->daemon = spawn(argv, f->daemon_log);
+	wait_ready(f, READY_MS);
+	return 0;
+}
+
+static int
+teardown(void **state)
+{
+	cleanup(*state);
+	*state = NULL;
+	return 0;
+}
+
+/* Writes an action coil and waits for the bridge to clear it. */
+static void
+action(struct fixture *f, int coil, const char *name)
+{
+	uint64_t end = mono_ms() + WAIT_MS;
+
+	if (modbus_write_bit(f->mb, coil, 1) != 1)
+		fail_log(f, "write coil %d (%s): %s", coil, name,
+		    modbus_strerror(errno));
+	while (read_coil(f->mb, coil) != 0) {
+		if (mono_ms() >= end)
+			fail_log(f, "coil %d (%s) still 1 after %u ms", coil,
+			    name, WAIT_MS);
+		sleep_ms(10);
+	}
+	/* action.failed, one bit per action coil from 300 */
+	if (read_di(f->mb, DI_ACTION_FAILED + (coil - CO_ACTION)) != 0)
+		fail_log(f, "action %s failed", name);
+}
+
+static void
+wait_di(struct fixture *f, int addr, int want, const char *what)
+{
+	uint64_t end = mono_ms() + WAIT_MS;
+	int v;
+
+	while ((v = read_di(f->mb, addr)) != want) {
+		if (mono_ms() >= end)
+			fail_log(f, "discrete input %d (%s) is %d, expected %d",
+			    addr, what, v, want);
+		sleep_ms(10);
+	}
+}
+
+/* Status, an action and its effect, floats, through the real daemon. */
+static void
+test_serves_status_and_actions(void **state)
+{
+	struct fixture *f = *state;
+	uint16_t regs[20];
+	unsigned major, minor, patch;
+	int i;
+
+	assert_int_equal(modbus_read_input_registers(f->mb, 0, 20, regs), 20);
+	assert_int_equal(regs[0], REGMAP_VERSION);
+	assert_int_equal(sscanf(JB_VERSION, "%u.%u.%u", &major, &minor,
+	    &patch), 3);
+	assert_int_equal(regs[1], major);
+	assert_int_equal(regs[2], minor);
+	assert_int_equal(regs[3], patch);
+	assert_int_equal(regs[7], 2);	/* command link up */
+	assert_int_equal(regs[8], 2);	/* feed link up */
+	assert_int_equal(regs[9], 1);	/* feed fresh */
+	assert_int_equal(read_ir(f->mb, 64), 0);	/* word order ABCD */
+	assert_int_equal(read_di(f->mb, 300), 1);
+	assert_int_equal(read_di(f->mb, 301), 1);
+	assert_int_equal(read_di(f->mb, 302), 1);
+
+	action(f, 300, "power_on");
+	wait_di(f, 303, 1, "robot.powered_on");
+	action(f, 302, "enable_robot");
+	wait_di(f, 304, 1, "robot.enabled");
+	wait_log(f, "action power_on", WAIT_MS);
+
+	/* Joints as ABCD floats, valid (bit 0 of the validity block). */
+	assert_int_equal(modbus_read_input_registers(f->mb, 200, 12, regs),
+	    12);
+	for (i = 0; i < 6; i++) {
+		float deg = modbus_get_float_abcd(&regs[2 * i]);
+
+		assert_true(isfinite(deg) && fabsf(deg) <= 720.0f);
+	}
+	assert_int_equal(read_di(f->mb, DI_VALID), 1);
+}
+
+/* SIGHUP with a reloadable and a restart-only change. */
+static void
+test_sighup_reload(void **state)
+{
+	struct fixture *f = *state;
+	modbus_t *second, *third, *on_new_port;
+	uint16_t v;
+
+	static const char restart[] = "need a restart to take effect: ";
+	char *log, *p;
+	size_t n;
+	int connected;
+
+	/* max_clients and log.level reload; modbus.port needs a restart. */
+	write_config(f, f->spare_port, 2, "warning");
+	assert_int_equal(kill(f->daemon, SIGHUP), 0);
+	wait_log(f, "SIGHUP: reloading", WAIT_MS);
+	wait_log(f, "reload: configuration", WAIT_MS);
+	wait_log(f, restart, WAIT_MS);
+	log = read_file(f->daemon_log);
+	p = strstr(log, restart) + strlen(restart);
+	n = strcspn(p, "\n");
+	if (n != strlen("modbus.port") || strncmp(p, "modbus.port", n) != 0)
+		fail_log(f, "restart keys: \"%.*s\", expected \"modbus.port\"",
+		    (int)n, p);
+	free(log);
+	require_daemon(f);
+
+	/* Still serving on the old port; the new one is not bound. */
+	assert_int_equal(read_ir(f->mb, 7), 2);
+	on_new_port = client(f->spare_port);
+	if (on_new_port != NULL) {
+		client_free(&on_new_port);
+		fail_log(f, "the daemon listens on the new modbus.port without "
+		    "a restart");
+	}
+	/* log.level warning (notice with -v): client lines (info) stop. */
+	connected = count_log(f, "connected (");
+	assert_true(connected >= 1);
+	/* modbus.max_clients 2 applies at once: a third client is refused. */
+	second = client(f->modbus_port);
+	assert_non_null(second);
+	assert_int_equal(read_ir(second, 7), 2);
+	if (count_log(f, "connected (") != connected)
+		fail_log(f, "log.level did not change on reload");
+	third = client(f->modbus_port);
+	if (third != NULL) {
+		int rc = modbus_read_input_registers(third, 0, 1, &v);
+
+		client_free(&third);
+		if (rc == 1)
+			fail_log(f, "a third client was served with "
+			    "max_clients 2");
+	}
+	wait_log(f, "(modbus.max_clients)", WAIT_MS);
+	client_free(&second);
+	assert_int_equal(read_ir(f->mb, 9), 1);
+}
+
+/* SIGHUP with a broken file: refused, the daemon keeps serving. */
+static void
+test_sighup_broken_config(void **state)
+{
+	struct fixture *f = *state;
+	FILE *cf;
+	char want[256];
+	modbus_t *other;
+
+	cf = fopen(f->cfg_path, "w");
+	assert_non_null(cf);
+	fprintf(cf, "{\n  \"modbus\": {\n    \"port\": 70000\n  }\n}\n");
+	assert_int_equal(fclose(cf), 0);
+	assert_int_equal(kill(f->daemon, SIGHUP), 0);
+	snprintf(want, sizeof(want), "reload refused, keeping the running "
+	    "configuration: %s:3: modbus.port: 70000 is out of range "
+	    "(1..65535)", f->cfg_path);
+	wait_log(f, want, WAIT_MS);
+	require_daemon(f);
+	assert_false(log_has(f, "reload: configuration"));
+
+	assert_int_equal(read_ir(f->mb, 7), 2);
+	other = client(f->modbus_port);
+	assert_non_null(other);
+	assert_int_equal(read_ir(other, 9), 1);
+	client_free(&other);
+	action(f, 300, "power_on");
+	wait_di(f, 303, 1, "robot.powered_on");
+
+	/* A syntax error is refused the same way. */
+	cf = fopen(f->cfg_path, "w");
+	assert_non_null(cf);
+	fprintf(cf, "{\n  \"log\": {\n    \"level\": \"info\",\n  }\n}\n");
+	assert_int_equal(fclose(cf), 0);
+	assert_int_equal(kill(f->daemon, SIGHUP), 0);
+	snprintf(want, sizeof(want), "configuration: %s:4:", f->cfg_path);
+	wait_log(f, want, WAIT_MS);
+	wait_log(f, "syntax error", WAIT_MS);
+	require_daemon(f);
+	assert_int_equal(read_ir(f->mb, 7), 2);
+}
+
+/* The robot goes away and comes back: the bridge reconnects. */
+static void
+test_reconnects_after_mock_restart(void **state)
+{
+	struct fixture *f = *state;
+	uint64_t end;
+	uint16_t regs[4];
+	int link;
+
+	assert_int_equal(modbus_read_input_registers(f->mb, 16, 4, regs), 4);
+	assert_int_equal(regs[0] << 16 | regs[1], 1);	/* cmd connects */
+
+	kill_child(&f->mock);
+	end = mono_ms() + WAIT_MS;
+	while ((link = read_ir(f->mb, 7)) == 2 || read_ir(f->mb, 9) != 0) {
+		if (mono_ms() >= end)
+			fail_log(f, "the bridge did not notice the robot gone "
+			    "(cmd link %d, fresh %d)", link, read_ir(f->mb, 9));
+		sleep_ms(10);
+	}
+	assert_true(link == 1 || link == 3);	/* connecting or backoff */
+	wait_log(f, "link to 127.0.0.1", WAIT_MS);
+	wait_log(f, "lost", WAIT_MS);
+	wait_log(f, "robot feed: stale", WAIT_MS);
+	/* Let a few attempts fail against the closed port. */
+	wait_log(f, "cannot connect to 127.0.0.1", WAIT_MS);
+	sleep_ms(300);
+	require_daemon(f);
+	assert_int_equal(read_ir(f->mb, 0), REGMAP_VERSION);	/* serving */
+
+	start_mock(f);
+	wait_ready(f, READY_MS);
+	wait_log(f, "up again (attempt", WAIT_MS);
+	wait_log(f, "robot feed: fresh again", WAIT_MS);
+	assert_int_equal(modbus_read_input_registers(f->mb, 16, 4, regs), 4);
+	assert_true((regs[0] << 16 | regs[1]) >= 2);
+	assert_true((regs[2] << 16 | regs[3]) >= 2);
+	/* And it works again. */
+	action(f, 300, "power_on");
+	wait_di(f, 303, 1, "robot.powered_on");
+}
+
+/* Waits (bounded) for the daemon to exit; returns its wait status. */
+static int
+wait_exit(struct fixture *f, unsigned ms, unsigned *took)
+{
+	uint64_t start = mono_ms();
+	int st = 0;
+
+	while (alive(&f->daemon, &st)) {
+		if (mono_ms() - start >= ms)
+			fail_log(f, "jakabridged still running %u ms after "
+			    "SIGTERM", ms);
+		sleep_ms(10);
+	}
+	*took = (unsigned)(mono_ms() - start);
+	return st;
+}
+
+static void
+test_sigterm_clean_stop(void **state)
+{
+	struct fixture *f = *state;
+	unsigned took;
+	int st;
+
+	assert_int_equal(kill(f->daemon, SIGTERM), 0);
+	st = wait_exit(f, 5000, &took);
+	if (!WIFEXITED(st) || WEXITSTATUS(st) != 0)
+		fail_log(f, "exit status 0x%x, expected exit 0", (unsigned)st);
+	assert_true(log_has(f, "signal 15: stopping"));
+	assert_true(log_has(f, "stopped"));
+	/* The port is free again. */
+	client_free(&f->mb);
+	assert_null(f->mb = client(f->modbus_port));
+}
+
+/* With a command the robot does not answer, the stop is bounded (2 s). */
+static void
+test_sigterm_bounded_with_command_in_flight(void **state)
+{
+	struct fixture *f = *state;
+	unsigned took;
+	int st;
+
+	/* The mock delays every reply 5 s: power_on stays in flight. */
+	assert_int_equal(modbus_write_bit(f->mb, 300, 1), 1);
+	sleep_ms(100);
+	assert_int_equal(read_coil(f->mb, 300), 1);
+	assert_int_equal(kill(f->daemon, SIGTERM), 0);
+	st = wait_exit(f, 4500, &took);
+	if (!WIFEXITED(st) || WEXITSTATUS(st) != 0)
+		fail_log(f, "exit status 0x%x, expected exit 0", (unsigned)st);
+	if (took < 1500)
+		fail_log(f, "stopped after %u ms: did not wait for the command "
+		    "in flight", took);
+	assert_true(log_has(f, "stopping"));
+	assert_true(log_has(f, "stopped"));
+}
+
+int
+main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test_setup_teardown(test_serves_status_and_actions,
+		    setup, teardown),
+		cmocka_unit_test_setup_teardown(test_sighup_reload, setup,
+		    teardown),
+		cmocka_unit_test_setup_teardown(test_sighup_broken_config,
+		    setup, teardown),
+		cmocka_unit_test_setup_teardown(
+		    test_reconnects_after_mock_restart, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_sigterm_clean_stop, setup,
+		    teardown),
+		{"test_sigterm_bounded_with_command_in_flight",
+		    test_sigterm_bounded_with_command_in_flight, setup,
+		    teardown, (void *)(uintptr_t)&slow_robot_opts},
+	};
+
+	int rc;
+
+	signal(SIGPIPE, SIG_IGN);
+	rc = cmocka_run_group_tests(tests, NULL, NULL);
+	cleanup(live);
+	return rc;
+}
