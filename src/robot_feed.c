@@ -40,7 +40,9 @@ rf_set_fresh(struct robot_feed *rf, bool fresh, const char *why)
 	if (rf->fresh == fresh)
 		return;
 	rf->fresh = fresh;
-	if (fresh)
+	if (fresh && rf->st.stale_events == 0)
+		log_notice("robot feed: frames arriving");
+	else if (fresh)
 		log_notice("robot feed: fresh again");
 	else {
 		rf->st.stale_events++;
