@@ -162,6 +162,7 @@ void mailbox_init(struct bridge *b, struct mailbox *m, bool raw);
 void mailbox_seq_written(struct bridge *b, struct mailbox *m);
 void mailbox_on_feed(struct bridge *b, const struct feed_snapshot *s);
 void mailbox_tick(struct bridge *b);
+void mailbox_feed_lost(struct bridge *b);
 /* Ends a running motion command with a bridge error (stop, watchdog). */
 void mailbox_abort(struct bridge *b, int code, const char *why);
 bool mailbox_motion_running(const struct bridge *b);

@@ -63,6 +63,7 @@ struct robot_cmd_stats {
 	uint64_t by_status[CMDS__COUNT];
 	uint64_t unmatched;	/* replies with nothing in flight */
 	uint64_t name_mismatch;	/* replies naming another command */
+	uint64_t lost_replies;	/* commands whose reply never came */
 	uint64_t bad_json;	/* frames that were not JSON */
 };
 

@@ -34,6 +34,7 @@ struct robot_feed_stats {
 	uint64_t frames;	/* frames decoded */
 	uint64_t bad_frames;	/* frames that were not JSON objects */
 	uint64_t stale_events;	/* fresh -> stale transitions */
+	uint64_t silent_resets;	/* reconnects of a link up but silent */
 	struct feed_decode_stats decode;
 };
 

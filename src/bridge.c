@@ -238,6 +238,8 @@ bridge_feed_state(void *arg)
 	struct bridge *b = arg;
 
 	regmap_set_fresh(b->rm, robot_feed_fresh(b->rf));
+	if (robot_feed_state(b->rf) != LINK_UP)
+		mailbox_feed_lost(b);
 	bridge_notify(b);
 }
 

@@ -129,7 +129,6 @@ jsplit_feed(struct jsplit *js, const char *data, size_t n, jsplit_frame_fn *fn,
 
 	for (i = 0; i < n; i++) {
 		char c = data[i];
-		bool was_in_str;
 
 		if (js->mode == JSPLIT_IDLE) {
 			if (c == '{') {
@@ -146,8 +145,7 @@ jsplit_feed(struct jsplit *js, const char *data, size_t n, jsplit_frame_fn *fn,
 			continue;
 		}
 
-		/* Inside an object: skip string contents quickly. */
-		was_in_str = js->in_str;
+		/* Inside an object: track strings, escapes and depth. */
 		if (js->in_str) {
 			if (js->esc)
 				js->esc = false;
@@ -191,8 +189,13 @@ jsplit_feed(struct jsplit *js, const char *data, size_t n, jsplit_frame_fn *fn,
 				}
 				continue;
 			}
-			if (js->match == 0 && c == '{' && !was_in_str &&
-			    js->depth >= 2)
+			/*
+			 * Any '{' after the frame's first byte may start the
+			 * prefix, even one that looks as if inside a string: a
+			 * cut-off frame can leave a string open, and a valid
+			 * string cannot hold the prefix's unescaped quote.
+			 */
+			if (js->match == 0 && c == '{')
 				js->match = 1;
 		}
 

@@ -311,6 +311,19 @@ mailbox_on_feed(struct bridge *b, const struct feed_snapshot *s)
 	mbx_track(b, &b->mbx, s);
 }
 
+/* The feed link went down: a motion can no longer be followed. */
+void
+mailbox_feed_lost(struct bridge *b)
+{
+	struct mailbox *m = &b->mbx;
+
+	if (m->state == MBX_MOVING) {
+		log_warnx("mailbox: seq %u (%s): the feed link is down, the "
+		    "motion cannot be followed", m->seq, m->cmd->name);
+		mbx_finish(b, m, MBX_ERROR, ES_BRIDGE, BE_LINK_DOWN);
+	}
+}
+
 void
 mailbox_tick(struct bridge *b)
 {
@@ -320,7 +333,7 @@ mailbox_tick(struct bridge *b)
 	if (m->state != MBX_MOVING)
 		return;
 	if (robot_feed_state(b->rf) != LINK_UP) {
-		mbx_finish(b, m, MBX_ERROR, ES_BRIDGE, BE_LINK_DOWN);
+		mailbox_feed_lost(b);
 		return;
 	}
 	if (limit > 0 && now_ms() - m->ack_ms > limit) {

@@ -407,6 +407,7 @@ void
 mb_server_reconfigure(struct mb_server *s, const struct mb_server_opts *o)
 {
 	struct mb_client *c, *next;
+	unsigned old_idle = s->idle_timeout_s;
 
 	mb_server_set_opts(s, o);
 	for (c = TAILQ_FIRST(&s->clients); c != NULL; c = next) {
@@ -418,7 +419,9 @@ mb_server_reconfigure(struct mb_server *s, const struct mb_server_opts *o)
 		}
 		c->read_only = s->read_only.n > 0 &&
 		    acl_match(&s->read_only, (struct sockaddr *)&c->addr);
-		mb_client_timeouts(s, c);
+		/* Re-arming restarts the idle timer: only when it changed. */
+		if (s->idle_timeout_s != old_idle)
+			mb_client_timeouts(s, c);
 	}
 }
 

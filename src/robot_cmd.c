@@ -224,6 +224,36 @@ rc_pump(struct robot_cmd *rc)
 	}
 }
 
+/*
+ * A reply names a command that is not the oldest in flight. The controller
+ * answers in order, so when a later command in flight has that name, the
+ * replies of those before it were lost: they fail with timeout, and the
+ * reply goes to its command. Otherwise (replies that name another command,
+ * as some firmware's do) it stays matched in order. Returns the command
+ * the reply answers.
+ */
+static struct rc_entry *
+rc_skip_lost(struct robot_cmd *rc, const char *name)
+{
+	struct rc_entry *head = TAILQ_FIRST(&rc->in_flight), *e;
+
+	for (e = TAILQ_NEXT(head, q); e != NULL; e = TAILQ_NEXT(e, q))
+		if (strcmp(e->cmdname, name) == 0)
+			break;
+	if (e == NULL)
+		return head;
+	while ((head = TAILQ_FIRST(&rc->in_flight)) != e) {
+		TAILQ_REMOVE(&rc->in_flight, head, q);
+		rc->n_in_flight--;
+		rc->st.lost_replies++;
+		log_warnx("robot command %s: its reply never came (the next "
+		    "reply is %s's)", head->cmdname, name);
+		rc_finish(head, CMDS_TIMEOUT, NULL, NULL, NULL, 0,
+		    "reply lost");
+	}
+	return e;
+}
+
 /* A reply arrived: it answers the oldest command in flight. */
 static bool
 rc_frame_cb(struct robot_link *l, const char *frame, size_t len, void *arg)
@@ -251,6 +281,9 @@ rc_frame_cb(struct robot_link *l, const char *frame, size_t len, void *arg)
 		cJSON_Delete(reply);
 		return true;
 	}
+	if (reply_decode(reply, &rr) == 0 && rr.has_cmdname &&
+	    strcmp(rr.cmdname, e->cmdname) != 0)
+		e = rc_skip_lost(rc, rr.cmdname);
 	TAILQ_REMOVE(&rc->in_flight, e, q);
 	rc->n_in_flight--;
 	evtimer_del(e->timer);

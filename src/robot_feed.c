@@ -19,6 +19,7 @@ struct robot_feed {
 	uint64_t last_ms;		/* monotonic time of the last frame */
 	bool fresh;
 	unsigned stale_ms;
+	uint64_t reset_ms;		/* last reset for a silent link */
 	uint64_t len_mismatch_seen;
 	robot_feed_frame_fn *frame_fn;
 	robot_feed_state_fn *state_fn;
@@ -105,10 +106,26 @@ rf_stale_cb(evutil_socket_t fd, short what, void *arg)
 {
 	struct robot_feed *rf = arg;
 
+	uint64_t now = now_ms(), quiet = 5ull * rf->stale_ms;
+
 	(void)fd;
 	(void)what;
-	if (rf->fresh && now_ms() - rf->last_ms > rf->stale_ms)
+	if (quiet < 5000)
+		quiet = 5000;
+	if (rf->fresh && now - rf->last_ms > rf->stale_ms)
 		rf_set_fresh(rf, false, "no frame within robot.feed_stale_ms");
+	/*
+	 * Up but silent for long: reconnect, in case what wedged is this
+	 * connection (the controller restarts its feed on a new one).
+	 */
+	if (!rf->fresh && robot_link_state(rf->link) == LINK_UP &&
+	    now - (rf->last_ms > rf->reset_ms ? rf->last_ms : rf->reset_ms) >
+	    quiet) {
+		rf->reset_ms = now;
+		rf->st.silent_resets++;
+		robot_link_reset(rf->link, "no frame for a long time; "
+		    "reconnecting");
+	}
 }
 
 static void
@@ -179,6 +196,7 @@ robot_feed_free(struct robot_feed *rf)
 void
 robot_feed_start(struct robot_feed *rf)
 {
+	rf->reset_ms = now_ms();
 	rf_arm_stale(rf);
 	robot_link_start(rf->link);
 }
