@@ -250,6 +250,45 @@ test_resync(void **state)
 	jsplit_free(&js);
 }
 
+/*
+ * A cut-off frame that leaves a string open inverts the scanner's idea of
+ * what is a string; the next frame's prefix must still end it (the soak
+ * found the feed wedged for good without this).
+ */
+static void
+test_resync_open_string(void **state)
+{
+	static const char noise[] = "#!] noise {\"len\": 77, \"trunc";
+	static const char good[] = "{\"len\": 37, \"s\": \"}{\", \"a\": {\"b\": 1}}";
+	struct collected c = {0};
+	struct jsplit js;
+	int i, k;
+
+	(void)state;
+	assert_int_equal(jsplit_claimed_len(good, sizeof(good) - 1),
+	    (long)(sizeof(good) - 1));
+	for (k = 1; k <= 3; k++) {
+		jsplit_init(&js, 256);
+		jsplit_set_resync(&js, "{\"len\"");
+		for (i = 0; i < 20; i++) {
+			if (i % 5 == 0) {
+				int j;
+
+				for (j = 0; j < k; j++)
+					jsplit_feed(&js, noise, sizeof(noise) - 1,
+					    collect, &c);
+			}
+			jsplit_feed(&js, good, sizeof(good) - 1, collect, &c);
+		}
+		/* Each burst of noise may cost the frame right after it. */
+		assert_true(c.n >= 16);
+		assert_string_equal(c.frame[c.n - 1], good);
+		assert_int_equal(js.st.len_mismatch, 0);
+		collected_free(&c);
+		jsplit_free(&js);
+	}
+}
+
 /* A "len" that disagrees with the frame's size is counted, not fatal. */
 static void
 test_len_mismatch(void **state)
@@ -302,6 +341,7 @@ main(void)
 		cmocka_unit_test(test_garbage),
 		cmocka_unit_test(test_oversize),
 		cmocka_unit_test(test_resync),
+		cmocka_unit_test(test_resync_open_string),
 		cmocka_unit_test(test_len_mismatch),
 		cmocka_unit_test(test_stop),
 	};

@@ -360,6 +360,34 @@ test_urgent(void **state)
 	assert_int_equal(fx->log.status[1], CMDS_OK);
 }
 
+/*
+ * A reply that never comes, then an urgent stop: the stop's reply must not
+ * be taken for the lost one (the soak found get_rapid_rate "done" with
+ * stop_program's reply).
+ */
+static void
+test_lost_reply_then_urgent(void **state)
+{
+	struct fixture *fx = *state;
+	struct mock_faults f = *mock_get_faults(fx->m);
+
+	f.withhold = 1;
+	mock_set_faults(fx->m, &f);
+	submit(fx, "{\"cmdName\": \"get_rapid_rate\"}", 0, 1500);
+	tu_loop_for(fx->base, 50);
+	submit(fx, "{\"cmdName\": \"stop_program\"}", RC_URGENT, 0);
+	wait_results(fx, 2, 2000);
+	assert_string_equal(fx->log.name[0], "get_rapid_rate");
+	assert_int_equal(fx->log.status[0], CMDS_TIMEOUT);
+	assert_string_equal(fx->log.name[1], "stop_program");
+	assert_int_equal(fx->log.status[1], CMDS_OK);
+	assert_int_equal(robot_cmd_stats(fx->rc)->lost_replies, 1);
+	/* The link stayed up and in step. */
+	submit(fx, "{\"cmdName\": \"get_version\"}", 0, 0);
+	wait_results(fx, 3, 2000);
+	assert_int_equal(fx->log.status[2], CMDS_OK);
+}
+
 /* shutdown expects no reply: it is done once written. */
 static void
 test_no_reply(void **state)
@@ -430,6 +458,8 @@ main(void)
 		cmocka_unit_test_setup_teardown(test_reply_variants, setup,
 		    teardown),
 		cmocka_unit_test_setup_teardown(test_urgent, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_lost_reply_then_urgent,
+		    setup, teardown),
 		cmocka_unit_test_setup_teardown(test_no_reply, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_replaced, setup, teardown),
 		cmocka_unit_test(test_backoff),
