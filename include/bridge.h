@@ -79,6 +79,7 @@ struct mailbox {
 	bool raw;
 	uint16_t ir;			/* IR_CMD or IR_RAW */
 	uint16_t reply_len_addr, reply_trunc_addr, reply_addr;
+	uint16_t reply_regs;		/* registers the reply text uses */
 	uint16_t hr_seq;		/* HR_CMD_SEQ or HR_RAW_SEQ */
 	uint16_t last_seq;		/* the seq register as last seen */
 	uint16_t seq;			/* seq of the running or last command */

@@ -43,7 +43,6 @@ struct jsplit {
 	bool in_str;
 	bool esc;
 	size_t match;		/* bytes of resync matched so far */
-	size_t frame_bytes;	/* size of the object in progress */
 
 	char *buf;		/* bytes of an object that spans feeds */
 	size_t len;

@@ -17,8 +17,9 @@
 struct mb_engine;
 
 struct mb_engine_hooks {
-	/* Before any request: bring time-derived registers up to date. */
-	void (*refresh)(void *arg);
+	/* Before a read of addr..addr+n-1 of t: bring the registers the
+	   bridge computes on demand (uptime, counters) up to date. */
+	void (*refresh)(void *arg, enum mb_table t, uint16_t addr, uint16_t n);
 	/* After a write was stored: addresses addr..addr+n-1 of t. */
 	void (*written)(void *arg, enum mb_table t, uint16_t addr, uint16_t n);
 	/* Whether requests for this unit id are answered. */

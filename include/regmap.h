@@ -121,6 +121,12 @@ struct bridge_status {
 	uint32_t modbus_requests, modbus_exceptions;
 };
 
+/* Table sizes: addresses 0..size-1 answer. Room is left to grow. */
+#define REGMAP_COILS	 1000
+#define REGMAP_DISCRETE	 1200
+#define REGMAP_INPUT	 12000
+#define REGMAP_HOLDING	 4200
+
 extern const struct reg_def regmap_rows[];
 extern const size_t regmap_rows_len;
 /* Size of each table (addresses 0..size-1 answer; holes read 0). */
@@ -202,6 +208,8 @@ void regmap_apply_feed(struct regmap *rm, const struct feed_snapshot *s);
 void regmap_set_fresh(struct regmap *rm, bool fresh);
 bool regmap_field_valid(const struct regmap *rm, int field);
 void regmap_apply_status(struct regmap *rm, const struct bridge_status *st);
+/* Whether addr..addr+n-1 of t holds a row the bridge status fills. */
+bool regmap_status_overlaps(enum mb_table t, uint16_t addr, uint16_t n);
 /* Shows the feed's value again in a writable feed row (after a write). */
 void regmap_restore_row(struct regmap *rm, const struct reg_def *d,
     const struct feed_snapshot *s);

@@ -106,9 +106,8 @@ bridge_next_line_id(struct bridge *b)
 
 /* Brings the bridge's own registers (uptime, links, counters) up to date. */
 static void
-bridge_refresh(void *arg)
+bridge_refresh_status(struct bridge *b)
 {
-	struct bridge *b = arg;
 	struct bridge_status *st = &b->st;
 	const struct robot_feed_stats *fs = robot_feed_stats(b->rf);
 	const struct robot_cmd_stats *cs = robot_cmd_stats(b->rc);
@@ -147,6 +146,16 @@ bridge_refresh(void *arg)
 	for (i = 0; i < 16; i++)
 		st->modbus_exceptions += (uint32_t)es->exceptions[i];
 	regmap_apply_status(b->rm, st);
+}
+
+/* Before a read: refresh the status rows only if the read covers one. */
+static void
+bridge_refresh(void *arg, enum mb_table t, uint16_t addr, uint16_t n)
+{
+	struct bridge *b = arg;
+
+	if (regmap_status_overlaps(t, addr, n))
+		bridge_refresh_status(b);
 }
 
 /* A PLC wrote addresses addr..addr+n-1 of t: tell each row's owner. */
@@ -347,7 +356,7 @@ bridge_new(struct event_base *base, const struct config *cfg)
 	sscanf(JB_VERSION, "%hu.%hu.%hu", &b->st.ver_major, &b->st.ver_minor,
 	    &b->st.ver_patch);
 	feedctl_init(b);
-	bridge_refresh(b);
+	bridge_refresh_status(b);
 	event_add(b->tick_ev, &tick);
 	if (b->cfg.modbus.allow.n == 0)
 		log_notice("modbus.allow is empty: any host that reaches port "
@@ -440,7 +449,7 @@ bridge_reload(struct bridge *b, const struct config *cfg)
 	mb_server_reconfigure(b->srv, &so);
 	if (b->cfg.safety.heartbeat_timeout_ms == 0)
 		b->sf.state = SS_OFF;
-	bridge_refresh(b);
+	bridge_refresh_status(b);
 	log_notice("reload: configuration %s applied", cfg->path);
 }
 

@@ -40,7 +40,6 @@ jsplit_reset(struct jsplit *js)
 	js->in_str = false;
 	js->esc = false;
 	js->match = 0;
-	js->frame_bytes = 0;
 	js->len = 0;
 }
 
@@ -121,31 +120,80 @@ jsplit_emit(struct jsplit *js, const char *frame, size_t len,
 	return fn(frame, len, arg);
 }
 
+/*
+ * Bytes that can change the scanner's state, outside and inside strings.
+ * Everything else (digits, commas, blanks, letters...) is skipped in a
+ * tight loop: feed frames are mostly numbers.
+ */
+static const uint8_t jsplit_outside[256] = {['{'] = 1, ['}'] = 1, ['"'] = 1};
+static const uint8_t jsplit_inside[256] = {['"'] = 1, ['\\'] = 1, ['{'] = 1};
+
+/* Abandons the object in progress for a new one at a resync prefix that
+   ends at data[i]; returns the new object's start in data. */
+static size_t
+jsplit_resync_at(struct jsplit *js, size_t i, size_t start)
+{
+	size_t had = js->len + (i + 1 - start);
+
+	js->st.resyncs++;
+	if (js->mode == JSPLIT_FRAME && had > js->resync_len)
+		js->st.garbage_bytes += had - js->resync_len;
+	js->mode = JSPLIT_FRAME;
+	js->depth = 1;
+	js->in_str = js->esc = false;
+	js->match = 0;
+	js->len = 0;
+	if (i + 1 >= js->resync_len)
+		return i + 1 - js->resync_len;
+	/* Its first bytes came in the last feed. */
+	jsplit_append(js, js->resync, js->resync_len - (i + 1));
+	return 0;
+}
+
+/* Gives up an object grown past max_frame; its end is still looked for. */
+static void
+jsplit_oversize(struct jsplit *js)
+{
+	js->st.oversize++;
+	js->mode = JSPLIT_SKIP;
+	js->len = 0;
+}
+
 size_t
 jsplit_feed(struct jsplit *js, const char *data, size_t n, jsplit_frame_fn *fn,
     void *arg)
 {
-	size_t i, start = 0, emitted = 0;
+	const uint8_t *u = (const uint8_t *)data;
+	size_t i = 0, start = 0, emitted = 0;
+	char c;
 
-	for (i = 0; i < n; i++) {
-		char c = data[i];
-
+	while (i < n) {
 		if (js->mode == JSPLIT_IDLE) {
-			if (c == '{') {
-				js->mode = JSPLIT_FRAME;
-				js->depth = 1;
-				js->in_str = js->esc = false;
-				js->match = 0;
-				js->frame_bytes = 1;
-				js->len = 0;
-				start = i;
-			} else if (c != ' ' && c != '\t' && c != '\r' &&
-			    c != '\n')
-				js->st.garbage_bytes++;
+			for (; i < n && u[i] != '{'; i++)
+				if (u[i] != ' ' && u[i] != '\t' && u[i] != '\r' &&
+				    u[i] != '\n')
+					js->st.garbage_bytes++;
+			if (i == n)
+				break;
+			js->mode = JSPLIT_FRAME;
+			js->depth = 1;
+			js->in_str = js->esc = false;
+			js->match = 0;
+			js->len = 0;
+			start = i++;
 			continue;
 		}
+		/* Skip what cannot matter, unless a prefix match runs. */
+		if (js->match == 0 && !js->esc) {
+			const uint8_t *tab = js->in_str ? jsplit_inside :
+			    jsplit_outside;
 
-		/* Inside an object: track strings, escapes and depth. */
+			while (i < n && !tab[u[i]])
+				i++;
+			if (i == n)
+				break;
+		}
+		c = data[i];
 		if (js->in_str) {
 			if (js->esc)
 				js->esc = false;
@@ -159,34 +207,14 @@ jsplit_feed(struct jsplit *js, const char *data, size_t n, jsplit_frame_fn *fn,
 			js->depth++;
 		else if (c == '}')
 			js->depth--;
-		js->frame_bytes++;
 
 		if (js->resync != NULL) {
-			if (js->match > 0) {
-				if (c == js->resync[js->match])
-					js->match++;
-				else
-					js->match = 0;
-			}
+			if (js->match > 0)
+				js->match = c == js->resync[js->match] ?
+				    js->match + 1 : 0;
 			if (js->match == js->resync_len) {
-				/* A new object began inside the old one. */
-				js->st.resyncs++;
-				js->st.garbage_bytes +=
-				    js->frame_bytes - js->resync_len;
-				js->mode = JSPLIT_FRAME;
-				js->depth = 1;
-				js->in_str = js->esc = false;
-				js->match = 0;
-				js->frame_bytes = js->resync_len;
-				js->len = 0;
-				if (i + 1 >= js->resync_len)
-					start = i + 1 - js->resync_len;
-				else {
-					/* Its first bytes came in the last feed. */
-					jsplit_append(js, js->resync,
-					    js->resync_len - (i + 1));
-					start = 0;
-				}
+				start = jsplit_resync_at(js, i, start);
+				i++;
 				continue;
 			}
 			/*
@@ -198,16 +226,15 @@ jsplit_feed(struct jsplit *js, const char *data, size_t n, jsplit_frame_fn *fn,
 			if (js->match == 0 && c == '{')
 				js->match = 1;
 		}
-
-		if (js->mode == JSPLIT_FRAME && js->frame_bytes > js->max_frame) {
-			js->st.oversize++;
-			js->mode = JSPLIT_SKIP;
-			js->len = 0;
-		}
-		if (js->depth != 0)
+		if (js->depth != 0) {
+			i++;
 			continue;
+		}
 
 		/* The object is complete. */
+		if (js->mode == JSPLIT_FRAME &&
+		    js->len + (i + 1 - start) > js->max_frame)
+			jsplit_oversize(js);
 		if (js->mode == JSPLIT_FRAME) {
 			bool go = true;
 
@@ -231,8 +258,13 @@ jsplit_feed(struct jsplit *js, const char *data, size_t n, jsplit_frame_fn *fn,
 		}
 		js->mode = JSPLIT_IDLE;
 		js->len = 0;
+		i++;
 	}
-	if (js->mode == JSPLIT_FRAME)
-		jsplit_append(js, data + start, n - start);
+	if (js->mode == JSPLIT_FRAME) {
+		if (js->len + (n - start) > js->max_frame)
+			jsplit_oversize(js);
+		else
+			jsplit_append(js, data + start, n - start);
+	}
 	return emitted;
 }

@@ -59,18 +59,27 @@ mbx_publish(struct bridge *b, struct mailbox *m, enum mbx_state st,
 		regmap_put_u16(rm, MT_DISCRETE, DI_CMD_BUSY, m->running);
 }
 
-/* Puts a reply's text into the reply block (truncated when too long). */
+/*
+ * Puts a reply's text into the reply block (truncated when too long),
+ * writing only the registers the new text or the old one used.
+ */
 static void
 mbx_reply_text(struct bridge *b, struct mailbox *m, const char *raw,
     size_t len)
 {
 	size_t cap = 2 * REPLY_TEXT_REGS;
 	bool trunc = len > cap;
+	uint16_t regs;
 
+	if (raw == NULL)
+		len = 0;
 	if (trunc)
 		len = cap;
-	regmap_put_str(b->rm, MT_INPUT, m->reply_addr, REPLY_TEXT_REGS,
-	    raw != NULL ? raw : "", raw != NULL ? len : 0);
+	regs = (uint16_t)((len + 1) / 2);
+	regmap_put_str(b->rm, MT_INPUT, m->reply_addr,
+	    regs > m->reply_regs ? regs : m->reply_regs, raw != NULL ? raw : "",
+	    len);
+	m->reply_regs = regs;
 	regmap_put_u16(b->rm, MT_INPUT, m->reply_len_addr, (uint16_t)len);
 	regmap_put_u16(b->rm, MT_INPUT, m->reply_trunc_addr, trunc);
 }

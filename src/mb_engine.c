@@ -32,16 +32,12 @@ struct mb_engine {
 	struct mb_engine_hooks h;
 	void *arg;
 	struct mb_engine_stats st;
-	/* The row of every address, so that checks cost O(1) each. */
-	const struct reg_def **row[MT__COUNT];
 };
 
 struct mb_engine *
 mb_engine_new(struct regmap *rm, const struct mb_engine_hooks *h, void *arg)
 {
 	struct mb_engine *e = calloc(1, sizeof(*e));
-	size_t i, t;
-	unsigned a;
 
 	if (e == NULL)
 		return NULL;
@@ -49,19 +45,8 @@ mb_engine_new(struct regmap *rm, const struct mb_engine_hooks *h, void *arg)
 	e->h = *h;
 	e->arg = arg;
 	e->sp[0] = e->sp[1] = -1;
-	for (t = 0; t < MT__COUNT; t++) {
-		e->row[t] = calloc(regmap_size[t], sizeof(e->row[t][0]));
-		if (e->row[t] == NULL)
-			goto fail;
-	}
-	for (i = 0; i < regmap_rows_len; i++) {
-		const struct reg_def *d = &regmap_rows[i];
-
-		for (a = d->addr; a < d->addr + reg_def_regs(d) &&
-		    a < regmap_size[d->table]; a++)
-			e->row[d->table][a] = d;
-	}
-	if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, e->sp) == -1) {
+	/* Datagrams keep one reply one message: a single recv collects it. */
+	if (socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, e->sp) == -1) {
 		log_warn("modbus: socketpair");
 		goto fail;
 	}
@@ -82,8 +67,6 @@ fail:
 void
 mb_engine_free(struct mb_engine *e)
 {
-	size_t t;
-
 	if (e == NULL)
 		return;
 	if (e->ctx != NULL)
@@ -92,8 +75,6 @@ mb_engine_free(struct mb_engine *e)
 		close(e->sp[0]);
 	if (e->sp[1] != -1)
 		close(e->sp[1]);
-	for (t = 0; t < MT__COUNT; t++)
-		free(e->row[t]);
 	free(e);
 }
 
@@ -103,23 +84,16 @@ mb_engine_stats(const struct mb_engine *e)
 	return &e->st;
 }
 
-/* Collects what libmodbus wrote to its end of the socketpair. */
+/* Collects the one reply libmodbus wrote to its end of the socketpair. */
 static size_t
 mb_engine_collect(struct mb_engine *e, uint8_t *rsp, size_t cap)
 {
-	size_t n = 0;
 	ssize_t r;
 
-	while (n < cap) {
-		r = recv(e->sp[1], rsp + n, cap - n, MSG_DONTWAIT);
-		if (r > 0)
-			n += (size_t)r;
-		else if (r == -1 && errno == EINTR)
-			continue;
-		else
-			break;
-	}
-	return n;
+	do
+		r = recv(e->sp[1], rsp, cap, MSG_DONTWAIT);
+	while (r == -1 && errno == EINTR);
+	return r > 0 ? (size_t)r : 0;
 }
 
 static size_t
@@ -167,8 +141,7 @@ mb_engine_read_ok(uint8_t table, uint16_t addr, uint16_t qty)
  * value it touches whole. Returns 0 or an exception code.
  */
 static unsigned
-mb_engine_write_ok(struct mb_engine *e, uint8_t table, uint16_t addr,
-    uint16_t qty)
+mb_engine_write_ok(uint8_t table, uint16_t addr, uint16_t qty)
 {
 	unsigned a, end = (unsigned)addr + qty;
 	const struct reg_def *d;
@@ -176,7 +149,7 @@ mb_engine_write_ok(struct mb_engine *e, uint8_t table, uint16_t addr,
 	if (end > regmap_size[table])
 		return MBX_ILLEGAL_ADDRESS;
 	for (a = addr; a < end; a++) {
-		d = e->row[table][a];
+		d = regmap_at((enum mb_table)table, (uint16_t)a);
 		if (d == NULL || d->access != RA_RW)
 			return MBX_ILLEGAL_ADDRESS;
 		if ((d->type == RT_F32 || d->type == RT_I32 ||
@@ -220,7 +193,7 @@ mb_engine_values_ok(struct mb_engine *e, const struct mb_request *r,
 	for (i = 0; i < qty; i++) {
 		uint16_t a = (uint16_t)(addr + i), v = mb_engine_value(e, r, i, a);
 
-		d = e->row[MT_HOLDING][a];
+		d = regmap_at(MT_HOLDING, a);
 		if (d->type == RT_U16 && d->max > d->min &&
 		    (v < d->min || v > d->max))
 			return MBX_ILLEGAL_VALUE;
@@ -256,8 +229,8 @@ mb_engine_handle(struct mb_engine *e, const uint8_t *adu, size_t len,
 		return mb_engine_exception(e, adu, MBX_ILLEGAL_FUNCTION, rsp, cap);
 	if (parsed != 0)
 		return mb_engine_exception(e, adu, (unsigned)parsed, rsp, cap);
-	if (e->h.refresh != NULL)
-		e->h.refresh(e->arg);
+	if (r.read && e->h.refresh != NULL)
+		e->h.refresh(e->arg, (enum mb_table)r.table, r.addr, r.qty);
 	if (r.fc == 0x11)
 		return mb_engine_server_id(adu, rsp, cap);
 
@@ -266,7 +239,7 @@ mb_engine_handle(struct mb_engine *e, const uint8_t *adu, size_t len,
 	if (r.read && !mb_engine_read_ok(r.table, r.addr, r.qty))
 		return mb_engine_exception(e, adu, MBX_ILLEGAL_ADDRESS, rsp, cap);
 	if (r.write) {
-		exc = mb_engine_write_ok(e, r.table, waddr, wqty);
+		exc = mb_engine_write_ok(r.table, waddr, wqty);
 		if (exc == 0)
 			exc = mb_engine_values_ok(e, &r, waddr, wqty);
 		if (exc != 0)

@@ -123,6 +123,39 @@ mb_client_backpressure(struct mb_client *c)
 	return true;
 }
 
+/*
+ * Sends a response. With nothing queued before it, it goes to the socket
+ * at once (a write now saves the loop a round to arm and run the write
+ * event); what the socket does not take is queued, in order. -1 when the
+ * client was closed.
+ */
+static int
+mb_client_send(struct mb_client *c, const uint8_t *rsp, size_t len)
+{
+	struct evbuffer *out = bufferevent_get_output(c->bev);
+	ssize_t w = 0;
+	char why[96];
+
+	if (evbuffer_get_length(out) == 0) {
+		do
+			w = send(bufferevent_getfd(c->bev), rsp, len,
+			    MSG_NOSIGNAL | MSG_DONTWAIT);
+		while (w == -1 && errno == EINTR);
+		if (w == -1 && errno != EAGAIN && errno != EWOULDBLOCK) {
+			snprintf(why, sizeof(why), "send: %s", strerror(errno));
+			mb_client_close(c, why);
+			return -1;
+		}
+		if (w < 0)
+			w = 0;
+	}
+	if ((size_t)w < len && evbuffer_add(out, rsp + w, len - (size_t)w) == -1) {
+		mb_client_close(c, "out of memory");
+		return -1;
+	}
+	return 0;
+}
+
 /* Frames and answers every whole request in the client's input. */
 static void
 mb_client_read_cb(struct bufferevent *bev, void *arg)
@@ -130,15 +163,14 @@ mb_client_read_cb(struct bufferevent *bev, void *arg)
 	struct mb_client *c = arg;
 	struct mb_server *s = c->srv;
 	struct evbuffer *in = bufferevent_get_input(bev);
-	struct evbuffer *out = bufferevent_get_output(bev);
 	uint8_t hdr[MBAP_HEADER_LEN], rsp[MBAP_MAX_ADU + 16];
 	const uint8_t *adu;
 	const char *why = NULL;
-	size_t adu_len, rlen;
+	size_t adu_len, rlen, answered = 0;
 
 	while (!c->paused) {
 		if (evbuffer_copyout(in, hdr, sizeof(hdr)) < (ssize_t)sizeof(hdr))
-			return;
+			break;
 		/* The header alone tells the frame's length (or that the
 		   stream is not Modbus TCP). */
 		if (mbap_frame(hdr, sizeof(hdr), &adu_len, &why) == MBAP_BAD) {
@@ -147,7 +179,7 @@ mb_client_read_cb(struct bufferevent *bev, void *arg)
 			return;
 		}
 		if (evbuffer_get_length(in) < adu_len)
-			return;	/* the rest of this frame is still coming */
+			break;	/* the rest of this frame is still coming */
 		adu = evbuffer_pullup(in, (ssize_t)adu_len);
 		if (adu == NULL) {
 			mb_client_close(c, "out of memory");
@@ -157,12 +189,21 @@ mb_client_read_cb(struct bufferevent *bev, void *arg)
 		rlen = mb_engine_handle(s->engine, adu, adu_len, c->read_only,
 		    rsp, sizeof(rsp));
 		evbuffer_drain(in, adu_len);
-		if (rlen > 0 && evbuffer_add(out, rsp, rlen) == -1) {
-			mb_client_close(c, "out of memory");
+		if (rlen > 0 && mb_client_send(c, rsp, rlen) == -1)
 			return;
-		}
+		answered++;
 		if (!mb_client_backpressure(c))
 			return;
+	}
+	/*
+	 * A client that sends ahead without reading fills the kernel's send
+	 * queue first; look at it when one read brought several requests (a
+	 * client that waits for each answer never gets here).
+	 */
+	if (answered > 1 && evbuffer_get_length(bufferevent_get_output(bev)) +
+	    mb_unsent(bev) > MB_OUT_MAX) {
+		s->st.closed_slow++;
+		mb_client_close(c, "does not read its responses");
 	}
 }
 

@@ -20,6 +20,7 @@ struct regmap {
 	enum word_order wo;
 	uint64_t valid;		/* feed fields present in the last frame */
 	bool fresh;
+	bool dirty;		/* absent rows may hold values: zero them */
 };
 
 const char *
@@ -69,19 +70,37 @@ regmap_find(const char *name)
 	return NULL;
 }
 
-const struct reg_def *
-regmap_at(enum mb_table t, uint16_t addr)
+/* The row of every address, built once before main: lookups are O(1). */
+static const struct reg_def *regmap_index_coil[REGMAP_COILS];
+static const struct reg_def *regmap_index_discrete[REGMAP_DISCRETE];
+static const struct reg_def *regmap_index_input[REGMAP_INPUT];
+static const struct reg_def *regmap_index_holding[REGMAP_HOLDING];
+static const struct reg_def **const regmap_index[MT__COUNT] = {
+	regmap_index_coil, regmap_index_discrete, regmap_index_input,
+	regmap_index_holding,
+};
+
+static void __attribute__((constructor))
+regmap_build_index(void)
 {
 	size_t i;
+	unsigned a;
 
 	for (i = 0; i < regmap_rows_len; i++) {
 		const struct reg_def *d = &regmap_rows[i];
 
-		if (d->table == t && addr >= d->addr &&
-		    addr < d->addr + reg_def_regs(d))
-			return d;
+		for (a = d->addr; a < d->addr + reg_def_regs(d) &&
+		    a < regmap_size[d->table]; a++)
+			regmap_index[d->table][a] = d;
 	}
-	return NULL;
+}
+
+const struct reg_def *
+regmap_at(enum mb_table t, uint16_t addr)
+{
+	if ((unsigned)t >= MT__COUNT || addr >= regmap_size[t])
+		return NULL;
+	return regmap_index[t][addr];
 }
 
 struct regmap *
@@ -127,6 +146,7 @@ void
 regmap_set_word_order(struct regmap *rm, enum word_order wo)
 {
 	rm->wo = wo;
+	rm->dirty = true;
 }
 
 /* The 16-bit registers of a table, or NULL for bit tables. */
@@ -422,6 +442,46 @@ regmap_feed_avail(const struct reg_def *d, const struct feed_snapshot *s)
 	return d->count;
 }
 
+/*
+ * Fills the common kinds of feed rows in one tight loop each: floats and
+ * milli-unit mirrors of doubles, and bits of 0/1 arrays. Returns false for
+ * other kinds, which take the general path.
+ */
+static bool
+regmap_fill_fast(struct regmap *rm, const struct reg_def *d, const void *src,
+    unsigned avail)
+{
+	const char *p = (const char *)src + d->off;
+	uint16_t *r = regmap_regs(rm, d->table);
+	uint8_t *bits = regmap_bits(rm, d->table);
+	unsigned i;
+
+	if (d->vkind == VK_F64 && r != NULL &&
+	    (d->type == RT_F32 || d->type == RT_I32)) {
+		const double *v = (const double *)(const void *)p;
+		uint16_t *dst = r + d->addr;
+
+		for (i = 0; i < avail; i++, dst += 2)
+			if (d->type == RT_F32)
+				wo_put_f32(rm->wo, (float)(v[i] * d->scale), dst);
+			else
+				wo_put32(rm->wo,
+				    (uint32_t)regmap_clamp_i32(v[i] * d->scale),
+				    dst);
+		memset(dst, 0, 2u * (d->count - avail) * sizeof(*dst));
+		return true;
+	}
+	if (d->vkind == VK_U8 && bits != NULL && d->type == RT_BOOL) {
+		const uint8_t *v = (const uint8_t *)p;
+
+		for (i = 0; i < avail; i++)
+			bits[d->addr + i] = v[i] != 0;
+		memset(bits + d->addr + avail, 0, d->count - avail);
+		return true;
+	}
+	return false;
+}
+
 /* Fills one row from its source; zeros when the source is absent. */
 static void
 regmap_fill_row(struct regmap *rm, const struct reg_def *d, const void *src,
@@ -429,6 +489,10 @@ regmap_fill_row(struct regmap *rm, const struct reg_def *d, const void *src,
 {
 	unsigned i;
 
+	if (src == NULL)
+		avail = 0;
+	if (avail > d->count)
+		avail = d->count;
 	if (d->type == RT_STR) {
 		const char *p = src != NULL ? (const char *)src + d->off : "";
 
@@ -436,9 +500,11 @@ regmap_fill_row(struct regmap *rm, const struct reg_def *d, const void *src,
 		    (uint16_t)reg_def_regs(d), p, strnlen(p, d->count));
 		return;
 	}
+	if (src != NULL && regmap_fill_fast(rm, d, src, avail))
+		return;
 	for (i = 0; i < d->count; i++)
 		regmap_put_value(rm, d, i,
-		    src != NULL && i < avail ? regmap_src_value(d, src, i) : 0.0);
+		    i < avail ? regmap_src_value(d, src, i) : 0.0);
 }
 
 /* Writes the validity rows from rm->valid and rm->fresh. */
@@ -459,19 +525,23 @@ regmap_fill_valid(struct regmap *rm)
 void
 regmap_apply_feed(struct regmap *rm, const struct feed_snapshot *s)
 {
+	uint64_t was = rm->valid;
 	size_t i;
 
 	rm->valid = s->present;
 	for (i = 0; i < regmap_rows_len; i++) {
 		const struct reg_def *d = &regmap_rows[i];
+		uint64_t bit = 1ull << (unsigned)d->field;
 
 		if (d->src != RS_FEED)
 			continue;
-		if (feed_has(s, (enum feed_field)d->field))
+		if (s->present & bit)
 			regmap_fill_row(rm, d, s, regmap_feed_avail(d, s));
-		else
+		else if ((was & bit) || rm->dirty)
 			regmap_fill_row(rm, d, NULL, 0); /* switched off: 0 */
+		/* absent before and now: it reads 0 already */
 	}
+	rm->dirty = false;
 	regmap_fill_valid(rm);
 }
 
@@ -486,6 +556,22 @@ bool
 regmap_field_valid(const struct regmap *rm, int field)
 {
 	return field >= 0 && rm->fresh && ((rm->valid >> field) & 1u);
+}
+
+bool
+regmap_status_overlaps(enum mb_table t, uint16_t addr, uint16_t n)
+{
+	unsigned a;
+
+	for (a = addr; a < (unsigned)addr + n && a < regmap_size[t]; a++) {
+		const struct reg_def *d = regmap_index[t][a];
+
+		if (d != NULL && d->src == RS_STATUS)
+			return true;
+		if (d != NULL)
+			a = d->addr + reg_def_regs(d) - 1u;	/* next row */
+	}
+	return false;
 }
 
 void
@@ -505,6 +591,7 @@ void
 regmap_restore_row(struct regmap *rm, const struct reg_def *d,
     const struct feed_snapshot *s)
 {
+	/* A PLC wrote this row; if its field is absent, it is 0 again now. */
 	if (s != NULL && feed_has(s, (enum feed_field)d->field))
 		regmap_fill_row(rm, d, s, regmap_feed_avail(d, s));
 	else

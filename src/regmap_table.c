@@ -572,8 +572,8 @@ const size_t regmap_rows_len = sizeof(regmap_rows) / sizeof(regmap_rows[0]);
 
 /* Each table ends after its last block, leaving room to grow. */
 const uint16_t regmap_size[MT__COUNT] = {
-	[MT_COIL] = 1000,
-	[MT_DISCRETE] = 1200,
-	[MT_INPUT] = 12000,
-	[MT_HOLDING] = 4200,
+	[MT_COIL] = REGMAP_COILS,
+	[MT_DISCRETE] = REGMAP_DISCRETE,
+	[MT_INPUT] = REGMAP_INPUT,
+	[MT_HOLDING] = REGMAP_HOLDING,
 };
