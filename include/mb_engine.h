@@ -2,7 +2,7 @@
  * mb_engine.h: answers one Modbus TCP request (a whole ADU) from the
  * register map. Unit-id, function-code, read-only, address and value
  * checks come first; what passes goes to libmodbus' modbus_reply(), whose
- * answer is collected through a socketpair so the caller can buffer it.
+ * answer goes to the client's socket or, to be buffered, a socketpair.
  * No sockets of clients here: the server (mb_server.c) owns those.
  */
 #ifndef JB_MB_ENGINE_H
@@ -41,6 +41,13 @@ void mb_engine_free(struct mb_engine *e);
  */
 size_t mb_engine_handle(struct mb_engine *e, const uint8_t *adu, size_t len,
     bool read_only, uint8_t *rsp, size_t cap);
+/*
+ * Answers adu straight onto socket fd, which must have nothing queued
+ * ahead of the answer. Returns 0, or -1 when the socket did not take the
+ * whole answer (it was full: the client does not read) or failed.
+ */
+int mb_engine_handle_to(struct mb_engine *e, int fd, const uint8_t *adu,
+    size_t len, bool read_only);
 const struct mb_engine_stats *mb_engine_stats(const struct mb_engine *e);
 
 #endif

@@ -5,8 +5,9 @@
  * with send() on the context's socket and, for a bad quantity or an
  * unknown function, sleeps the response timeout and flushes. So the
  * engine validates everything itself first (modbus_reply then never takes
- * those paths), points the context at one end of a socketpair, and reads
- * the answer from the other end.
+ * those paths). The answer goes straight onto the client's socket when
+ * nothing is queued there (one send), or else through a socketpair, to be
+ * queued behind what waits.
  */
 #include <sys/socket.h>
 
@@ -96,27 +97,25 @@ mb_engine_collect(struct mb_engine *e, uint8_t *rsp, size_t cap)
 	return r > 0 ? (size_t)r : 0;
 }
 
-static size_t
-mb_engine_exception(struct mb_engine *e, const uint8_t *adu, unsigned code,
-    uint8_t *rsp, size_t cap)
+/* Sends an exception response (through libmodbus, on its socket). */
+static int
+mb_engine_exception(struct mb_engine *e, const uint8_t *adu, unsigned code)
 {
 	if ((size_t)code < sizeof(e->st.exceptions) / sizeof(e->st.exceptions[0]))
 		e->st.exceptions[code]++;
-	if (modbus_reply_exception(e->ctx, adu, code) == -1)
-		return 0;
-	return mb_engine_collect(e, rsp, cap);
+	return modbus_reply_exception(e->ctx, adu, code) == -1 ? -1 : 0;
 }
 
-/* FC 17: server id, run indicator, and what we are. */
-static size_t
-mb_engine_server_id(const uint8_t *adu, uint8_t *rsp, size_t cap)
+/* FC 17: server id, run indicator, and what we are; sent on socket s. */
+static int
+mb_engine_server_id(const uint8_t *adu, int s)
 {
 	static const char ident[] = "jakabridge " JB_VERSION;
 	/* function, byte count, server id, run indicator, then the name */
 	size_t n = sizeof(ident) - 1, pdu = 4 + n;
+	uint8_t rsp[MBAP_HEADER_LEN + 4 + sizeof(ident)];
+	ssize_t w;
 
-	if (cap < MBAP_HEADER_LEN + pdu)
-		return 0;
 	memcpy(rsp, adu, 4);			/* tid, protocol */
 	rsp[4] = (uint8_t)((pdu + 1) >> 8);
 	rsp[5] = (uint8_t)(pdu + 1);
@@ -126,7 +125,10 @@ mb_engine_server_id(const uint8_t *adu, uint8_t *rsp, size_t cap)
 	rsp[9] = SERVER_ID;
 	rsp[10] = 0xFF;				/* running */
 	memcpy(rsp + 11, ident, n);
-	return MBAP_HEADER_LEN + pdu;
+	do
+		w = send(s, rsp, MBAP_HEADER_LEN + pdu, MSG_NOSIGNAL);
+	while (w == -1 && errno == EINTR);
+	return w == (ssize_t)(MBAP_HEADER_LEN + pdu) ? 0 : -1;
 }
 
 /* A read range must lie inside its table; holes read as 0. */
@@ -207,50 +209,76 @@ mb_engine_values_ok(struct mb_engine *e, const struct mb_request *r,
 	return 0;
 }
 
-size_t
-mb_engine_handle(struct mb_engine *e, const uint8_t *adu, size_t len,
-    bool read_only, uint8_t *rsp, size_t cap)
+/*
+ * Answers one request with libmodbus writing on socket s. Returns 0, or -1
+ * when the answer could not be written whole.
+ */
+static int
+mb_engine_answer(struct mb_engine *e, const uint8_t *adu, size_t len,
+    bool read_only, int s)
 {
 	struct mb_request r;
 	unsigned exc;
 	uint16_t waddr, wqty;
 	int parsed;
 
-	if (len < MBAP_HEADER_LEN + 1 || len > MBAP_MAX_ADU)
-		return 0;
+	modbus_set_socket(e->ctx, s);
 	e->st.requests++;
 	e->st.by_fc[adu[7] & 0x1f]++;
 	parsed = mbap_parse(adu, len, &r);
 	if (e->h.unit_allowed != NULL && !e->h.unit_allowed(e->arg, r.unit))
-		return mb_engine_exception(e, adu, MBX_GATEWAY_TARGET, rsp, cap);
+		return mb_engine_exception(e, adu, MBX_GATEWAY_TARGET);
 	if (parsed == MBX_ILLEGAL_FUNCTION)
-		return mb_engine_exception(e, adu, MBX_ILLEGAL_FUNCTION, rsp, cap);
+		return mb_engine_exception(e, adu, MBX_ILLEGAL_FUNCTION);
 	if (read_only && r.write)
-		return mb_engine_exception(e, adu, MBX_ILLEGAL_FUNCTION, rsp, cap);
+		return mb_engine_exception(e, adu, MBX_ILLEGAL_FUNCTION);
 	if (parsed != 0)
-		return mb_engine_exception(e, adu, (unsigned)parsed, rsp, cap);
+		return mb_engine_exception(e, adu, (unsigned)parsed);
 	if (r.read && e->h.refresh != NULL)
 		e->h.refresh(e->arg, (enum mb_table)r.table, r.addr, r.qty);
 	if (r.fc == 0x11)
-		return mb_engine_server_id(adu, rsp, cap);
+		return mb_engine_server_id(adu, s);
 
 	waddr = r.fc == 0x17 ? r.waddr : r.addr;
 	wqty = r.fc == 0x17 ? r.wqty : r.qty;
 	if (r.read && !mb_engine_read_ok(r.table, r.addr, r.qty))
-		return mb_engine_exception(e, adu, MBX_ILLEGAL_ADDRESS, rsp, cap);
+		return mb_engine_exception(e, adu, MBX_ILLEGAL_ADDRESS);
 	if (r.write) {
 		exc = mb_engine_write_ok(r.table, waddr, wqty);
 		if (exc == 0)
 			exc = mb_engine_values_ok(e, &r, waddr, wqty);
 		if (exc != 0)
-			return mb_engine_exception(e, adu, exc, rsp, cap);
+			return mb_engine_exception(e, adu, exc);
 	}
 	if (modbus_reply(e->ctx, adu, (int)len, regmap_mapping(e->rm)) == -1) {
-		log_warn("modbus: reply to function 0x%02x failed", r.fc);
-		return mb_engine_exception(e, adu, MBX_DEVICE_FAILURE, rsp, cap);
+		/* The stores were made: their hooks run even so. */
+		if (r.write && e->h.written != NULL)
+			e->h.written(e->arg, (enum mb_table)r.table, waddr, wqty);
+		return -1;
 	}
-	len = mb_engine_collect(e, rsp, cap);
 	if (r.write && e->h.written != NULL)
 		e->h.written(e->arg, (enum mb_table)r.table, waddr, wqty);
-	return len;
+	return 0;
+}
+
+size_t
+mb_engine_handle(struct mb_engine *e, const uint8_t *adu, size_t len,
+    bool read_only, uint8_t *rsp, size_t cap)
+{
+	if (len < MBAP_HEADER_LEN + 1 || len > MBAP_MAX_ADU)
+		return 0;
+	if (mb_engine_answer(e, adu, len, read_only, e->sp[0]) == -1) {
+		log_warn("modbus: reply to function 0x%02x failed", adu[7]);
+		return 0;
+	}
+	return mb_engine_collect(e, rsp, cap);
+}
+
+int
+mb_engine_handle_to(struct mb_engine *e, int fd, const uint8_t *adu,
+    size_t len, bool read_only)
+{
+	if (len < MBAP_HEADER_LEN + 1 || len > MBAP_MAX_ADU)
+		return 0;
+	return mb_engine_answer(e, adu, len, read_only, fd);
 }

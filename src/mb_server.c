@@ -25,6 +25,7 @@
 #include <event2/bufferevent.h>
 #include <event2/event.h>
 #include <event2/listener.h>
+#include <modbus.h>	/* EMBBADDATA */
 
 #include "log.h"
 #include "mb_engine.h"
@@ -123,37 +124,19 @@ mb_client_backpressure(struct mb_client *c)
 	return true;
 }
 
-/*
- * Sends a response. With nothing queued before it, it goes to the socket
- * at once (a write now saves the loop a round to arm and run the write
- * event); what the socket does not take is queued, in order. -1 when the
- * client was closed.
- */
-static int
-mb_client_send(struct mb_client *c, const uint8_t *rsp, size_t len)
+/* The socket did not take a whole answer: the client is gone or full. */
+static void
+mb_client_send_failed(struct mb_client *c)
 {
-	struct evbuffer *out = bufferevent_get_output(c->bev);
-	ssize_t w = 0;
 	char why[96];
 
-	if (evbuffer_get_length(out) == 0) {
-		do
-			w = send(bufferevent_getfd(c->bev), rsp, len,
-			    MSG_NOSIGNAL | MSG_DONTWAIT);
-		while (w == -1 && errno == EINTR);
-		if (w == -1 && errno != EAGAIN && errno != EWOULDBLOCK) {
-			snprintf(why, sizeof(why), "send: %s", strerror(errno));
-			mb_client_close(c, why);
-			return -1;
-		}
-		if (w < 0)
-			w = 0;
+	if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EMBBADDATA) {
+		c->srv->st.closed_slow++;
+		mb_client_close(c, "does not read its responses");
+		return;
 	}
-	if ((size_t)w < len && evbuffer_add(out, rsp + w, len - (size_t)w) == -1) {
-		mb_client_close(c, "out of memory");
-		return -1;
-	}
-	return 0;
+	snprintf(why, sizeof(why), "send: %s", strerror(errno));
+	mb_client_close(c, why);
 }
 
 /* Frames and answers every whole request in the client's input. */
@@ -186,11 +169,25 @@ mb_client_read_cb(struct bufferevent *bev, void *arg)
 			return;
 		}
 		c->requests++;
-		rlen = mb_engine_handle(s->engine, adu, adu_len, c->read_only,
-		    rsp, sizeof(rsp));
-		evbuffer_drain(in, adu_len);
-		if (rlen > 0 && mb_client_send(c, rsp, rlen) == -1)
-			return;
+		if (evbuffer_get_length(bufferevent_get_output(bev)) == 0) {
+			/* Nothing queued: libmodbus answers on the socket. */
+			if (mb_engine_handle_to(s->engine, bufferevent_getfd(bev),
+			    adu, adu_len, c->read_only) == -1) {
+				evbuffer_drain(in, adu_len);
+				mb_client_send_failed(c);
+				return;
+			}
+			evbuffer_drain(in, adu_len);
+		} else {
+			rlen = mb_engine_handle(s->engine, adu, adu_len,
+			    c->read_only, rsp, sizeof(rsp));
+			evbuffer_drain(in, adu_len);
+			if (rlen > 0 && evbuffer_add(bufferevent_get_output(bev),
+			    rsp, rlen) == -1) {
+				mb_client_close(c, "out of memory");
+				return;
+			}
+		}
 		answered++;
 		if (!mb_client_backpressure(c))
 			return;
