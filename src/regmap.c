@@ -531,10 +531,11 @@ regmap_apply_feed(struct regmap *rm, const struct feed_snapshot *s)
 	rm->valid = s->present;
 	for (i = 0; i < regmap_rows_len; i++) {
 		const struct reg_def *d = &regmap_rows[i];
-		uint64_t bit = 1ull << (unsigned)d->field;
+		uint64_t bit;
 
 		if (d->src != RS_FEED)
 			continue;
+		bit = 1ull << (unsigned)d->field;
 		if (s->present & bit)
 			regmap_fill_row(rm, d, s, regmap_feed_avail(d, s));
 		else if ((was & bit) || rm->dirty)
