@@ -183,6 +183,25 @@ codec_string(const struct cmd_arg *a, const uint16_t *r, char *err,
 	return cJSON_CreateString(s);
 }
 
+/* Whether every float of an arg is finite (NaN and inf never go out). */
+static bool
+codec_finite(const struct cmd_arg *a, const uint16_t *r,
+    const struct codec_opts *o)
+{
+	unsigned i, n = a->count > 0 ? a->count : 1;
+
+	if (a->type != CV_F32)
+		return true;
+	if (a->flags & ARG_VARLEN) {
+		n = r[0] < a->count ? r[0] : a->count;
+		r++;
+	}
+	for (i = 0; i < n; i++)
+		if (!isfinite(codec_get(a, r, i, o)))
+			return false;
+	return true;
+}
+
 /* Whether every value of a numeric arg is zero. */
 static bool
 codec_all_zero(const struct cmd_arg *a, const uint16_t *r)
@@ -243,6 +262,10 @@ cmd_codec_request(const struct cmd_def *c, const uint16_t *regs, size_t nregs,
 
 			*line_id = v != 0 ? v : o->line_id;
 			item = cJSON_CreateNumber(*line_id);
+		} else if (!codec_finite(a, r, o)) {
+			snprintf(err, errlen, "%s: not a finite number",
+			    a->path);
+			goto bad;
 		} else if (a->count == 0)
 			item = codec_number(a, codec_get(a, r, 0, o));
 		else {

@@ -14,25 +14,30 @@
 
 #include "feed.h"
 
-/* Reads a number, a bool or a numeric string; false for anything else. */
+/*
+ * Reads a number, a bool or a numeric string into *out; false (and *out
+ * untouched) for anything else, including NaN and infinities.
+ */
 static bool
 fd_num(const cJSON *v, double *out)
 {
 	char *end;
+	double d;
 
-	if (cJSON_IsNumber(v)) {
-		*out = v->valuedouble;
-		return isfinite(*out);
-	}
-	if (cJSON_IsBool(v)) {
-		*out = cJSON_IsTrue(v) ? 1.0 : 0.0;
-		return true;
-	}
-	if (cJSON_IsString(v) && v->valuestring[0] != '\0') {
-		*out = strtod(v->valuestring, &end);
-		return *end == '\0' && isfinite(*out);
-	}
-	return false;
+	if (cJSON_IsNumber(v))
+		d = v->valuedouble;
+	else if (cJSON_IsBool(v))
+		d = cJSON_IsTrue(v) ? 1.0 : 0.0;
+	else if (cJSON_IsString(v) && v->valuestring[0] != '\0') {
+		d = strtod(v->valuestring, &end);
+		if (*end != '\0')
+			return false;
+	} else
+		return false;
+	if (!isfinite(d))
+		return false;
+	*out = d;
+	return true;
 }
 
 static int32_t

@@ -97,13 +97,32 @@ mb_engine_collect(struct mb_engine *e, uint8_t *rsp, size_t cap)
 	return r > 0 ? (size_t)r : 0;
 }
 
-/* Sends an exception response (through libmodbus, on its socket). */
+/*
+ * Sends an exception response on socket s: through libmodbus, except for
+ * function codes of 0x80 and up, where libmodbus would wrap fc + 0x80 in
+ * a byte and answer as if the request were a read.
+ */
 static int
-mb_engine_exception(struct mb_engine *e, const uint8_t *adu, unsigned code)
+mb_engine_exception(struct mb_engine *e, const uint8_t *adu, unsigned code,
+    int s)
 {
+	uint8_t rsp[MBAP_HEADER_LEN + 2];
+	ssize_t w;
+
 	if ((size_t)code < sizeof(e->st.exceptions) / sizeof(e->st.exceptions[0]))
 		e->st.exceptions[code]++;
-	return modbus_reply_exception(e->ctx, adu, code) == -1 ? -1 : 0;
+	if (adu[7] < 0x80)
+		return modbus_reply_exception(e->ctx, adu, code) == -1 ? -1 : 0;
+	memcpy(rsp, adu, 4);		/* tid, protocol */
+	rsp[4] = 0;
+	rsp[5] = 3;			/* unit, function, code */
+	rsp[6] = adu[6];
+	rsp[7] = adu[7];		/* already has its top bit set */
+	rsp[8] = (uint8_t)code;
+	do
+		w = send(s, rsp, sizeof(rsp), MSG_NOSIGNAL);
+	while (w == -1 && errno == EINTR);
+	return w == (ssize_t)sizeof(rsp) ? 0 : -1;
 }
 
 /* FC 17: server id, run indicator, and what we are; sent on socket s. */
@@ -227,13 +246,13 @@ mb_engine_answer(struct mb_engine *e, const uint8_t *adu, size_t len,
 	e->st.by_fc[adu[7] & 0x1f]++;
 	parsed = mbap_parse(adu, len, &r);
 	if (e->h.unit_allowed != NULL && !e->h.unit_allowed(e->arg, r.unit))
-		return mb_engine_exception(e, adu, MBX_GATEWAY_TARGET);
+		return mb_engine_exception(e, adu, MBX_GATEWAY_TARGET, s);
 	if (parsed == MBX_ILLEGAL_FUNCTION)
-		return mb_engine_exception(e, adu, MBX_ILLEGAL_FUNCTION);
+		return mb_engine_exception(e, adu, MBX_ILLEGAL_FUNCTION, s);
 	if (read_only && r.write)
-		return mb_engine_exception(e, adu, MBX_ILLEGAL_FUNCTION);
+		return mb_engine_exception(e, adu, MBX_ILLEGAL_FUNCTION, s);
 	if (parsed != 0)
-		return mb_engine_exception(e, adu, (unsigned)parsed);
+		return mb_engine_exception(e, adu, (unsigned)parsed, s);
 	if (r.read && e->h.refresh != NULL)
 		e->h.refresh(e->arg, (enum mb_table)r.table, r.addr, r.qty);
 	if (r.fc == 0x11)
@@ -242,13 +261,13 @@ mb_engine_answer(struct mb_engine *e, const uint8_t *adu, size_t len,
 	waddr = r.fc == 0x17 ? r.waddr : r.addr;
 	wqty = r.fc == 0x17 ? r.wqty : r.qty;
 	if (r.read && !mb_engine_read_ok(r.table, r.addr, r.qty))
-		return mb_engine_exception(e, adu, MBX_ILLEGAL_ADDRESS);
+		return mb_engine_exception(e, adu, MBX_ILLEGAL_ADDRESS, s);
 	if (r.write) {
 		exc = mb_engine_write_ok(r.table, waddr, wqty);
 		if (exc == 0)
 			exc = mb_engine_values_ok(e, &r, waddr, wqty);
 		if (exc != 0)
-			return mb_engine_exception(e, adu, exc);
+			return mb_engine_exception(e, adu, exc, s);
 	}
 	if (modbus_reply(e->ctx, adu, (int)len, regmap_mapping(e->rm)) == -1) {
 		/* The stores were made: their hooks run even so. */

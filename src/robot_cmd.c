@@ -277,7 +277,8 @@ rc_frame_cb(struct robot_link *l, const char *frame, size_t len, void *arg)
 	if (e == NULL) {
 		rc->st.unmatched++;
 		log_limited(&rc->rl_unmatched, LOG_LVL_WARN, "robot command "
-		    "link: reply with no command in flight: %.80s", frame);
+		    "link: reply with no command in flight: %.*s",
+		    (int)(len < 80 ? len : 80), frame);
 		cJSON_Delete(reply);
 		return true;
 	}
