@@ -1,6 +1,7 @@
 /*
  * json_wire.h: JSON text in the JAKA controller's wire form (", " and ": "
- * separators, Python-style floats), and the growable buffer it writes to.
+ * separators, Python-style floats), the growable buffer it writes to, and
+ * numbers read the way the controller sends them.
  */
 #ifndef JB_JSON_WIRE_H
 #define JB_JSON_WIRE_H
@@ -32,5 +33,12 @@ void json_wire_float(struct sbuf *b, double v);
 void json_wire_string(struct sbuf *b, const char *s);
 /* Any cJSON value; integral numbers print as integers. */
 void json_wire_print(struct sbuf *b, const struct cJSON *item);
+
+/*
+ * A value as a number: JSON numbers, true/false (1/0) and numeric strings
+ * ("0", " 12.5 ": the controller sends some numbers as strings). False,
+ * and *out untouched, for anything else and for NaN or infinities.
+ */
+bool json_number(const struct cJSON *v, double *out);
 
 #endif

@@ -49,11 +49,7 @@ typedef void robot_cmd_state_fn(enum link_state s, void *arg);
 #define RC_NO_REPLY 0x02	/* done once written (shutdown) */
 
 struct robot_cmd_opts {
-	const char *host;
-	uint16_t port;
-	unsigned connect_timeout_ms;
-	unsigned backoff_min_ms, backoff_max_ms;
-	size_t max_frame;
+	struct robot_link_opts link;	/* name and resync are set here */
 	unsigned command_timeout_ms;
 	unsigned queue_length;
 };

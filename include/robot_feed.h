@@ -17,11 +17,7 @@ struct evdns_base;
 struct robot_feed;
 
 struct robot_feed_opts {
-	const char *host;
-	uint16_t port;
-	unsigned connect_timeout_ms;
-	unsigned backoff_min_ms, backoff_max_ms;
-	size_t max_frame;
+	struct robot_link_opts link;	/* name and resync are set here */
 	unsigned stale_ms;
 };
 

@@ -298,6 +298,7 @@ bridge_new(struct event_base *base, const struct config *cfg)
 {
 	static const struct mb_engine_hooks hooks = {bridge_refresh,
 	    bridge_written, bridge_unit_allowed};
+	struct robot_link_opts lo;
 	struct robot_cmd_opts co;
 	struct robot_feed_opts fo;
 	struct mb_server_opts so;
@@ -316,22 +317,19 @@ bridge_new(struct event_base *base, const struct config *cfg)
 	    EVDNS_BASE_DISABLE_WHEN_INACTIVE);
 	if (b->dns == NULL)	/* no resolv.conf: numeric hosts still work */
 		b->dns = evdns_base_new(base, 0);
-	memset(&co, 0, sizeof(co));
-	co.host = cfg->robot.host;
-	co.port = (uint16_t)cfg->robot.command_port;
-	co.connect_timeout_ms = cfg->robot.connect_timeout_ms;
-	co.backoff_min_ms = cfg->robot.backoff_min_ms;
-	co.backoff_max_ms = cfg->robot.backoff_max_ms;
-	co.max_frame = cfg->robot.max_frame_bytes;
+	/* Both links: the same host, timing and frame bound. */
+	memset(&lo, 0, sizeof(lo));
+	lo.host = cfg->robot.host;
+	lo.connect_timeout_ms = cfg->robot.connect_timeout_ms;
+	lo.backoff_min_ms = cfg->robot.backoff_min_ms;
+	lo.backoff_max_ms = cfg->robot.backoff_max_ms;
+	lo.max_frame = cfg->robot.max_frame_bytes;
+	co.link = lo;
+	co.link.port = (uint16_t)cfg->robot.command_port;
 	co.command_timeout_ms = cfg->robot.command_timeout_ms;
 	co.queue_length = cfg->robot.queue_length;
-	memset(&fo, 0, sizeof(fo));
-	fo.host = cfg->robot.host;
-	fo.port = (uint16_t)cfg->robot.feed_port;
-	fo.connect_timeout_ms = cfg->robot.connect_timeout_ms;
-	fo.backoff_min_ms = cfg->robot.backoff_min_ms;
-	fo.backoff_max_ms = cfg->robot.backoff_max_ms;
-	fo.max_frame = cfg->robot.max_frame_bytes;
+	fo.link = lo;
+	fo.link.port = (uint16_t)cfg->robot.feed_port;
 	fo.stale_ms = cfg->robot.feed_stale_ms;
 	b->rm = regmap_new(cfg->modbus.float_word_order);
 	b->rc = robot_cmd_new(base, b->dns, &co);

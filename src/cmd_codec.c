@@ -12,6 +12,7 @@
 #include <cjson/cJSON.h>
 
 #include "cmd_codec.h"
+#include "json_wire.h"
 #include "regmap.h"
 
 /* A float32 as the shortest decimal that reads back as it (0.1f -> 0.1). */
@@ -292,22 +293,13 @@ bad:
 	return NULL;
 }
 
-/* A reply value as a number: numbers, bools and numeric strings. */
+/* A reply value as a number (see json_number); 0 when it is none. */
 static double
 codec_reply_num(const cJSON *v)
 {
-	char *end;
-	double d;
+	double d = 0.0;
 
-	if (cJSON_IsNumber(v))
-		return isfinite(v->valuedouble) ? v->valuedouble : 0.0;
-	if (cJSON_IsBool(v))
-		return cJSON_IsTrue(v) ? 1.0 : 0.0;
-	if (cJSON_IsString(v)) {
-		d = strtod(v->valuestring, &end);
-		return *end == '\0' && isfinite(d) ? d : 0.0;
-	}
-	return 0.0;
+	return json_number(v, &d) ? d : 0.0;
 }
 
 /* Writes value v of arg a at value slot i of its registers. */

@@ -13,32 +13,7 @@
 #include <cjson/cJSON.h>
 
 #include "feed.h"
-
-/*
- * Reads a number, a bool or a numeric string into *out; false (and *out
- * untouched) for anything else, including NaN and infinities.
- */
-static bool
-fd_num(const cJSON *v, double *out)
-{
-	char *end;
-	double d;
-
-	if (cJSON_IsNumber(v))
-		d = v->valuedouble;
-	else if (cJSON_IsBool(v))
-		d = cJSON_IsTrue(v) ? 1.0 : 0.0;
-	else if (cJSON_IsString(v) && v->valuestring[0] != '\0') {
-		d = strtod(v->valuestring, &end);
-		if (*end != '\0')
-			return false;
-	} else
-		return false;
-	if (!isfinite(d))
-		return false;
-	*out = d;
-	return true;
-}
+#include "json_wire.h"
 
 static int32_t
 fd_i32(double d)
@@ -65,7 +40,7 @@ fd_f64_array(const cJSON *v, double *dst, size_t max,
 			st->truncated++;
 			break;
 		}
-		if (!fd_num(e, &dst[i])) {
+		if (!json_number(e, &dst[i])) {
 			st->type_errors++;
 			dst[i] = 0.0;
 		}
@@ -89,7 +64,7 @@ fd_u8_array(const cJSON *v, uint8_t *dst, size_t max,
 			st->truncated++;
 			break;
 		}
-		if (fd_num(e, &d))
+		if (json_number(e, &d))
 			dst[i] = d != 0.0;
 		else {
 			st->type_errors++;
@@ -132,7 +107,7 @@ fd_funcdi(struct feed_snapshot *s, const cJSON *v, struct feed_decode_stats *st)
 			cJSON_ArrayForEach(e, pin) {
 				if (k >= 3)
 					break;
-				if (fd_num(e, &d) && d >= -32768 && d <= 32767)
+				if (json_number(e, &d) && d >= -32768 && d <= 32767)
 					s->funcdi[i][k] = (int16_t)lround(d);
 				else
 					st->type_errors++;
@@ -187,7 +162,7 @@ fd_monitor(struct feed_snapshot *s, const cJSON *v,
 	memset(md, 0, sizeof(*md));
 	cJSON_ArrayForEach(e, v) {
 		if (i < 5) {
-			if (!fd_num(e, cab[i]))
+			if (!json_number(e, cab[i]))
 				st->type_errors++;
 		} else if (i == 5) {
 			if (!cJSON_IsArray(e)) {
@@ -211,7 +186,7 @@ fd_monitor(struct feed_snapshot *s, const cJSON *v,
 				md->joint_n++;
 			}
 		} else if (md->extra_n < FEED_MD_EXTRA) {
-			if (!fd_num(e, &md->extra[md->extra_n]))
+			if (!json_number(e, &md->extra[md->extra_n]))
 				st->type_errors++;
 			md->extra_n++;
 		}
@@ -236,19 +211,19 @@ fd_torqsensor(struct feed_snapshot *s, const cJSON *v,
 	cfg = cJSON_GetArrayItem(v, 0);
 	sts = cJSON_GetArrayItem(v, 1);
 	if (cJSON_IsArray(cfg)) {
-		if (fd_num(cJSON_GetArrayItem(cfg, 0), &d))
+		if (json_number(cJSON_GetArrayItem(cfg, 0), &d))
 			t->config_id = fd_i32(d);
 		e = cJSON_GetArrayItem(cfg, 1);
 		if (cJSON_IsArray(e)) {
 			if (cJSON_IsString(cJSON_GetArrayItem(e, 0)))
 				fd_copy_str(t->ip, sizeof(t->ip),
 				    cJSON_GetArrayItem(e, 0)->valuestring);
-			if (fd_num(cJSON_GetArrayItem(e, 1), &d))
+			if (json_number(cJSON_GetArrayItem(e, 1), &d))
 				t->port = fd_i32(d);
 		}
 		e = cJSON_GetArrayItem(cfg, 2);
 		if (cJSON_IsArray(e)) {
-			if (fd_num(cJSON_GetArrayItem(e, 0), &d))
+			if (json_number(cJSON_GetArrayItem(e, 0), &d))
 				t->payload_mass = d;
 			fd_f64_array(cJSON_GetArrayItem(e, 1),
 			    t->payload_centroid, 3, st);
@@ -256,9 +231,9 @@ fd_torqsensor(struct feed_snapshot *s, const cJSON *v,
 	} else
 		st->type_errors++;
 	if (cJSON_IsArray(sts)) {
-		if (fd_num(cJSON_GetArrayItem(sts, 0), &d))
+		if (json_number(cJSON_GetArrayItem(sts, 0), &d))
 			t->status = fd_i32(d);
-		if (fd_num(cJSON_GetArrayItem(sts, 1), &d))
+		if (json_number(cJSON_GetArrayItem(sts, 1), &d))
 			t->errcode = fd_i32(d);
 		fd_f64_array(cJSON_GetArrayItem(sts, 2), t->force, 6, st);
 		fd_f64_array(cJSON_GetArrayItem(sts, 3), t->raw, 6, st);
@@ -297,10 +272,10 @@ fd_extio(struct feed_snapshot *s, const cJSON *v, struct feed_decode_stats *st)
 	if (!cJSON_IsObject(v))
 		return false;
 	memset(x, 0, sizeof(*x));
-	if (fd_num(cJSON_GetObjectItemCaseSensitive(v, "num"), &d))
+	if (json_number(cJSON_GetObjectItemCaseSensitive(v, "num"), &d))
 		x->num = fd_i32(d);
 	e = cJSON_GetObjectItemCaseSensitive(v, "mode");
-	if (fd_num(e, &d))
+	if (json_number(e, &d))
 		x->mode = fd_i32(d);
 	status = fd_maybe_text(cJSON_GetObjectItemCaseSensitive(v, "status"),
 	    &owned);
@@ -356,15 +331,15 @@ fd_rs_signals(struct feed_snapshot *s, const cJSON *v,
 		if (cJSON_IsString(cJSON_GetArrayItem(sig, 0)))
 			fd_copy_str(r->name, sizeof(r->name),
 			    cJSON_GetArrayItem(sig, 0)->valuestring);
-		if (fd_num(cJSON_GetArrayItem(sig, 1), &d))
+		if (json_number(cJSON_GetArrayItem(sig, 1), &d))
 			r->chn_id = fd_i32(d);
-		if (fd_num(cJSON_GetArrayItem(sig, 2), &d))
+		if (json_number(cJSON_GetArrayItem(sig, 2), &d))
 			r->sig_type = fd_i32(d);
-		if (fd_num(cJSON_GetArrayItem(sig, 3), &d))
+		if (json_number(cJSON_GetArrayItem(sig, 3), &d))
 			r->sig_addr = fd_i32(d);
-		if (fd_num(cJSON_GetArrayItem(sig, 4), &d))
+		if (json_number(cJSON_GetArrayItem(sig, 4), &d))
 			r->value = fd_i32(d);
-		if (fd_num(cJSON_GetArrayItem(sig, 5), &d))
+		if (json_number(cJSON_GetArrayItem(sig, 5), &d))
 			r->frequency = d;
 	}
 	s->n[FF_TIO_RS_SIGNALS] = (uint16_t)i;
@@ -421,17 +396,17 @@ fd_member(struct feed_snapshot *s, const struct feed_field_def *def,
 		s->n[def->field] = (uint16_t)n;
 		return true;
 	case FK_I32:
-		if (!fd_num(v, &d))
+		if (!json_number(v, &d))
 			return false;
 		*(int32_t *)(void *)base = fd_i32(d);
 		return true;
 	case FK_BOOL:
-		if (!fd_num(v, &d))
+		if (!json_number(v, &d))
 			return false;
 		*(uint8_t *)base = d != 0.0;
 		return true;
 	case FK_F64:
-		if (!fd_num(v, &d))
+		if (!json_number(v, &d))
 			return false;
 		*(double *)(void *)base = d;
 		return true;
@@ -459,7 +434,7 @@ feed_decode_object(struct feed_snapshot *s, const cJSON *root,
 		def = feed_field_by_name(item->string);
 		if (def == NULL) {
 			if (strcmp(item->string, "len") == 0) {
-				if (fd_num(item, &d) && d >= 0 && d < 1e9)
+				if (json_number(item, &d) && d >= 0 && d < 1e9)
 					s->claimed_len = (uint32_t)d;
 			} else
 				st->unknown_keys++;

@@ -213,3 +213,29 @@ json_wire_print(struct sbuf *b, const cJSON *item)
 		sbuf_adds(b, "null");
 	}
 }
+
+bool
+json_number(const cJSON *v, double *out)
+{
+	char *end;
+	double d;
+
+	if (cJSON_IsNumber(v))
+		d = v->valuedouble;
+	else if (cJSON_IsBool(v))
+		d = cJSON_IsTrue(v) ? 1.0 : 0.0;
+	else if (cJSON_IsString(v)) {
+		d = strtod(v->valuestring, &end);
+		if (end == v->valuestring)
+			return false;
+		while (*end == ' ')
+			end++;
+		if (*end != '\0')
+			return false;
+	} else
+		return false;
+	if (!isfinite(d))
+		return false;
+	*out = d;
+	return true;
+}

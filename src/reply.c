@@ -6,13 +6,13 @@
 
 #include <cjson/cJSON.h>
 
+#include "json_wire.h"
 #include "reply.h"
 
 int
 reply_decode(const cJSON *root, struct robot_reply *r)
 {
 	const cJSON *ec, *em, *cn;
-	char *end;
 	double d;
 
 	memset(r, 0, sizeof(*r));
@@ -29,17 +29,10 @@ reply_decode(const cJSON *root, struct robot_reply *r)
 	if (cJSON_IsString(em))
 		snprintf(r->error_msg, sizeof(r->error_msg), "%s",
 		    em->valuestring);
+	/* A string ("0") in practice, an integer as the protocol allows. */
 	ec = cJSON_GetObjectItemCaseSensitive(root, "errorCode");
-	if (cJSON_IsNumber(ec))
-		d = ec->valuedouble;
-	else if (cJSON_IsString(ec) && ec->valuestring[0] != '\0') {
-		d = strtod(ec->valuestring, &end);
-		if (*end != '\0')
-			return -1;
-	} else
-		return -1;
-	if (!isfinite(d) || d < -2147483648.0 || d > 2147483647.0 ||
-	    d != floor(d))
+	if (cJSON_IsBool(ec) || !json_number(ec, &d) || d < -2147483648.0 ||
+	    d > 2147483647.0 || d != floor(d))
 		return -1;
 	r->error_code = (int32_t)d;
 	return 0;

@@ -370,14 +370,9 @@ robot_cmd_new(struct event_base *base, struct evdns_base *dns,
 	rc->rl_unmatched.interval_ms = 10000;
 	rc->rl_bad.interval_ms = 10000;
 	rc->rl_closed.interval_ms = 600000;
-	memset(&lo, 0, sizeof(lo));
+	lo = o->link;
 	lo.name = "command";
-	lo.host = o->host;
-	lo.port = o->port;
-	lo.connect_timeout_ms = o->connect_timeout_ms;
-	lo.backoff_min_ms = o->backoff_min_ms;
-	lo.backoff_max_ms = o->backoff_max_ms;
-	lo.max_frame = o->max_frame;
+	lo.resync = NULL;
 	rc->link = robot_link_new(base, dns, &lo, &cbs, rc);
 	rc->defer_ev = event_new(base, -1, 0, rc_defer_cb, rc);
 	if (rc->link == NULL || rc->defer_ev == NULL) {

@@ -162,14 +162,8 @@ robot_feed_new(struct event_base *base, struct evdns_base *dns,
 	rf->arg = arg;
 	rf->rl_bad.interval_ms = 10000;
 	rf->rl_len.interval_ms = 60000;
-	memset(&lo, 0, sizeof(lo));
+	lo = o->link;
 	lo.name = "feed";
-	lo.host = o->host;
-	lo.port = o->port;
-	lo.connect_timeout_ms = o->connect_timeout_ms;
-	lo.backoff_min_ms = o->backoff_min_ms;
-	lo.backoff_max_ms = o->backoff_max_ms;
-	lo.max_frame = o->max_frame;
 	/* Every feed frame starts so: a cut-off frame ends where it does. */
 	lo.resync = "{\"len\"";
 	rf->link = robot_link_new(base, dns, &lo, &cbs, rf);

@@ -135,12 +135,12 @@ setup(void **state)
 	fx->mo.feed_period_ms = 50;
 	fx->m = mock_new(fx->base, &fx->mo);
 	assert_non_null(fx->m);
-	fx->ro.host = "127.0.0.1";
-	fx->ro.port = mock_command_port(fx->m);
-	fx->ro.connect_timeout_ms = 1000;
-	fx->ro.backoff_min_ms = 20;
-	fx->ro.backoff_max_ms = 200;
-	fx->ro.max_frame = 65536;
+	fx->ro.link.host = "127.0.0.1";
+	fx->ro.link.port = mock_command_port(fx->m);
+	fx->ro.link.connect_timeout_ms = 1000;
+	fx->ro.link.backoff_min_ms = 20;
+	fx->ro.link.backoff_max_ms = 200;
+	fx->ro.link.max_frame = 65536;
 	fx->ro.command_timeout_ms = 2000;
 	fx->ro.queue_length = 4;
 	fx->rc = robot_cmd_new(fx->base, fx->dns, &fx->ro);

@@ -99,12 +99,12 @@ setup(void **state)
 	fx->m = mock_new(fx->base, &mo);
 	assert_non_null(fx->m);
 	memset(&fo, 0, sizeof(fo));
-	fo.host = "127.0.0.1";
-	fo.port = mock_feed_port(fx->m);
-	fo.connect_timeout_ms = 1000;
-	fo.backoff_min_ms = 20;
-	fo.backoff_max_ms = 200;
-	fo.max_frame = 65536;
+	fo.link.host = "127.0.0.1";
+	fo.link.port = mock_feed_port(fx->m);
+	fo.link.connect_timeout_ms = 1000;
+	fo.link.backoff_min_ms = 20;
+	fo.link.backoff_max_ms = 200;
+	fo.link.max_frame = 65536;
 	fo.stale_ms = 200;
 	fx->rf = robot_feed_new(fx->base, fx->dns, &fo, on_frame, on_state, fx);
 	assert_non_null(fx->rf);
@@ -336,8 +336,8 @@ static void
 test_field_switch(void **state)
 {
 	struct fixture *fx = *state;
-	struct robot_cmd_opts ro = {"127.0.0.1", mock_command_port(fx->m),
-	    1000, 20, 200, 65536, 2000, 8};
+	struct robot_cmd_opts ro = {{"command", "127.0.0.1",
+	    mock_command_port(fx->m), 1000, 20, 200, 65536, NULL}, 2000, 8};
 	const struct feed_snapshot *s;
 
 	fx->rc = robot_cmd_new(fx->base, fx->dns, &ro);

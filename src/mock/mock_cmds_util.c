@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "json_wire.h"
 #include "mock_cmds.h"
 
 /* --- replies ------------------------------------------------------------ */
@@ -111,30 +112,7 @@ mc_member(const cJSON *req, const char *k)
 int
 mc_json_num(const cJSON *v, double *out)
 {
-	const char *s;
-	char *end;
-	double d;
-
-	if (cJSON_IsNumber(v))
-		d = v->valuedouble;
-	else if (cJSON_IsBool(v))
-		d = cJSON_IsTrue(v) ? 1.0 : 0.0;
-	else if (cJSON_IsString(v)) {
-		s = v->valuestring;
-		errno = 0;
-		d = strtod(s, &end);
-		if (end == s || errno != 0)
-			return -1;
-		while (*end == ' ')
-			end++;
-		if (*end != '\0')
-			return -1;
-	} else
-		return -1;
-	if (!isfinite(d))
-		return -1;
-	*out = d;
-	return 0;
+	return json_number(v, out) ? 0 : -1;
 }
 
 /*
