@@ -10,7 +10,12 @@
  *
  *   bench_modbus --target daemon=PORT --target baseline=PORT
  *       [--case fc3:10:125 ...] [--clients 1,4,16] [--requests N]
- *       [--repeat R]
+ *       [--repeat R] [--staller MS]
+ *
+ * With --staller, one more client runs beside them: a PLC on a bad link
+ * that sends each request's header, stalls MS milliseconds, then sends the
+ * rest. A server that blocks in modbus_receive() stalls every client with
+ * it; the figures get the suffix _stall.
  *
  * Load: C clients each polling every P ms (two FC 4 reads of 125 from
  * input 0), for S seconds, while the CPU time of the watched processes
@@ -27,6 +32,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <modbus.h>
 
@@ -110,14 +116,49 @@ throughput_thread(void *arg)
 	return NULL;
 }
 
+/* The stalling client: header, pause, rest, read the answer; until stop. */
+struct staller {
+	pthread_t th;
+	unsigned port;
+	unsigned stall_ms;
+	volatile int stop;
+	unsigned done;
+};
+
+static void *
+staller_thread(void *arg)
+{
+	struct staller *st = arg;
+	static const uint8_t req[12] = {0, 1, 0, 0, 0, 6, 1, 3, 0, 10, 0, 10};
+	uint8_t rsp[64];
+	struct timespec ts = {(time_t)(st->stall_ms / 1000),
+	    (long)(st->stall_ms % 1000) * 1000000L};
+	int fd = bn_tcp_connect((uint16_t)st->port);
+
+	if (fd == -1)
+		return NULL;
+	while (!st->stop) {
+		if (bn_write_full(fd, req, 7) == -1)
+			break;
+		nanosleep(&ts, NULL);
+		if (bn_write_full(fd, req + 7, 5) == -1 ||
+		    bn_read_full(fd, rsp, 9 + 20) == -1)
+			break;
+		st->done++;
+	}
+	close(fd);
+	return NULL;
+}
+
 /*
  * One run: requests/s, or -1 when a connection or request failed; *cpu_us
  * gets the server's CPU microseconds per request (0 without a PID).
  */
 static double
 run_throughput(const struct target *t, const struct bcase *c,
-    unsigned clients, unsigned requests, double *cpu_us)
+    unsigned clients, unsigned requests, unsigned stall_ms, double *cpu_us)
 {
+	struct staller st;
 	struct worker w[MAX_CLIENTS];
 	pthread_barrier_t go;
 	uint64_t start, end = 0, cpu0 = 0, cpu1 = 0;
@@ -137,6 +178,11 @@ run_throughput(const struct target *t, const struct bcase *c,
 		w[i].requests = requests;
 		w[i].go = &go;
 	}
+	memset(&st, 0, sizeof(st));
+	st.port = t->port;
+	st.stall_ms = stall_ms;
+	if (stall_ms > 0)
+		pthread_create(&st.th, NULL, staller_thread, &st);
 	for (i = 0; i < clients; i++)
 		pthread_create(&w[i].th, NULL, throughput_thread, &w[i]);
 	if (t->pid > 0)
@@ -150,6 +196,10 @@ run_throughput(const struct target *t, const struct bcase *c,
 	}
 	if (t->pid > 0)
 		cpu1 = bn_proc_cpu_ns(t->pid);
+	if (stall_ms > 0) {
+		st.stop = 1;
+		pthread_join(st.th, NULL);
+	}
 	for (i = 0; i < clients; i++) {
 		if (w[i].errors > 0) {
 			fprintf(stderr, "bench_modbus: %s fc%u: %u errors (%s)\n",
@@ -180,8 +230,10 @@ case_label(const struct bcase *c, char *buf, size_t len)
 
 static int
 throughput_main(struct target *tg, size_t n_tg, struct bcase *cs, size_t n_cs,
-    unsigned *counts, size_t n_counts, unsigned requests, unsigned repeat)
+    unsigned *counts, size_t n_counts, unsigned requests, unsigned repeat,
+    unsigned stall_ms)
 {
+	const char *sfx = stall_ms > 0 ? "_stall" : "";
 	double res[MAX_TARGETS][MAX_REPEAT], med[MAX_TARGETS];
 	double cpu[MAX_TARGETS][MAX_REPEAT], cmed[MAX_TARGETS];
 	char label[32], name[96];
@@ -197,7 +249,7 @@ throughput_main(struct target *tg, size_t n_tg, struct bcase *cs, size_t n_cs,
 
 					res[ti][r] = run_throughput(&tg[ti],
 					    &cs[ci], counts[k], requests,
-					    &cpu[ti][r]);
+					    stall_ms, &cpu[ti][r]);
 					if (res[ti][r] < 0)
 						return 1;
 				}
@@ -208,8 +260,8 @@ throughput_main(struct target *tg, size_t n_tg, struct bcase *cs, size_t n_cs,
 			case_label(&cs[ci], label, sizeof(label));
 			/* the last target is the baseline */
 			for (t = 0; t < n_tg; t++) {
-				snprintf(name, sizeof(name), "modbus_%s_%uc_%s",
-				    label, counts[k], tg[t].name);
+				snprintf(name, sizeof(name), "modbus_%s_%uc%s_%s",
+				    label, counts[k], sfx, tg[t].name);
 				bn_figure(name, med[t], "req/s",
 				    med[t] / med[n_tg - 1]);
 			}
@@ -217,8 +269,8 @@ throughput_main(struct target *tg, size_t n_tg, struct bcase *cs, size_t n_cs,
 				if (tg[t].pid <= 0)
 					continue;
 				snprintf(name, sizeof(name),
-				    "modbus_%s_%uc_%s_cpu", label, counts[k],
-				    tg[t].name);
+				    "modbus_%s_%uc%s_%s_cpu", label, counts[k],
+				    sfx, tg[t].name);
 				bn_figure(name, cmed[t], "us/req",
 				    tg[n_tg - 1].pid > 0 && cmed[n_tg - 1] > 0 ?
 				    cmed[t] / cmed[n_tg - 1] : -1);
@@ -407,7 +459,8 @@ usage(void)
 {
 	fprintf(stderr,
 	    "usage: bench_modbus --target NAME=PORT ... [--case FC:ADDR:QTY ...]\n"
-	    "           [--clients 1,4,16] [--requests N] [--repeat R]\n"
+	    "           [--clients 1,4,16] [--requests N] [--repeat R] "
+	    "[--staller MS]\n"
 	    "       bench_modbus --load --port PORT [--clients 16] "
 	    "[--period-ms 10]\n"
 	    "           [--seconds 30] [--idle-seconds 10] "
@@ -448,7 +501,7 @@ main(int argc, char **argv)
 	unsigned counts[MAX_COUNTS] = {1, 4, 16};
 	size_t n_tg = 0, n_watch = 0, n_cs = 0, n_counts = 3, k;
 	unsigned requests = 2000, repeat = 5, period_ms = 10, seconds = 30;
-	unsigned idle_seconds = 0, load_clients = 16;
+	unsigned idle_seconds = 0, load_clients = 16, stall_ms = 0;
 	bool load = false, clients_set = false;
 	int i;
 
@@ -489,6 +542,8 @@ main(int argc, char **argv)
 			seconds = (unsigned)strtoul(v, NULL, 10);
 		else if (strcmp(a, "--idle-seconds") == 0)
 			idle_seconds = (unsigned)strtoul(v, NULL, 10);
+		else if (strcmp(a, "--staller") == 0)
+			stall_ms = (unsigned)strtoul(v, NULL, 10);
 		else
 			usage();
 	}
@@ -513,5 +568,5 @@ main(int argc, char **argv)
 		n_cs = 1;
 	}
 	return throughput_main(tg, n_tg, cs, n_cs, counts, n_counts, requests,
-	    repeat);
+	    repeat, stall_ms);
 }
