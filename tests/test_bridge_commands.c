@@ -38,115 +38,6 @@
 #include "regmap.h"
 #include "util.h"
 
-struct fx {
-	struct tbridge *tb;
-	modbus_t *mb;
-	uint16_t seq;
-};
-
-static int
-setup(void **state)
-{
-	struct fx *f = calloc(1, sizeof(*f));
-
-	assert_non_null(f);
-	f->tb = tb_start(NULL, NULL);
-	assert_true(tb_wait_ready(f->tb, 5000));
-	f->mb = tb_client(f->tb);
-	assert_non_null(f->mb);
-	*state = f;
-	return 0;
-}
-
-static int
-teardown(void **state)
-{
-	struct fx *f = *state;
-
-	modbus_close(f->mb);
-	modbus_free(f->mb);
-	tb_stop(f->tb);
-	free(f);
-	return 0;
-}
-
-/* --- Modbus helpers ------------------------------------------------------ */
-
-static uint16_t
-read_ir(struct fx *f, int addr)
-{
-	uint16_t v = 0xdead;
-
-	assert_int_equal(modbus_read_input_registers(f->mb, addr, 1, &v), 1);
-	return v;
-}
-
-static void
-read_irs(struct fx *f, int addr, int n, uint16_t *out)
-{
-	assert_int_equal(modbus_read_input_registers(f->mb, addr, n, out), n);
-}
-
-static int32_t
-i32_of(const uint16_t *r)
-{
-	return (int32_t)((uint32_t)r[0] << 16 | r[1]);	/* ABCD */
-}
-
-static void
-put_i32(uint16_t *r, int32_t v)
-{
-	uint32_t u = (uint32_t)v;
-
-	r[0] = (uint16_t)(u >> 16);
-	r[1] = (uint16_t)u;
-}
-
-static void
-put_f32(uint16_t *r, double v)
-{
-	float fv = (float)v;
-	uint32_t u;
-
-	memcpy(&u, &fv, 4);
-	r[0] = (uint16_t)(u >> 16);
-	r[1] = (uint16_t)u;
-}
-
-static double
-f32_of(const uint16_t *r)
-{
-	return (double)modbus_get_float_abcd(r);
-}
-
-/* The reply-text block as a NUL-terminated string (malloc'd). */
-static char *
-reply_text(struct fx *f, bool *trunc)
-{
-	uint16_t h[2], r[125];
-	size_t len, nregs, done = 0, i;
-	char *s;
-
-	read_irs(f, IR_CMD_REPLY_LEN, 2, h);
-	len = h[0];
-	*trunc = h[1] != 0;
-	nregs = (len + 1) / 2;
-	s = calloc(1, len + 2);
-	assert_non_null(s);
-	while (done < nregs) {
-		int n = nregs - done > 125 ? 125 : (int)(nregs - done);
-
-		read_irs(f, IR_CMD_REPLY + (int)done, n, r);
-		for (i = 0; i < (size_t)n; i++) {
-			s[2 * (done + i)] = (char)(r[i] >> 8);
-			s[2 * (done + i) + 1] = (char)(r[i] & 0xff);
-		}
-		done += (size_t)n;
-	}
-	s[len] = '\0';
-	return s;
-}
-
 /* --- the mock's view ------------------------------------------------------ */
 
 struct last_q {
@@ -340,10 +231,10 @@ put_num(const struct cmd_arg *a, uint16_t *r, unsigned i, double v)
 		r[i] = (uint16_t)(int16_t)lround(v);
 		break;
 	case CV_I32:
-		put_i32(&r[2 * i], (int32_t)lround(v));
+		mbt_put_i32(&r[2 * i], (int32_t)lround(v));
 		break;
 	case CV_F32:
-		put_f32(&r[2 * i], v);
+		mbt_put_f32(&r[2 * i], v);
 		break;
 	case CV_STR:
 		break;
@@ -459,11 +350,11 @@ num_matches(const struct cmd_arg *a, const uint16_t *r, unsigned i, double v,
 		    (double)lround(v);
 		break;
 	case CV_I32:
-		got = i32_of(&r[2 * i]);
+		got = mbt_i32(&r[2 * i]);
 		want = (double)lround(v);
 		break;
 	case CV_F32:
-		got = f32_of(&r[2 * i]);
+		got = mbt_f32(&r[2 * i]);
 		want = (double)(float)v;
 		break;
 	case CV_STR:
@@ -567,7 +458,7 @@ is_motion_wait(const struct cmd_def *c, const cJSON *req)
 
 /* Runs one fixture entry; false with the reason in why. */
 static bool
-round_trip(struct fx *f, const cJSON *e, char *why, size_t len,
+round_trip(struct mbt_fx *f, const cJSON *e, char *why, size_t len,
     unsigned *typed_checked)
 {
 	const cJSON *name = cJSON_GetObjectItemCaseSensitive(e, "cmdName");
@@ -603,20 +494,20 @@ round_trip(struct fx *f, const cJSON *e, char *why, size_t len,
 	}
 	end = tu_now_ms() + (is_motion_wait(c, req) ? 8000 : 3000);
 	for (;;) {
-		read_irs(f, IR_CMD, 8, st);
+		mbt_read_irs(f->mb, IR_CMD, 8, st);
 		if (st[MB_STATE] == MBX_DONE || st[MB_STATE] == MBX_ERROR ||
 		    st[MB_STATE] == MBX_REJECTED || tu_now_ms() > end)
 			break;
 		tu_sleep_ms(2);
 	}
-	text = reply_text(f, &trunc);
+	text = mbt_reply_text(f->mb, IR_CMD_REPLY_LEN, IR_CMD_REPLY, &trunc);
 	/* (a) */
-	if (st[MB_STATE] != MBX_DONE || i32_of(&st[MB_ERROR]) != 0 ||
+	if (st[MB_STATE] != MBX_DONE || mbt_i32(&st[MB_ERROR]) != 0 ||
 	    st[MB_DONE_SEQ] != f->seq) {
 		tb_call(f->tb, cb_last, &q);
 		snprintf(why, len, "state %u, source %u, error %d, done_seq %u "
 		    "(seq %u); reply %.200s; the mock saw %.300s", st[MB_STATE],
-		    st[MB_ERROR_SOURCE], i32_of(&st[MB_ERROR]),
+		    st[MB_ERROR_SOURCE], mbt_i32(&st[MB_ERROR]),
 		    st[MB_DONE_SEQ], f->seq, text, q.req);
 		goto out;
 	}
@@ -697,7 +588,7 @@ round_trip(struct fx *f, const cJSON *e, char *why, size_t len,
 	}
 	/* (d) */
 	if (has_typed_results(c) && reply != NULL) {
-		read_irs(f, IR_CMD_RESULT, CMD_RESULT_REGS, res);
+		mbt_read_irs(f->mb, IR_CMD_RESULT, CMD_RESULT_REGS, res);
 		if (!results_match(c, reply, res, why, len)) {
 			size_t l = strlen(why);
 
@@ -718,7 +609,7 @@ out:
 static void
 test_every_command(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	char *json = tu_fixture("mock-conformance.json", NULL);
 	cJSON *fx = cJSON_Parse(json), *e;
 	char (*names)[64] = calloc(cmd_table_len, sizeof(*names));
@@ -803,7 +694,7 @@ test_fixture_covers_table(void **state)
 static void
 test_shutdown_denied(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	const struct cmd_def *c = cmd_by_name("shutdown");
 	struct last_q q = {{0}, NULL, 0};
 	uint64_t before;
@@ -816,15 +707,15 @@ test_shutdown_denied(void **state)
 	    1);
 	f->seq++;
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, f->seq), 1);
-	read_irs(f, IR_CMD, 8, st);
+	mbt_read_irs(f->mb, IR_CMD, 8, st);
 	assert_int_equal(st[MB_STATE], MBX_REJECTED);
 	assert_int_equal(st[MB_ACK_SEQ], f->seq);
 	assert_int_equal(st[MB_ERROR_SOURCE], ES_BRIDGE);
-	assert_int_equal(i32_of(&st[MB_ERROR]), BE_DENIED);
+	assert_int_equal(mbt_i32(&st[MB_ERROR]), BE_DENIED);
 	tu_sleep_ms(200);
 	tb_call(f->tb, cb_last, &q);
 	assert_true(q.commands == before);
-	assert_int_equal(read_ir(f, 7), 2);
+	assert_int_equal(mbt_read_ir(f->mb, 7), 2);
 	free(q.req);
 }
 
@@ -832,7 +723,7 @@ test_shutdown_denied(void **state)
 static void
 test_typed_result_spots(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	uint16_t r[CMD_RESULT_REGS], p[CMD_PARAM_REGS] = {0};
 	char s[40];
 	int i;
@@ -842,8 +733,8 @@ test_typed_result_spots(void **state)
 	    cmd_by_name("get_version")->code), 1);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, ++f->seq), 1);
 	tu_sleep_ms(50);
-	assert_int_equal(read_ir(f, IR_CMD + MB_STATE), MBX_DONE);
-	read_irs(f, IR_CMD_RESULT, 48, r);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_DONE);
+	mbt_read_irs(f->mb, IR_CMD_RESULT, 48, r);
 	for (i = 0; i < 16; i++) {
 		s[2 * i] = (char)(r[16 + i] >> 8);
 		s[2 * i + 1] = (char)r[16 + i];
@@ -852,45 +743,45 @@ test_typed_result_spots(void **state)
 	assert_string_equal(s, "1.7.1_40_rc_X64");
 
 	/* rapid_rate 0.35, then get_rapid_rate reads it as f32 and milli. */
-	put_f32(p, 0.35);
+	mbt_put_f32(p, 0.35);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_CODE,
 	    cmd_by_name("rapid_rate")->code), 1);
 	assert_int_equal(modbus_write_registers(f->mb, HR_CMD_PARAMS, 2, p), 2);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, ++f->seq), 1);
 	tu_sleep_ms(50);
-	assert_int_equal(read_ir(f, IR_CMD + MB_STATE), MBX_DONE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_DONE);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_CODE,
 	    cmd_by_name("get_rapid_rate")->code), 1);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, ++f->seq), 1);
 	tu_sleep_ms(50);
-	assert_int_equal(read_ir(f, IR_CMD + MB_STATE), MBX_DONE);
-	read_irs(f, IR_CMD_RESULT, 2, r);
-	assert_near(f32_of(r), 0.35, 1e-6);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_DONE);
+	mbt_read_irs(f->mb, IR_CMD_RESULT, 2, r);
+	assert_near(mbt_f32(r), 0.35, 1e-6);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_NUM_FORMAT, 1), 1);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, ++f->seq), 1);
 	tu_sleep_ms(50);
-	assert_int_equal(read_ir(f, IR_CMD + MB_STATE), MBX_DONE);
-	read_irs(f, IR_CMD_RESULT, 2, r);
-	assert_int_equal(i32_of(r), 350);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_DONE);
+	mbt_read_irs(f->mb, IR_CMD_RESULT, 2, r);
+	assert_int_equal(mbt_i32(r), 350);
 
 	/* get_joint_pos in milli: the mock's home pose. */
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_CODE,
 	    cmd_by_name("get_joint_pos")->code), 1);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, ++f->seq), 1);
 	tu_sleep_ms(50);
-	assert_int_equal(read_ir(f, IR_CMD + MB_STATE), MBX_DONE);
-	read_irs(f, IR_CMD_RESULT, 12, r);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_DONE);
+	mbt_read_irs(f->mb, IR_CMD_RESULT, 12, r);
 	{
 		static const int32_t home[6] = {0, 90000, 90000, 0, 90000, 0};
 
 		for (i = 0; i < 6; i++)
-			assert_int_equal(i32_of(&r[2 * i]), home[i]);
+			assert_int_equal(mbt_i32(&r[2 * i]), home[i]);
 	}
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_NUM_FORMAT, 0), 1);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, ++f->seq), 1);
 	tu_sleep_ms(50);
-	read_irs(f, IR_CMD_RESULT, 12, r);
-	assert_near(f32_of(&r[2]), 90.0, 1e-6);
+	mbt_read_irs(f->mb, IR_CMD_RESULT, 12, r);
+	assert_near(mbt_f32(&r[2]), 90.0, 1e-6);
 }
 
 /* A string parameter holds at most count characters: ip_addr has 15
@@ -898,7 +789,7 @@ test_typed_result_spots(void **state)
 static void
 test_string_param_bound(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	const struct cmd_def *c = cmd_by_name("set_torque_sensor_comm");
 	const struct cmd_arg *ip = c != NULL ? param_by_path(c, "ip_addr") :
 	    NULL;
@@ -924,9 +815,9 @@ test_string_param_bound(void **state)
 	    10);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, ++f->seq), 1);
 	tu_sleep_ms(100);
-	read_irs(f, IR_CMD, 8, st);
+	mbt_read_irs(f->mb, IR_CMD, 8, st);
 	if (st[MB_STATE] == MBX_REJECTED) {
-		assert_int_equal(i32_of(&st[MB_ERROR]), BE_BAD_PARAMS);
+		assert_int_equal(mbt_i32(&st[MB_ERROR]), BE_BAD_PARAMS);
 		return;
 	}
 	tb_call(f->tb, cb_last, &q);
@@ -951,14 +842,14 @@ main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_fixture_covers_table),
-		cmocka_unit_test_setup_teardown(test_every_command, setup,
-		    teardown),
-		cmocka_unit_test_setup_teardown(test_shutdown_denied, setup,
-		    teardown),
-		cmocka_unit_test_setup_teardown(test_typed_result_spots, setup,
-		    teardown),
-		cmocka_unit_test_setup_teardown(test_string_param_bound, setup,
-		    teardown),
+		cmocka_unit_test_setup_teardown(test_every_command, mbt_setup,
+		    mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_shutdown_denied, mbt_setup,
+		    mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_typed_result_spots,
+		    mbt_setup, mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_string_param_bound,
+		    mbt_setup, mbt_teardown),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);

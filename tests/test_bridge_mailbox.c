@@ -26,26 +26,6 @@
 #include "regmap.h"
 #include "util.h"
 
-struct fx {
-	struct tbridge *tb;
-	modbus_t *mb;
-	uint16_t seq, raw_seq;
-};
-
-static int
-setup(void **state)
-{
-	struct fx *f = calloc(1, sizeof(*f));
-
-	assert_non_null(f);
-	f->tb = tb_start(NULL, NULL);
-	assert_true(tb_wait_ready(f->tb, 5000));
-	f->mb = tb_client(f->tb);
-	assert_non_null(f->mb);
-	*state = f;
-	return 0;
-}
-
 static void
 edit_motion_timeout(struct config *c, void *arg)
 {
@@ -56,168 +36,8 @@ edit_motion_timeout(struct config *c, void *arg)
 static int
 setup_motion_timeout(void **state)
 {
-	struct fx *f = calloc(1, sizeof(*f));
-
-	assert_non_null(f);
-	f->tb = tb_start(edit_motion_timeout, NULL);
-	assert_true(tb_wait_ready(f->tb, 5000));
-	f->mb = tb_client(f->tb);
-	assert_non_null(f->mb);
-	*state = f;
+	*state = mbt_fx_new(edit_motion_timeout, NULL);
 	return 0;
-}
-
-static int
-teardown(void **state)
-{
-	struct fx *f = *state;
-
-	modbus_close(f->mb);
-	modbus_free(f->mb);
-	tb_stop(f->tb);
-	free(f);
-	return 0;
-}
-
-/* --- Modbus helpers ------------------------------------------------------ */
-
-static uint16_t
-read_ir(struct fx *f, int addr)
-{
-	uint16_t v = 0xdead;
-
-	assert_int_equal(modbus_read_input_registers(f->mb, addr, 1, &v), 1);
-	return v;
-}
-
-static void
-read_irs(struct fx *f, int addr, int n, uint16_t *out)
-{
-	assert_int_equal(modbus_read_input_registers(f->mb, addr, n, out), n);
-}
-
-static bool
-read_di(struct fx *f, int addr)
-{
-	uint8_t v = 0xff;
-
-	assert_int_equal(modbus_read_input_bits(f->mb, addr, 1, &v), 1);
-	return v != 0;
-}
-
-static bool
-read_coil(struct fx *f, int addr)
-{
-	uint8_t v = 0xff;
-
-	assert_int_equal(modbus_read_bits(f->mb, addr, 1, &v), 1);
-	return v != 0;
-}
-
-static int32_t
-i32_of(const uint16_t *r)
-{
-	return (int32_t)((uint32_t)r[0] << 16 | r[1]);	/* ABCD */
-}
-
-static double
-f32_of(const uint16_t *r)
-{
-	return (double)modbus_get_float_abcd(r);
-}
-
-static void
-put_f32(uint16_t *r, double v)
-{
-	float fv = (float)v;
-	uint32_t u;
-
-	memcpy(&u, &fv, 4);
-	r[0] = (uint16_t)(u >> 16);
-	r[1] = (uint16_t)u;
-}
-
-static void
-put_i32(uint16_t *r, int32_t v)
-{
-	uint32_t u = (uint32_t)v;
-
-	r[0] = (uint16_t)(u >> 16);
-	r[1] = (uint16_t)u;
-}
-
-/* ASCII into registers, two characters each, high byte first. */
-static int
-put_str(uint16_t *r, const char *s, size_t len)
-{
-	size_t i, n = (len + 1) / 2;
-
-	for (i = 0; i < n; i++) {
-		uint8_t hi = (uint8_t)s[2 * i];
-		uint8_t lo = 2 * i + 1 < len ? (uint8_t)s[2 * i + 1] : 0;
-
-		r[i] = (uint16_t)(hi << 8 | lo);
-	}
-	return (int)n;
-}
-
-static bool
-wait_di(struct fx *f, int addr, bool want, unsigned ms)
-{
-	uint64_t end = tu_now_ms() + ms;
-
-	for (;;) {
-		if (read_di(f, addr) == want)
-			return true;
-		if (tu_now_ms() > end)
-			return false;
-		tu_sleep_ms(5);
-	}
-}
-
-static bool
-wait_ir(struct fx *f, int addr, uint16_t want, unsigned ms)
-{
-	uint64_t end = tu_now_ms() + ms;
-
-	for (;;) {
-		if (read_ir(f, addr) == want)
-			return true;
-		if (tu_now_ms() > end)
-			return false;
-		tu_sleep_ms(5);
-	}
-}
-
-static bool
-wait_coil(struct fx *f, int addr, bool want, unsigned ms)
-{
-	uint64_t end = tu_now_ms() + ms;
-
-	for (;;) {
-		if (read_coil(f, addr) == want)
-			return true;
-		if (tu_now_ms() > end)
-			return false;
-		tu_sleep_ms(5);
-	}
-}
-
-static void
-action(struct fx *f, int index)
-{
-	assert_int_equal(modbus_write_bit(f->mb, CO_ACTION + index, 1), 1);
-	assert_true(wait_coil(f, CO_ACTION + index, false, 3000));
-	assert_false(read_di(f, DI_ACTION_FAILED + index));
-}
-
-static void
-power_on_enable(struct fx *f)
-{
-	action(f, 0);
-	assert_true(wait_di(f, 303, true, 2000));
-	action(f, 2);
-	assert_true(wait_di(f, 304, true, 2000));
 }
 
 /* --- the mailbox ---------------------------------------------------------- */
@@ -228,91 +48,29 @@ struct cmd_st {
 };
 
 static void
-cmd_status(struct fx *f, struct cmd_st *s)
+cmd_status(struct mbt_fx *f, struct cmd_st *s)
 {
 	uint16_t r[8];
 
-	read_irs(f, IR_CMD, 8, r);
+	mbt_read_irs(f->mb, IR_CMD, 8, r);
 	s->state = r[MB_STATE];
 	s->ack = r[MB_ACK_SEQ];
 	s->done = r[MB_DONE_SEQ];
 	s->src = r[MB_ERROR_SOURCE];
-	s->err = i32_of(&r[MB_ERROR]);
+	s->err = mbt_i32(&r[MB_ERROR]);
 	s->code = r[MB_CODE];
 	s->busy = r[MB_BUSY];
 }
 
-/* Register offset of a parameter in a command's block, by its path. */
-static unsigned
-param_off(const struct cmd_def *c, const char *path)
-{
-	unsigned i, off = 0;
-
-	for (i = 0; i < c->n_params; i++) {
-		if (strcmp(c->params[i].path, path) == 0)
-			return off;
-		off += cmd_arg_regs(&c->params[i]);
-	}
-	fail_msg("%s has no parameter %s", c->name, path);
-	return 0;
-}
-
-static const struct cmd_def *
-cmd(const char *name)
-{
-	const struct cmd_def *c = cmd_by_name(name);
-
-	if (c == NULL)
-		fail_msg("no command %s", name);
-	return c;
-}
-
-/* Code and parameters, then a new seq (the block is CMD_PARAM_REGS). */
-static uint16_t
-submit_code(struct fx *f, uint16_t code, const uint16_t *params, int n)
-{
-	assert_int_equal(modbus_write_register(f->mb, HR_CMD_CODE, code), 1);
-	if (n > 0)
-		assert_int_equal(modbus_write_registers(f->mb, HR_CMD_PARAMS, n,
-		    params), n);
-	f->seq++;
-	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, f->seq), 1);
-	return f->seq;
-}
-
-static uint16_t
-submit(struct fx *f, const char *name, const uint16_t *params)
-{
-	const struct cmd_def *c = cmd(name);
-
-	return submit_code(f, c->code, params, (int)cmd_params_regs(c));
-}
-
-static uint16_t
-wait_cmd_end(struct fx *f, unsigned ms)
-{
-	uint64_t end = tu_now_ms() + ms;
-	uint16_t st;
-
-	for (;;) {
-		st = read_ir(f, IR_CMD + MB_STATE);
-		if (st == MBX_DONE || st == MBX_ERROR || st == MBX_REJECTED)
-			return st;
-		if (tu_now_ms() > end)
-			return st;
-		tu_sleep_ms(5);
-	}
-}
-
 /* Waits for done or error only (a rejected seq leaves the running one). */
 static uint16_t
-wait_cmd_final(struct fx *f, unsigned ms)
+wait_cmd_final(struct mbt_fx *f, unsigned ms)
 {
 	uint64_t end = tu_now_ms() + ms;
 	uint16_t st;
 
 	for (;;) {
-		st = read_ir(f, IR_CMD + MB_STATE);
+		st = mbt_read_ir(f->mb, IR_CMD + MB_STATE);
 		if (st == MBX_DONE || st == MBX_ERROR || tu_now_ms() > end)
 			return st;
 		tu_sleep_ms(5);
@@ -322,14 +80,14 @@ wait_cmd_final(struct fx *f, unsigned ms)
 /* Polls cmd.state as fast as it can until the end; the states seen, in
    order, without repeats. */
 static int
-trace_states(struct fx *f, unsigned ms, uint16_t *seen, int cap)
+trace_states(struct mbt_fx *f, unsigned ms, uint16_t *seen, int cap)
 {
 	uint64_t end = tu_now_ms() + ms;
 	int n = 0;
 	uint16_t st;
 
 	for (;;) {
-		st = read_ir(f, IR_CMD + MB_STATE);
+		st = mbt_read_ir(f->mb, IR_CMD + MB_STATE);
 		if ((n == 0 || seen[n - 1] != st) && n < cap)
 			seen[n++] = st;
 		if (st == MBX_DONE || st == MBX_ERROR || st == MBX_REJECTED ||
@@ -348,29 +106,6 @@ print_trace(const uint16_t *seen, int n, char *buf, size_t len)
 	for (i = 0; i < n && o + 8 < len; i++)
 		o += (size_t)snprintf(buf + o, len - o, "%s%u", i ? "," : "",
 		    seen[i]);
-}
-
-/* The reply text block (NUL-terminated, malloc'd). */
-static char *
-reply_text(struct fx *f, int len_addr, int text_addr)
-{
-	uint16_t len = read_ir(f, len_addr), r[125];
-	size_t nregs = ((size_t)len + 1) / 2, done = 0, i;
-	char *s = calloc(1, (size_t)len + 2);
-
-	assert_non_null(s);
-	while (done < nregs) {
-		int n = nregs - done > 125 ? 125 : (int)(nregs - done);
-
-		read_irs(f, text_addr + (int)done, n, r);
-		for (i = 0; i < (size_t)n; i++) {
-			s[2 * (done + i)] = (char)(r[i] >> 8);
-			s[2 * (done + i) + 1] = (char)(r[i] & 0xff);
-		}
-		done += (size_t)n;
-	}
-	s[len] = '\0';
-	return s;
 }
 
 static int
@@ -392,78 +127,38 @@ reply_error_code(const char *text)
 static void
 joint_move_params(uint16_t *p, const double t[6], double speed, bool milli)
 {
-	const struct cmd_def *c = cmd("joint_move");
-	unsigned jp = param_off(c, "jointPosition"), i;
+	const struct cmd_def *c = mbt_cmd("joint_move");
+	unsigned jp = mbt_param_off(c, "jointPosition"), i;
 
 	memset(p, 0, CMD_PARAM_REGS * sizeof(p[0]));
-	p[param_off(c, "relFlag")] = 0;
+	p[mbt_param_off(c, "relFlag")] = 0;
 	for (i = 0; i < 6; i++) {
 		if (milli)
-			put_i32(&p[jp + 2 * i], (int32_t)lround(t[i] * 1000));
+			mbt_put_i32(&p[jp + 2 * i],
+			    (int32_t)lround(t[i] * 1000));
 		else
-			put_f32(&p[jp + 2 * i], t[i]);
+			mbt_put_f32(&p[jp + 2 * i], t[i]);
 	}
 	if (milli) {
-		put_i32(&p[param_off(c, "speed")],
+		mbt_put_i32(&p[mbt_param_off(c, "speed")],
 		    (int32_t)lround(speed * 1000));
-		put_i32(&p[param_off(c, "accel")], 200000);
+		mbt_put_i32(&p[mbt_param_off(c, "accel")], 200000);
 	} else {
-		put_f32(&p[param_off(c, "speed")], speed);
-		put_f32(&p[param_off(c, "accel")], 200.0);
+		mbt_put_f32(&p[mbt_param_off(c, "speed")], speed);
+		mbt_put_f32(&p[mbt_param_off(c, "accel")], 200.0);
 	}
 }
 
 /* --- mock access ---------------------------------------------------------- */
 
 static void
-cb_view(struct tbridge *tb, void *arg)
-{
-	mock_get_view(tb->m, arg);
-}
-
-static void
-view(struct fx *f, struct mock_view *v)
-{
-	tb_call(f->tb, cb_view, v);
-}
-
-static void
-cb_get_faults(struct tbridge *tb, void *arg)
-{
-	*(struct mock_faults *)arg = *mock_get_faults(tb->m);
-}
-
-static void
-cb_set_faults(struct tbridge *tb, void *arg)
-{
-	mock_set_faults(tb->m, arg);
-}
-
-static void
-set_reply_delay(struct fx *f, unsigned ms)
+set_withhold(struct mbt_fx *f, int n)
 {
 	struct mock_faults mf;
 
-	tb_call(f->tb, cb_get_faults, &mf);
-	mf.reply_delay_ms = ms;
-	tb_call(f->tb, cb_set_faults, &mf);
-}
-
-static void
-set_withhold(struct fx *f, int n)
-{
-	struct mock_faults mf;
-
-	tb_call(f->tb, cb_get_faults, &mf);
+	mbt_get_faults(f->tb, &mf);
 	mf.withhold = n;
-	tb_call(f->tb, cb_set_faults, &mf);
-}
-
-static void
-cb_drop_command(struct tbridge *tb, void *arg)
-{
-	(void)arg;
-	mock_drop_command(tb->m);
+	mbt_set_faults(f->tb, &mf);
 }
 
 static void
@@ -495,28 +190,12 @@ cb_last(struct tbridge *tb, void *arg)
 	q->commands = mock_get_stats(tb->m)->commands;
 }
 
-static bool
-wait_moving(struct fx *f, bool want, unsigned ms)
-{
-	uint64_t end = tu_now_ms() + ms;
-	struct mock_view v;
-
-	for (;;) {
-		view(f, &v);
-		if (v.moving == want)
-			return true;
-		if (tu_now_ms() > end)
-			return false;
-		tu_sleep_ms(5);
-	}
-}
-
 /* --- 3. motions through the mailbox --------------------------------------- */
 
 static void
 test_joint_move_busy_moving_done(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	uint16_t p[CMD_PARAM_REGS], seen[16], seq, r[12];
 	double target[6] = {12.5, 80, 95, -5, 85, 20};
 	struct cmd_st s;
@@ -524,16 +203,16 @@ test_joint_move_busy_moving_done(void **state)
 	char buf[128];
 	int n, i;
 
-	power_on_enable(f);
+	mbt_power_on_enable(f->mb);
 	/* A reply delay keeps the command visibly busy until its ack. */
-	set_reply_delay(f, 150);
+	mbt_set_reply_delay(f->tb, 150);
 	joint_move_params(p, target, 60.0, false);
-	seq = submit(f, "joint_move", p);
+	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
 	cmd_status(f, &s);
 	assert_int_equal(s.ack, seq);
-	assert_int_equal(s.code, cmd("joint_move")->code);
+	assert_int_equal(s.code, mbt_cmd("joint_move")->code);
 	assert_int_equal(s.busy, 1);
-	assert_true(read_di(f, DI_CMD_BUSY));
+	assert_true(mbt_read_di(f->mb, DI_CMD_BUSY));
 	n = trace_states(f, 5000, seen, 16);
 	print_trace(seen, n, buf, sizeof(buf));
 	if (!(n == 3 && seen[0] == MBX_BUSY && seen[1] == MBX_MOVING &&
@@ -544,11 +223,11 @@ test_joint_move_busy_moving_done(void **state)
 	assert_int_equal(s.src, 0);
 	assert_int_equal(s.err, 0);
 	assert_int_equal(s.busy, 0);
-	assert_false(read_di(f, DI_CMD_BUSY));
-	read_irs(f, 200, 12, r);
-	view(f, &v);
+	assert_false(mbt_read_di(f->mb, DI_CMD_BUSY));
+	mbt_read_irs(f->mb, 200, 12, r);
+	mbt_view(f->tb, &v);
 	for (i = 0; i < 6; i++) {
-		assert_near(f32_of(&r[2 * i]), target[i], 1e-3);
+		assert_near(mbt_f32(&r[2 * i]), target[i], 1e-3);
 		assert_near(v.joint[i], target[i], 1e-6);
 	}
 	assert_false(v.moving);
@@ -557,7 +236,7 @@ test_joint_move_busy_moving_done(void **state)
 static void
 test_joint_move_milli(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	uint16_t p[CMD_PARAM_REGS], seq, r[12];
 	double target[6] = {-20.5, 85.25, 100.125, 10, 70.001, -15};
 	struct last_q *q = calloc(1, sizeof(*q));
@@ -567,11 +246,11 @@ test_joint_move_milli(void **state)
 	int i;
 
 	assert_non_null(q);
-	power_on_enable(f);
+	mbt_power_on_enable(f->mb);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_NUM_FORMAT, 1), 1);
 	joint_move_params(p, target, 90.0, true);
-	seq = submit(f, "joint_move", p);
-	assert_true(wait_ir(f, IR_CMD + MB_STATE, MBX_MOVING, 1000));
+	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
+	assert_true(mbt_wait_ir(f->mb, IR_CMD + MB_STATE, MBX_MOVING, 1000));
 	/* What the controller got: the milli values as degrees. */
 	tb_call(f->tb, cb_last, q);
 	assert_string_equal(q->name[0], "joint_move");
@@ -585,99 +264,101 @@ test_joint_move_milli(void **state)
 	assert_near(cJSON_GetObjectItemCaseSensitive(req, "speed")->valuedouble,
 	    90.0, 1e-9);
 	cJSON_Delete(req);
-	assert_int_equal(wait_cmd_end(f, 5000), MBX_DONE);
-	assert_int_equal(read_ir(f, IR_CMD + MB_DONE_SEQ), seq);
-	view(f, &v);
-	read_irs(f, 300, 12, r);	/* the milli mirrors */
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 5000), MBX_DONE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
+	mbt_view(f->tb, &v);
+	mbt_read_irs(f->mb, 300, 12, r);	/* the milli mirrors */
 	for (i = 0; i < 6; i++) {
 		assert_near(v.joint[i], target[i], 1e-6);
-		assert_int_equal(i32_of(&r[2 * i]),
+		assert_int_equal(mbt_i32(&r[2 * i]),
 		    (int32_t)lround(target[i] * 1000));
 	}
 	free(q);
 }
 
 static void
-check_tcp(struct fx *f, const double pose[6])
+check_tcp(struct mbt_fx *f, const double pose[6])
 {
 	uint16_t r[12];
 	int i;
 
-	read_irs(f, 224, 12, r);
+	mbt_read_irs(f->mb, 224, 12, r);
 	for (i = 0; i < 6; i++)
-		assert_near(f32_of(&r[2 * i]), pose[i], 1e-2);
+		assert_near(mbt_f32(&r[2 * i]), pose[i], 1e-2);
 }
 
 static void
 test_end_move_and_movel(void **state)
 {
-	struct fx *f = *state;
-	const struct cmd_def *em = cmd("end_move"), *ml = cmd("moveL");
+	struct mbt_fx *f = *state;
+	const struct cmd_def *em = mbt_cmd("end_move"), *ml = mbt_cmd("moveL");
 	double pose1[6] = {320, 170, 390, 10, 80, 5};
 	double pose2[6] = {310, 176, 400, 5, 85, 0};
 	uint16_t p[CMD_PARAM_REGS], seq;
 	unsigned i;
 
-	power_on_enable(f);
+	mbt_power_on_enable(f->mb);
 	memset(p, 0, sizeof(p));
 	for (i = 0; i < 6; i++)
-		put_f32(&p[param_off(em, "endPosition") + 2 * i], pose1[i]);
-	put_f32(&p[param_off(em, "speed")], 60.0);
-	put_f32(&p[param_off(em, "accel")], 200.0);
-	seq = submit(f, "end_move", p);
-	assert_int_equal(wait_cmd_end(f, 5000), MBX_DONE);
-	assert_int_equal(read_ir(f, IR_CMD + MB_DONE_SEQ), seq);
+		mbt_put_f32(&p[mbt_param_off(em, "endPosition") + 2 * i],
+		    pose1[i]);
+	mbt_put_f32(&p[mbt_param_off(em, "speed")], 60.0);
+	mbt_put_f32(&p[mbt_param_off(em, "accel")], 200.0);
+	seq = mbt_submit(f->mb, &f->seq, "end_move", p);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 5000), MBX_DONE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
 	check_tcp(f, pose1);
 
 	memset(p, 0, sizeof(p));
-	p[param_off(ml, "relFlag")] = 0;
+	p[mbt_param_off(ml, "relFlag")] = 0;
 	for (i = 0; i < 6; i++)
-		put_f32(&p[param_off(ml, "cartPosition") + 2 * i], pose2[i]);
-	put_f32(&p[param_off(ml, "speed")], 100.0);
-	put_f32(&p[param_off(ml, "accel")], 500.0);
-	seq = submit(f, "moveL", p);
-	assert_int_equal(wait_cmd_end(f, 5000), MBX_DONE);
-	assert_int_equal(read_ir(f, IR_CMD + MB_DONE_SEQ), seq);
+		mbt_put_f32(&p[mbt_param_off(ml, "cartPosition") + 2 * i],
+		    pose2[i]);
+	mbt_put_f32(&p[mbt_param_off(ml, "speed")], 100.0);
+	mbt_put_f32(&p[mbt_param_off(ml, "accel")], 500.0);
+	seq = mbt_submit(f->mb, &f->seq, "moveL", p);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 5000), MBX_DONE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
 	check_tcp(f, pose2);
 }
 
 static void
 jog_params(uint16_t *p, int mode, int axis, double vel, double pos)
 {
-	const struct cmd_def *c = cmd("jog");
+	const struct cmd_def *c = mbt_cmd("jog");
 
 	memset(p, 0, CMD_PARAM_REGS * sizeof(p[0]));
-	p[param_off(c, "jog_mode")] = (uint16_t)mode;
-	p[param_off(c, "coord_map")] = 1;	/* joint space */
-	p[param_off(c, "jnum")] = (uint16_t)axis;
-	put_f32(&p[param_off(c, "jogvel")], vel);
-	put_f32(&p[param_off(c, "poscmd")], pos);
+	p[mbt_param_off(c, "jog_mode")] = (uint16_t)mode;
+	p[mbt_param_off(c, "coord_map")] = 1;	/* joint space */
+	p[mbt_param_off(c, "jnum")] = (uint16_t)axis;
+	mbt_put_f32(&p[mbt_param_off(c, "jogvel")], vel);
+	mbt_put_f32(&p[mbt_param_off(c, "poscmd")], pos);
 }
 
 static void
 test_jog_step_and_continuous(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	uint16_t p[CMD_PARAM_REGS], seen[16];
 	struct mock_view v;
 	char buf[128];
 	int n;
 
-	power_on_enable(f);
+	mbt_power_on_enable(f->mb);
 	/* Step: done only when the motion ended. */
 	jog_params(p, 2, 2, 30.0, 6.0);
-	submit(f, "jog", p);
+	mbt_submit(f->mb, &f->seq, "jog", p);
 	n = trace_states(f, 5000, seen, 16);
 	print_trace(seen, n, buf, sizeof(buf));
 	if (!(n >= 2 && seen[n - 2] == MBX_MOVING && seen[n - 1] == MBX_DONE))
 		fail_msg("step jog states: %s (want ...,2,3)", buf);
-	view(f, &v);
+	mbt_view(f->tb, &v);
 	assert_near(v.joint[2], 96.0, 1e-6);
 	assert_false(v.moving);
 
 	/* Continuous: done at once, the arm keeps moving. */
 	jog_params(p, 1, 0, 15.0, 0.0);
-	submit(f, "jog", p);
+	mbt_submit(f->mb, &f->seq, "jog", p);
 	n = trace_states(f, 1000, seen, 16);
 	print_trace(seen, n, buf, sizeof(buf));
 	if (seen[n - 1] != MBX_DONE)
@@ -686,16 +367,16 @@ test_jog_step_and_continuous(void **state)
 		if (seen[i] == MBX_MOVING)
 			fail_msg("continuous jog waited for the motion: %s",
 			    buf);
-	assert_true(wait_moving(f, true, 500));
+	assert_true(mbt_wait_moving(f->tb, true, 500));
 	tu_sleep_ms(200);
-	view(f, &v);
+	mbt_view(f->tb, &v);
 	assert_true(v.joint[0] > 1.0);
 
 	/* Stop it: jog_mode 0. */
 	jog_params(p, 0, 0, 0.0, 0.0);
-	submit(f, "jog", p);
-	assert_int_equal(wait_cmd_end(f, 1000), MBX_DONE);
-	assert_true(wait_moving(f, false, 500));
+	mbt_submit(f->mb, &f->seq, "jog", p);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 1000), MBX_DONE);
+	assert_true(mbt_wait_moving(f->tb, false, 500));
 }
 
 /* --- 4. a new seq while one runs ------------------------------------------ */
@@ -703,22 +384,22 @@ test_jog_step_and_continuous(void **state)
 static void
 test_busy_while_moving(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	uint16_t p[CMD_PARAM_REGS], seq1, seq2, st;
 	double target[6] = {30, 90, 90, 0, 90, 0};
 	struct cmd_st s;
 	struct last_q qs, *q = &qs;
 	uint64_t before;
 
-	power_on_enable(f);
+	mbt_power_on_enable(f->mb);
 	/* 30 degrees at 30 deg/s: about a second of motion. */
 	joint_move_params(p, target, 30.0, false);
-	seq1 = submit(f, "joint_move", p);
-	assert_true(wait_ir(f, IR_CMD + MB_STATE, MBX_MOVING, 1000));
+	seq1 = mbt_submit(f->mb, &f->seq, "joint_move", p);
+	assert_true(mbt_wait_ir(f->mb, IR_CMD + MB_STATE, MBX_MOVING, 1000));
 	tb_call(f->tb, cb_last, q);
 	before = q->commands;
 
-	seq2 = submit(f, "get_version", NULL);
+	seq2 = mbt_submit(f->mb, &f->seq, "get_version", NULL);
 	cmd_status(f, &s);
 	assert_int_equal(s.state, MBX_REJECTED);
 	assert_int_equal(s.ack, seq2);
@@ -735,8 +416,8 @@ test_busy_while_moving(void **state)
 		struct mock_view v;
 
 		/* For the report: is the mailbox wedged for good? */
-		view(f, &v);
-		submit(f, "get_version", NULL);
+		mbt_view(f->tb, &v);
+		mbt_submit(f->mb, &f->seq, "get_version", NULL);
 		cmd_status(f, &s3);
 		fail_msg("joint_move (seq %u) never ended after seq %u was "
 		    "rejected: cmd.state %u, busy %u, done_seq %u (the mock's "
@@ -748,21 +429,21 @@ test_busy_while_moving(void **state)
 	assert_int_equal(s.done, seq1);
 	assert_int_equal(s.err, 0);
 	/* And the mailbox takes commands again. */
-	submit(f, "get_version", NULL);
-	assert_int_equal(wait_cmd_end(f, 2000), MBX_DONE);
+	mbt_submit(f->mb, &f->seq, "get_version", NULL);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_DONE);
 }
 
 static void
 test_busy_before_ack(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	uint16_t seq1, seq2;
 	struct cmd_st s;
 
-	set_reply_delay(f, 300);
-	seq1 = submit(f, "get_version", NULL);
-	assert_int_equal(read_ir(f, IR_CMD + MB_STATE), MBX_BUSY);
-	seq2 = submit(f, "get_robot_state", NULL);
+	mbt_set_reply_delay(f->tb, 300);
+	seq1 = mbt_submit(f->mb, &f->seq, "get_version", NULL);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_BUSY);
+	seq2 = mbt_submit(f->mb, &f->seq, "get_robot_state", NULL);
 	cmd_status(f, &s);
 	assert_int_equal(s.state, MBX_REJECTED);
 	assert_int_equal(s.ack, seq2);
@@ -774,7 +455,8 @@ test_busy_before_ack(void **state)
 	assert_int_equal(s.done, seq1);
 	assert_int_equal(s.err, 0);
 	{
-		char *t = reply_text(f, IR_CMD_REPLY_LEN, IR_CMD_REPLY);
+		char *t = mbt_reply_text(f->mb, IR_CMD_REPLY_LEN, IR_CMD_REPLY,
+		    NULL);
 
 		assert_non_null(strstr(t, "get_version"));
 		free(t);
@@ -784,18 +466,18 @@ test_busy_before_ack(void **state)
 /* --- 5. robot errors, unknown codes, bad parameters, denied -------------- */
 
 static void
-expect_robot_error(struct fx *f, const char *name, const uint16_t *p)
+expect_robot_error(struct mbt_fx *f, const char *name, const uint16_t *p)
 {
-	uint16_t seq = submit(f, name, p);
+	uint16_t seq = mbt_submit(f->mb, &f->seq, name, p);
 	struct cmd_st s;
 	char *t;
 	int code;
 
-	assert_int_equal(wait_cmd_end(f, 2000), MBX_ERROR);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_ERROR);
 	cmd_status(f, &s);
 	assert_int_equal(s.done, seq);
 	assert_int_equal(s.src, ES_ROBOT);
-	t = reply_text(f, IR_CMD_REPLY_LEN, IR_CMD_REPLY);
+	t = mbt_reply_text(f->mb, IR_CMD_REPLY_LEN, IR_CMD_REPLY, NULL);
 	code = reply_error_code(t);
 	if (code == 0 || code == -12345)
 		fail_msg("%s: reply has no error code: %s", name, t);
@@ -805,7 +487,7 @@ expect_robot_error(struct fx *f, const char *name, const uint16_t *p)
 }
 
 static void
-expect_rejected(struct fx *f, uint16_t seq, int err)
+expect_rejected(struct mbt_fx *f, uint16_t seq, int err)
 {
 	struct cmd_st s;
 
@@ -820,31 +502,31 @@ expect_rejected(struct fx *f, uint16_t seq, int err)
 static void
 test_robot_errors(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	uint16_t p[CMD_PARAM_REGS];
 	double target[6] = {5, 90, 90, 0, 90, 0};
 
 	/* enable_robot before power_on. */
 	expect_robot_error(f, "enable_robot", NULL);
 	/* The mock refuses it with errorCode 2. */
-	assert_int_equal(read_ir(f, IR_CMD + MB_ERROR + 1), 2);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_ERROR + 1), 2);
 	/* joint_move while powered but not enabled. */
-	action(f, 0);
-	assert_true(wait_di(f, 303, true, 2000));
+	mbt_action(f->mb, 0, 3000);
+	assert_true(mbt_wait_di(f->mb, 303, true, 2000));
 	joint_move_params(p, target, 30.0, false);
 	expect_robot_error(f, "joint_move", p);
 	/* The mailbox is usable after an error. */
-	submit(f, "get_version", NULL);
-	assert_int_equal(wait_cmd_end(f, 2000), MBX_DONE);
-	assert_int_equal(read_ir(f, IR_CMD + MB_ERROR_SOURCE), 0);
+	mbt_submit(f->mb, &f->seq, "get_version", NULL);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_DONE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_ERROR_SOURCE), 0);
 }
 
 static void
 test_bridge_rejections(void **state)
 {
-	struct fx *f = *state;
-	const struct cmd_def *lp = cmd("load_program"),
-	    *rs = cmd("send_tio_rs_command");
+	struct mbt_fx *f = *state;
+	const struct cmd_def *lp = mbt_cmd("load_program"),
+	    *rs = mbt_cmd("send_tio_rs_command");
 	struct last_q *q = calloc(1, sizeof(*q));
 	uint16_t p[CMD_PARAM_REGS], seq;
 	uint64_t before;
@@ -854,43 +536,44 @@ test_bridge_rejections(void **state)
 	before = q->commands;
 
 	/* Unknown code. */
-	seq = submit_code(f, 9999, NULL, 0);
+	seq = mbt_submit_code(f->mb, &f->seq, 9999, NULL, 0);
 	expect_rejected(f, seq, BE_UNKNOWN_CODE);
-	assert_int_equal(read_ir(f, IR_CMD + MB_CODE), 9999);
-	seq = submit_code(f, 0, NULL, 0);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_CODE), 9999);
+	seq = mbt_submit_code(f->mb, &f->seq, 0, NULL, 0);
 	expect_rejected(f, seq, BE_UNKNOWN_CODE);
 
 	/* A string parameter with a control byte. */
 	memset(p, 0, sizeof(p));
-	put_str(&p[param_off(lp, "programName")], "ab\001c.jks", 8);
-	seq = submit(f, "load_program", p);
+	mbt_put_str(&p[mbt_param_off(lp, "programName")], "ab\001c.jks", 8);
+	seq = mbt_submit(f->mb, &f->seq, "load_program", p);
 	expect_rejected(f, seq, BE_BAD_PARAMS);
 	/* A byte above 0x7e. */
-	put_str(&p[param_off(lp, "programName")], "ab\200c.jks", 8);
-	seq = submit(f, "load_program", p);
+	mbt_put_str(&p[mbt_param_off(lp, "programName")], "ab\200c.jks", 8);
+	seq = mbt_submit(f->mb, &f->seq, "load_program", p);
 	expect_rejected(f, seq, BE_BAD_PARAMS);
 
 	/* A VARLEN length above its count (cmdBuf holds 116). */
 	memset(p, 0, sizeof(p));
-	p[param_off(rs, "cmdBuf")] = 117;
-	seq = submit(f, "send_tio_rs_command", p);
+	p[mbt_param_off(rs, "cmdBuf")] = 117;
+	seq = mbt_submit(f->mb, &f->seq, "send_tio_rs_command", p);
 	expect_rejected(f, seq, BE_BAD_PARAMS);
 
 	/* shutdown is denied by default: refused, nothing sent. */
-	seq = submit(f, "shutdown", NULL);
+	seq = mbt_submit(f->mb, &f->seq, "shutdown", NULL);
 	expect_rejected(f, seq, BE_DENIED);
 	tu_sleep_ms(200);
 	tb_call(f->tb, cb_last, q);
 	assert_true(q->commands == before);
 	assert_string_not_equal(q->name[0], "shutdown");
-	assert_int_equal(read_ir(f, 7), 2);	/* the link is still up */
+	/* The link is still up. */
+	assert_int_equal(mbt_read_ir(f->mb, 7), 2);
 
 	/* A good one still runs after all that. */
 	memset(p, 0, sizeof(p));
-	put_str(&p[param_off(lp, "programName")], "abc.jks", 7);
-	seq = submit(f, "load_program", p);
-	assert_int_equal(wait_cmd_end(f, 2000), MBX_DONE);
-	assert_int_equal(read_ir(f, IR_CMD + MB_DONE_SEQ), seq);
+	mbt_put_str(&p[mbt_param_off(lp, "programName")], "abc.jks", 7);
+	seq = mbt_submit(f->mb, &f->seq, "load_program", p);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_DONE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
 	tb_call(f->tb, cb_last, q);
 	assert_string_equal(q->name[0], "load_program");
 	assert_non_null(strstr(q->req, "\"abc.jks\""));
@@ -900,25 +583,25 @@ test_bridge_rejections(void **state)
 /* --- 6. link loss, timeout, stops ----------------------------------------- */
 
 static void
-wait_link_ready(struct fx *f)
+wait_link_ready(struct mbt_fx *f)
 {
-	assert_true(wait_ir(f, 7, 2, 3000));
+	assert_true(mbt_wait_ir(f->mb, 7, 2, 3000));
 	assert_true(tb_wait_ready(f->tb, 3000));
 }
 
 static void
 test_link_down(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	struct cmd_st s;
 	uint16_t seq;
 
 	set_withhold(f, -1);
-	seq = submit(f, "get_version", NULL);
+	seq = mbt_submit(f->mb, &f->seq, "get_version", NULL);
 	tu_sleep_ms(100);
-	assert_int_equal(read_ir(f, IR_CMD + MB_STATE), MBX_BUSY);
-	tb_call(f->tb, cb_drop_command, NULL);
-	assert_int_equal(wait_cmd_end(f, 800), MBX_ERROR);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_BUSY);
+	mbt_drop_command(f->tb);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 800), MBX_ERROR);
 	cmd_status(f, &s);
 	assert_int_equal(s.done, seq);
 	assert_int_equal(s.src, ES_BRIDGE);
@@ -926,23 +609,23 @@ test_link_down(void **state)
 
 	set_withhold(f, 0);
 	wait_link_ready(f);
-	seq = submit(f, "get_version", NULL);
-	assert_int_equal(wait_cmd_end(f, 2000), MBX_DONE);
-	assert_int_equal(read_ir(f, IR_CMD + MB_DONE_SEQ), seq);
+	seq = mbt_submit(f->mb, &f->seq, "get_version", NULL);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_DONE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
 }
 
 static void
 test_timeout(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	struct cmd_st s;
 	uint64_t t0, dt;
 	uint16_t seq;
 
 	set_withhold(f, -1);
 	t0 = tu_now_ms();
-	seq = submit(f, "get_robot_state", NULL);
-	assert_int_equal(wait_cmd_end(f, 3000), MBX_ERROR);
+	seq = mbt_submit(f->mb, &f->seq, "get_robot_state", NULL);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 3000), MBX_ERROR);
 	dt = tu_now_ms() - t0;
 	if (dt < 900 || dt > 1600)
 		fail_msg("timeout after %llu ms (command_timeout_ms 1000)",
@@ -954,78 +637,78 @@ test_timeout(void **state)
 
 	set_withhold(f, 0);
 	wait_link_ready(f);
-	seq = submit(f, "get_robot_state", NULL);
-	assert_int_equal(wait_cmd_end(f, 2000), MBX_DONE);
-	assert_int_equal(read_ir(f, IR_CMD + MB_DONE_SEQ), seq);
+	seq = mbt_submit(f->mb, &f->seq, "get_robot_state", NULL);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_DONE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
 }
 
 static void
 test_stopped_by_protective_stop(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	uint16_t p[CMD_PARAM_REGS], seq;
 	double far[6] = {60, 90, 90, 0, 90, 0}, back[6] = {0, 90, 90, 0, 90, 0};
 	struct cmd_st s;
 
-	power_on_enable(f);
+	mbt_power_on_enable(f->mb);
 	joint_move_params(p, far, 20.0, false);
-	seq = submit(f, "joint_move", p);
-	assert_true(wait_ir(f, IR_CMD + MB_STATE, MBX_MOVING, 1000));
+	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
+	assert_true(mbt_wait_ir(f->mb, IR_CMD + MB_STATE, MBX_MOVING, 1000));
 	tu_sleep_ms(100);
 	tb_call(f->tb, cb_protective_stop, NULL);
-	assert_int_equal(wait_cmd_end(f, 1000), MBX_ERROR);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 1000), MBX_ERROR);
 	cmd_status(f, &s);
 	assert_int_equal(s.done, seq);
 	assert_int_equal(s.src, ES_BRIDGE);
 	assert_int_equal(s.err, BE_STOPPED);
-	assert_true(wait_di(f, 308, true, 500));	/* protective_stop */
+	assert_true(mbt_wait_di(f->mb, 308, true, 500)); /* protective_stop */
 
 	/* clear_error, then motion works again. */
-	action(f, 8);
-	assert_true(wait_di(f, 308, false, 500));
+	mbt_action(f->mb, 8, 3000);
+	assert_true(mbt_wait_di(f->mb, 308, false, 500));
 	joint_move_params(p, back, 90.0, false);
-	seq = submit(f, "joint_move", p);
-	assert_int_equal(wait_cmd_end(f, 3000), MBX_DONE);
-	assert_int_equal(read_ir(f, IR_CMD + MB_DONE_SEQ), seq);
+	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 3000), MBX_DONE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
 }
 
 static void
 test_stopped_by_stop_coil(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	uint16_t p[CMD_PARAM_REGS], seq;
 	double far[6] = {-60, 90, 90, 0, 90, 0};
 	struct cmd_st s;
 	struct mock_view v;
 
-	power_on_enable(f);
+	mbt_power_on_enable(f->mb);
 	joint_move_params(p, far, 20.0, false);
-	seq = submit(f, "joint_move", p);
-	assert_true(wait_ir(f, IR_CMD + MB_STATE, MBX_MOVING, 1000));
+	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
+	assert_true(mbt_wait_ir(f->mb, IR_CMD + MB_STATE, MBX_MOVING, 1000));
 	tu_sleep_ms(100);
 	assert_int_equal(modbus_write_bit(f->mb, CO_ACTION + 7, 1), 1);
-	assert_int_equal(wait_cmd_end(f, 1000), MBX_ERROR);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 1000), MBX_ERROR);
 	cmd_status(f, &s);
 	assert_int_equal(s.done, seq);
 	assert_int_equal(s.src, ES_BRIDGE);
 	assert_int_equal(s.err, BE_STOPPED);
-	assert_true(wait_coil(f, CO_ACTION + 7, false, 1000));
-	assert_false(read_di(f, DI_ACTION_FAILED + 7));
-	assert_true(wait_moving(f, false, 500));
-	view(f, &v);
+	assert_true(mbt_wait_coil(f->mb, CO_ACTION + 7, false, 1000));
+	assert_false(mbt_read_di(f->mb, DI_ACTION_FAILED + 7));
+	assert_true(mbt_wait_moving(f->tb, false, 500));
+	mbt_view(f->tb, &v);
 	assert_true(v.joint[0] < -0.5 && v.joint[0] > -59.0);
 }
 
 /* --- 7. raw passthrough --------------------------------------------------- */
 
 static uint16_t
-raw_submit(struct fx *f, const char *json, size_t len)
+raw_submit(struct mbt_fx *f, const char *json, size_t len)
 {
 	uint16_t r[RAW_TEXT_REGS];
 	int n, k;
 
 	memset(r, 0, sizeof(r));
-	n = put_str(r, json, len);
+	n = mbt_put_str(r, json, len);
 	n++;	/* and a NUL register after it */
 	for (k = 0; k < n; k += 120) {
 		int c = n - k > 120 ? 120 : n - k;
@@ -1042,13 +725,13 @@ raw_submit(struct fx *f, const char *json, size_t len)
 }
 
 static uint16_t
-wait_raw_end(struct fx *f, unsigned ms)
+wait_raw_end(struct mbt_fx *f, unsigned ms)
 {
 	uint64_t end = tu_now_ms() + ms;
 	uint16_t st;
 
 	for (;;) {
-		st = read_ir(f, IR_RAW + MB_STATE);
+		st = mbt_read_ir(f->mb, IR_RAW + MB_STATE);
 		if (st == MBX_DONE || st == MBX_ERROR || st == MBX_REJECTED ||
 		    tu_now_ms() > end)
 			return st;
@@ -1059,7 +742,7 @@ wait_raw_end(struct fx *f, unsigned ms)
 static void
 test_raw(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	static const char ok[] = "{\"cmdName\": \"get_robot_state\"}";
 	static const char bad[] = "{\"cmdName\": \"get_robot_state\"";
 	static const char noname[] = "{\"power\": 1}";
@@ -1070,13 +753,13 @@ test_raw(void **state)
 
 	seq = raw_submit(f, ok, strlen(ok));
 	assert_int_equal(wait_raw_end(f, 2000), MBX_DONE);
-	read_irs(f, IR_RAW, 6, r);
+	mbt_read_irs(f->mb, IR_RAW, 6, r);
 	assert_int_equal(r[MB_ACK_SEQ], seq);
 	assert_int_equal(r[MB_DONE_SEQ], seq);
 	assert_int_equal(r[MB_ERROR_SOURCE], 0);
-	assert_int_equal(i32_of(&r[MB_ERROR]), 0);
-	assert_true(read_ir(f, IR_RAW_REPLY_LEN) > 0);
-	t = reply_text(f, IR_RAW_REPLY_LEN, IR_RAW_REPLY);
+	assert_int_equal(mbt_i32(&r[MB_ERROR]), 0);
+	assert_true(mbt_read_ir(f->mb, IR_RAW_REPLY_LEN) > 0);
+	t = mbt_reply_text(f->mb, IR_RAW_REPLY_LEN, IR_RAW_REPLY, NULL);
 	assert_non_null(strstr(t, "\"errorCode\""));
 	assert_non_null(strstr(t, "get_robot_state"));
 	j = cJSON_Parse(t);
@@ -1085,33 +768,33 @@ test_raw(void **state)
 	cJSON_Delete(j);
 	free(t);
 	/* The typed mailbox is not touched by raw commands. */
-	assert_int_equal(read_ir(f, IR_CMD + MB_STATE), MBX_IDLE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_IDLE);
 
 	/* Malformed JSON, or no cmdName: rejected, bad JSON. */
 	seq = raw_submit(f, bad, strlen(bad));
-	assert_int_equal(read_ir(f, IR_RAW + MB_STATE), MBX_REJECTED);
-	read_irs(f, IR_RAW, 6, r);
+	assert_int_equal(mbt_read_ir(f->mb, IR_RAW + MB_STATE), MBX_REJECTED);
+	mbt_read_irs(f->mb, IR_RAW, 6, r);
 	assert_int_equal(r[MB_ACK_SEQ], seq);
 	assert_int_equal(r[MB_ERROR_SOURCE], ES_BRIDGE);
-	assert_int_equal(i32_of(&r[MB_ERROR]), BE_BAD_JSON);
+	assert_int_equal(mbt_i32(&r[MB_ERROR]), BE_BAD_JSON);
 	seq = raw_submit(f, noname, strlen(noname));
-	read_irs(f, IR_RAW, 6, r);
+	mbt_read_irs(f->mb, IR_RAW, 6, r);
 	assert_int_equal(r[MB_STATE], MBX_REJECTED);
-	assert_int_equal(i32_of(&r[MB_ERROR]), BE_BAD_JSON);
+	assert_int_equal(mbt_i32(&r[MB_ERROR]), BE_BAD_JSON);
 	/* raw.len shorter than the text: only len characters count. */
 	seq = raw_submit(f, ok, strlen(ok) - 1);
-	read_irs(f, IR_RAW, 6, r);
+	mbt_read_irs(f->mb, IR_RAW, 6, r);
 	assert_int_equal(r[MB_STATE], MBX_REJECTED);
-	assert_int_equal(i32_of(&r[MB_ERROR]), BE_BAD_JSON);
+	assert_int_equal(mbt_i32(&r[MB_ERROR]), BE_BAD_JSON);
 
 	/* A robot error through raw: error, source robot. */
 	seq = raw_submit(f, err, strlen(err));
 	assert_int_equal(wait_raw_end(f, 2000), MBX_ERROR);
-	read_irs(f, IR_RAW, 6, r);
+	mbt_read_irs(f->mb, IR_RAW, 6, r);
 	assert_int_equal(r[MB_DONE_SEQ], seq);
 	assert_int_equal(r[MB_ERROR_SOURCE], ES_ROBOT);
-	t = reply_text(f, IR_RAW_REPLY_LEN, IR_RAW_REPLY);
-	assert_int_equal(i32_of(&r[MB_ERROR]), reply_error_code(t));
+	t = mbt_reply_text(f->mb, IR_RAW_REPLY_LEN, IR_RAW_REPLY, NULL);
+	assert_int_equal(mbt_i32(&r[MB_ERROR]), reply_error_code(t));
 	free(t);
 
 	/* commands.deny applies to raw commands too. */
@@ -1124,10 +807,10 @@ test_raw(void **state)
 		tb_call(f->tb, cb_last, q);
 		before = q->commands;
 		seq = raw_submit(f, sd, strlen(sd));
-		read_irs(f, IR_RAW, 6, r);
+		mbt_read_irs(f->mb, IR_RAW, 6, r);
 		assert_int_equal(r[MB_STATE], MBX_REJECTED);
 		assert_int_equal(r[MB_ACK_SEQ], seq);
-		assert_int_equal(i32_of(&r[MB_ERROR]), BE_DENIED);
+		assert_int_equal(mbt_i32(&r[MB_ERROR]), BE_DENIED);
 		tu_sleep_ms(100);
 		tb_call(f->tb, cb_last, q);
 		assert_true(q->commands == before);
@@ -1137,7 +820,7 @@ test_raw(void **state)
 	/* And a good one again. */
 	seq = raw_submit(f, ok, strlen(ok));
 	assert_int_equal(wait_raw_end(f, 2000), MBX_DONE);
-	assert_int_equal(read_ir(f, IR_RAW + MB_DONE_SEQ), seq);
+	assert_int_equal(mbt_read_ir(f->mb, IR_RAW + MB_DONE_SEQ), seq);
 }
 
 /* A raw command leaves the typed mailbox's results alone: cmd.result
@@ -1145,52 +828,52 @@ test_raw(void **state)
 static void
 test_raw_keeps_cmd_results(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	static const char raw[] = "{\"cmdName\": \"get_robot_state\"}";
 	uint16_t before[48], after[48];
 
-	submit(f, "get_version", NULL);
-	assert_int_equal(wait_cmd_end(f, 2000), MBX_DONE);
-	read_irs(f, IR_CMD_RESULT, 48, before);
+	mbt_submit(f->mb, &f->seq, "get_version", NULL);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_DONE);
+	mbt_read_irs(f->mb, IR_CMD_RESULT, 48, before);
 	assert_int_equal(before[0], ('J' << 8) | 'K');	/* "JKROBOT" */
 	raw_submit(f, raw, strlen(raw));
 	assert_int_equal(wait_raw_end(f, 2000), MBX_DONE);
-	read_irs(f, IR_CMD_RESULT, 48, after);
+	mbt_read_irs(f->mb, IR_CMD_RESULT, 48, after);
 	if (memcmp(before, after, sizeof(before)) != 0)
 		fail_msg("raw get_robot_state rewrote cmd.result of "
 		    "get_version: input 7010 was 0x%04x 0x%04x, now 0x%04x "
 		    "0x%04x",
 		    before[0], before[1], after[0], after[1]);
-	assert_int_equal(read_ir(f, IR_CMD + MB_STATE), MBX_DONE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_DONE);
 }
 
 /* Code, seq, num_format and parameters in one FC 16 from holding 0. */
 static void
 test_single_write_submit(void **state)
 {
-	struct fx *f = *state;
-	const struct cmd_def *c = cmd("joint_move");
+	struct mbt_fx *f = *state;
+	const struct cmd_def *c = mbt_cmd("joint_move");
 	uint16_t w[10 + CMD_PARAM_REGS];
 	double target[6] = {7, 91, 89, 1, 88, 2};
 	struct mock_view v;
 	int i;
 
-	power_on_enable(f);
+	mbt_power_on_enable(f->mb);
 	memset(w, 0, sizeof(w));
 	joint_move_params(&w[10], target, 90.0, false);
 	w[HR_CMD_CODE] = c->code;
 	w[HR_CMD_SEQ] = 77;
 	w[HR_CMD_NUM_FORMAT] = 0;
 	assert_int_equal(modbus_write_registers(f->mb, 0, 10 + 25, w), 35);
-	assert_int_equal(read_ir(f, IR_CMD + MB_ACK_SEQ), 77);
-	assert_int_equal(wait_cmd_end(f, 3000), MBX_DONE);
-	assert_int_equal(read_ir(f, IR_CMD + MB_DONE_SEQ), 77);
-	view(f, &v);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_ACK_SEQ), 77);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 3000), MBX_DONE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), 77);
+	mbt_view(f->tb, &v);
 	for (i = 0; i < 6; i++)
 		assert_near(v.joint[i], target[i], 1e-6);
 	/* The same block again (seq unchanged) does nothing. */
 	assert_int_equal(modbus_write_registers(f->mb, 0, 35, w), 35);
-	assert_int_equal(read_ir(f, IR_CMD + MB_STATE), MBX_DONE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_DONE);
 }
 
 /* A rejected seq's status block describes the rejected seq: cmd.code is
@@ -1198,20 +881,20 @@ test_single_write_submit(void **state)
 static void
 test_busy_reject_code(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	struct cmd_st s;
 	uint16_t seq2;
 
-	set_reply_delay(f, 300);
-	submit(f, "get_version", NULL);
-	seq2 = submit(f, "get_robot_state", NULL);
+	mbt_set_reply_delay(f->tb, 300);
+	mbt_submit(f->mb, &f->seq, "get_version", NULL);
+	seq2 = mbt_submit(f->mb, &f->seq, "get_robot_state", NULL);
 	cmd_status(f, &s);
 	assert_int_equal(s.state, MBX_REJECTED);
 	assert_int_equal(s.ack, seq2);
-	if (s.code != cmd("get_robot_state")->code)
+	if (s.code != mbt_cmd("get_robot_state")->code)
 		fail_msg("cmd.ack_seq %u (get_robot_state, code %u) but "
 		    "cmd.code %u (the running get_version)", s.ack,
-		    cmd("get_robot_state")->code, s.code);
+		    mbt_cmd("get_robot_state")->code, s.code);
 	assert_int_equal(wait_cmd_final(f, 2000), MBX_DONE);
 }
 
@@ -1220,7 +903,7 @@ test_busy_reject_code(void **state)
 static void
 test_motion_timeout(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	uint16_t p[CMD_PARAM_REGS], seq;
 	double far[6] = {60, 90, 90, 0, 90, 0};
 	struct last_q *q = calloc(1, sizeof(*q));
@@ -1228,12 +911,12 @@ test_motion_timeout(void **state)
 	uint64_t t0, dt;
 
 	assert_non_null(q);
-	power_on_enable(f);
+	mbt_power_on_enable(f->mb);
 	joint_move_params(p, far, 20.0, false);	/* 3 s */
-	seq = submit(f, "joint_move", p);
-	assert_true(wait_ir(f, IR_CMD + MB_STATE, MBX_MOVING, 1000));
+	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
+	assert_true(mbt_wait_ir(f->mb, IR_CMD + MB_STATE, MBX_MOVING, 1000));
 	t0 = tu_now_ms();
-	assert_int_equal(wait_cmd_end(f, 2000), MBX_ERROR);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_ERROR);
 	dt = tu_now_ms() - t0;
 	if (dt < 350 || dt > 900)
 		fail_msg("motion timeout after %llu ms (500 set)",
@@ -1242,7 +925,7 @@ test_motion_timeout(void **state)
 	assert_int_equal(s.done, seq);
 	assert_int_equal(s.src, ES_BRIDGE);
 	assert_int_equal(s.err, BE_MOTION_TIMEOUT);
-	assert_true(wait_moving(f, false, 500));
+	assert_true(mbt_wait_moving(f->tb, false, 500));
 	tb_call(f->tb, cb_last, q);
 	assert_string_equal(q->name[0], "stop_program");
 	free(q);
@@ -1264,15 +947,15 @@ cb_drop_feed(struct tbridge *tb, void *arg)
 static void
 test_feed_drop_while_moving(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	uint16_t p[CMD_PARAM_REGS], seq;
 	double far[6] = {30, 90, 90, 0, 90, 0};
 	struct cmd_st s;
 
-	power_on_enable(f);
+	mbt_power_on_enable(f->mb);
 	joint_move_params(p, far, 30.0, false);	/* 1 s */
-	seq = submit(f, "joint_move", p);
-	assert_true(wait_ir(f, IR_CMD + MB_STATE, MBX_MOVING, 1000));
+	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
+	assert_true(mbt_wait_ir(f->mb, IR_CMD + MB_STATE, MBX_MOVING, 1000));
 	tb_call(f->tb, cb_drop_feed, NULL);
 	wait_cmd_final(f, 4000);
 	cmd_status(f, &s);
@@ -1281,32 +964,32 @@ test_feed_drop_while_moving(void **state)
 	    (s.state == MBX_ERROR && s.err == BE_LINK_DOWN)))
 		fail_msg("after a feed drop: state %u error %d", s.state,
 		    s.err);
-	assert_true(wait_ir(f, 8, 2, 3000));
-	assert_true(wait_di(f, 302, true, 2000));
+	assert_true(mbt_wait_ir(f->mb, 8, 2, 3000));
+	assert_true(mbt_wait_di(f->mb, 302, true, 2000));
 }
 
 /* stop_program while the motion is still waiting for its ack. */
 static void
 test_stop_before_ack(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	uint16_t p[CMD_PARAM_REGS], seq;
 	double far[6] = {60, 90, 90, 0, 90, 0};
 	struct cmd_st s;
 
-	power_on_enable(f);
-	set_reply_delay(f, 300);
+	mbt_power_on_enable(f->mb);
+	mbt_set_reply_delay(f->tb, 300);
 	joint_move_params(p, far, 20.0, false);
-	seq = submit(f, "joint_move", p);
-	assert_int_equal(read_ir(f, IR_CMD + MB_STATE), MBX_BUSY);
+	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_BUSY);
 	assert_int_equal(modbus_write_bit(f->mb, CO_ACTION + 7, 1), 1);
-	assert_true(wait_moving(f, false, 500));
-	assert_int_equal(wait_cmd_end(f, 2000), MBX_ERROR);
+	assert_true(mbt_wait_moving(f->tb, false, 500));
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_ERROR);
 	cmd_status(f, &s);
 	assert_int_equal(s.done, seq);
 	assert_int_equal(s.src, ES_BRIDGE);
 	assert_int_equal(s.err, BE_STOPPED);
-	assert_true(wait_coil(f, CO_ACTION + 7, false, 2000));
+	assert_true(mbt_wait_coil(f->mb, CO_ACTION + 7, false, 2000));
 }
 
 /* Without motion_line in the feed a motion is done only once it was seen
@@ -1314,34 +997,34 @@ test_stop_before_ack(void **state)
 static void
 test_motion_without_motion_line(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	uint16_t p[CMD_PARAM_REGS], seq;
 	double target[6] = {24, 90, 90, 0, 90, 0};
 	struct mock_view v;
 	uint64_t t0, dt;
 	int i;
 
-	power_on_enable(f);
+	mbt_power_on_enable(f->mb);
 	/* Switch motion_line off (holding 4054); its validity bit clears. */
 	assert_string_equal(feed_opt_keys[44].key, "motion_line");
 	assert_int_equal(modbus_write_register(f->mb, HR_FEED_FIELD + 44, 0),
 	    1);
-	assert_true(wait_di(f, DI_VALID + FF_MOTION_LINE, false, 1000));
+	assert_true(mbt_wait_di(f->mb, DI_VALID + FF_MOTION_LINE, false, 1000));
 	joint_move_params(p, target, 30.0, false);	/* 0.8 s */
-	seq = submit(f, "joint_move", p);
-	assert_int_equal(wait_cmd_end(f, 4000), MBX_DONE);
-	assert_int_equal(read_ir(f, IR_CMD + MB_DONE_SEQ), seq);
-	view(f, &v);
+	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 4000), MBX_DONE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
+	mbt_view(f->tb, &v);
 	for (i = 0; i < 6; i++)
 		if (fabs(v.joint[i] - target[i]) > 1e-6)
 			fail_msg("done before the target: joint %d at %.3f", i,
 			    v.joint[i]);
 	/* A move to where it is: done after the settle time. */
 	t0 = tu_now_ms();
-	seq = submit(f, "joint_move", p);
-	assert_int_equal(wait_cmd_end(f, 4000), MBX_DONE);
+	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 4000), MBX_DONE);
 	dt = tu_now_ms() - t0;
-	assert_int_equal(read_ir(f, IR_CMD + MB_DONE_SEQ), seq);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
 	if (dt < 900 || dt > 2000)
 		fail_msg("zero-length move done after %llu ms",
 		    (unsigned long long)dt);
@@ -1352,25 +1035,25 @@ test_motion_without_motion_line(void **state)
 static void
 test_pause_coil_while_moving(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	uint16_t p[CMD_PARAM_REGS], seq, st, r[8];
 	double far[6] = {60, 90, 90, 0, 90, 0};
 	struct mock_view v;
 	bool failed;
 	int32_t err;
 
-	power_on_enable(f);
+	mbt_power_on_enable(f->mb);
 	joint_move_params(p, far, 20.0, false);
-	seq = submit(f, "joint_move", p);
-	assert_true(wait_ir(f, IR_CMD + MB_STATE, MBX_MOVING, 1000));
+	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
+	assert_true(mbt_wait_ir(f->mb, IR_CMD + MB_STATE, MBX_MOVING, 1000));
 	assert_int_equal(modbus_write_bit(f->mb, CO_ACTION + 5, 1), 1);
-	assert_true(wait_coil(f, CO_ACTION + 5, false, 1000));
-	failed = read_di(f, DI_ACTION_FAILED + 5);
+	assert_true(mbt_wait_coil(f->mb, CO_ACTION + 5, false, 1000));
+	failed = mbt_read_di(f->mb, DI_ACTION_FAILED + 5);
 	tu_sleep_ms(100);
-	read_irs(f, IR_CMD, 8, r);
+	mbt_read_irs(f->mb, IR_CMD, 8, r);
 	st = r[MB_STATE];
-	err = i32_of(&r[MB_ERROR]);
-	view(f, &v);
+	err = mbt_i32(&r[MB_ERROR]);
+	mbt_view(f->tb, &v);
 	if (st == MBX_ERROR && v.moving)
 		fail_msg("joint_move seq %u ended in error %d (pause_program "
 		    "%s) but the arm is still moving (joint 1 at %.1f)", seq,
@@ -1383,45 +1066,47 @@ main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test_setup_teardown(
-		    test_joint_move_busy_moving_done, setup, teardown),
-		cmocka_unit_test_setup_teardown(test_joint_move_milli, setup,
-		    teardown),
-		cmocka_unit_test_setup_teardown(test_end_move_and_movel, setup,
-		    teardown),
+		    test_joint_move_busy_moving_done, mbt_setup, mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_joint_move_milli,
+		    mbt_setup, mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_end_move_and_movel,
+		    mbt_setup, mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_jog_step_and_continuous,
-		    setup, teardown),
-		cmocka_unit_test_setup_teardown(test_busy_while_moving, setup,
-		    teardown),
-		cmocka_unit_test_setup_teardown(test_busy_before_ack, setup,
-		    teardown),
-		cmocka_unit_test_setup_teardown(test_robot_errors, setup,
-		    teardown),
-		cmocka_unit_test_setup_teardown(test_bridge_rejections, setup,
-		    teardown),
-		cmocka_unit_test_setup_teardown(test_link_down, setup,
-		    teardown),
-		cmocka_unit_test_setup_teardown(test_timeout, setup, teardown),
-		cmocka_unit_test_setup_teardown(
-		    test_stopped_by_protective_stop, setup, teardown),
+		    mbt_setup, mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_busy_while_moving,
+		    mbt_setup, mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_busy_before_ack, mbt_setup,
+		    mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_robot_errors, mbt_setup,
+		    mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_bridge_rejections,
+		    mbt_setup, mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_link_down, mbt_setup,
+		    mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_timeout, mbt_setup,
+		    mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_stopped_by_protective_stop,
+		    mbt_setup, mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_stopped_by_stop_coil,
-		    setup, teardown),
-		cmocka_unit_test_setup_teardown(test_raw, setup, teardown),
+		    mbt_setup, mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_raw, mbt_setup,
+		    mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_raw_keeps_cmd_results,
-		    setup, teardown),
-		cmocka_unit_test_setup_teardown(test_single_write_submit, setup,
-		    teardown),
-		cmocka_unit_test_setup_teardown(test_busy_reject_code, setup,
-		    teardown),
+		    mbt_setup, mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_single_write_submit,
+		    mbt_setup, mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_busy_reject_code,
+		    mbt_setup, mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_motion_timeout,
-		    setup_motion_timeout, teardown),
+		    setup_motion_timeout, mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_feed_drop_while_moving,
-		    setup, teardown),
-		cmocka_unit_test_setup_teardown(test_stop_before_ack, setup,
-		    teardown),
+		    mbt_setup, mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_stop_before_ack, mbt_setup,
+		    mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_motion_without_motion_line,
-		    setup, teardown),
+		    mbt_setup, mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_pause_coil_while_moving,
-		    setup, teardown),
+		    mbt_setup, mbt_teardown),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);

@@ -27,284 +27,16 @@
 #include "regmap.h"
 #include "util.h"
 
-struct fx {
-	struct tbridge *tb;
-	modbus_t *mb;
-	uint16_t seq;
-};
-
-static int
-setup(void **state)
-{
-	struct fx *f = calloc(1, sizeof(*f));
-
-	assert_non_null(f);
-	f->tb = tb_start(NULL, NULL);
-	assert_true(tb_wait_ready(f->tb, 5000));
-	f->mb = tb_client(f->tb);
-	assert_non_null(f->mb);
-	*state = f;
-	return 0;
-}
-
-static int
-teardown(void **state)
-{
-	struct fx *f = *state;
-
-	modbus_close(f->mb);
-	modbus_free(f->mb);
-	tb_stop(f->tb);
-	free(f);
-	return 0;
-}
-
-/* --- Modbus helpers ------------------------------------------------------ */
-
-static uint16_t
-read_ir(struct fx *f, int addr)
-{
-	uint16_t v = 0xdead;
-
-	assert_int_equal(modbus_read_input_registers(f->mb, addr, 1, &v), 1);
-	return v;
-}
-
-static void
-read_irs(struct fx *f, int addr, int n, uint16_t *out)
-{
-	assert_int_equal(modbus_read_input_registers(f->mb, addr, n, out), n);
-}
-
-static uint16_t
-read_hr(struct fx *f, int addr)
-{
-	uint16_t v = 0xdead;
-
-	assert_int_equal(modbus_read_registers(f->mb, addr, 1, &v), 1);
-	return v;
-}
-
-static bool
-read_di(struct fx *f, int addr)
-{
-	uint8_t v = 0xff;
-
-	assert_int_equal(modbus_read_input_bits(f->mb, addr, 1, &v), 1);
-	return v != 0;
-}
-
-static bool
-read_coil(struct fx *f, int addr)
-{
-	uint8_t v = 0xff;
-
-	assert_int_equal(modbus_read_bits(f->mb, addr, 1, &v), 1);
-	return v != 0;
-}
-
-static uint32_t
-u32_of(const uint16_t *r)
-{
-	return (uint32_t)r[0] << 16 | r[1];	/* ABCD */
-}
-
-static int32_t
-i32_of(const uint16_t *r)
-{
-	return (int32_t)u32_of(r);
-}
-
-static double
-f32_of(const uint16_t *r)
-{
-	return (double)modbus_get_float_abcd(r);
-}
-
-static uint32_t
-read_ir_u32(struct fx *f, int addr)
-{
-	uint16_t r[2];
-
-	read_irs(f, addr, 2, r);
-	return u32_of(r);
-}
-
-static void
-put_f32(uint16_t *r, float v)
-{
-	uint32_t u;
-
-	memcpy(&u, &v, 4);
-	r[0] = (uint16_t)(u >> 16);
-	r[1] = (uint16_t)u;
-}
-
-static void
-put_i32(uint16_t *r, int32_t v)
-{
-	uint32_t u = (uint32_t)v;
-
-	r[0] = (uint16_t)(u >> 16);
-	r[1] = (uint16_t)u;
-}
-
-static bool
-wait_di(struct fx *f, int addr, bool want, unsigned ms)
-{
-	uint64_t end = tu_now_ms() + ms;
-
-	for (;;) {
-		if (read_di(f, addr) == want)
-			return true;
-		if (tu_now_ms() > end)
-			return false;
-		tu_sleep_ms(5);
-	}
-}
-
-static bool
-wait_ir(struct fx *f, int addr, uint16_t want, unsigned ms)
-{
-	uint64_t end = tu_now_ms() + ms;
-
-	for (;;) {
-		if (read_ir(f, addr) == want)
-			return true;
-		if (tu_now_ms() > end)
-			return false;
-		tu_sleep_ms(5);
-	}
-}
-
-static bool
-wait_hr(struct fx *f, int addr, uint16_t want, unsigned ms)
-{
-	uint64_t end = tu_now_ms() + ms;
-
-	for (;;) {
-		if (read_hr(f, addr) == want)
-			return true;
-		if (tu_now_ms() > end)
-			return false;
-		tu_sleep_ms(5);
-	}
-}
-
-static bool
-wait_coil(struct fx *f, int addr, bool want, unsigned ms)
-{
-	uint64_t end = tu_now_ms() + ms;
-
-	for (;;) {
-		if (read_coil(f, addr) == want)
-			return true;
-		if (tu_now_ms() > end)
-			return false;
-		tu_sleep_ms(5);
-	}
-}
-
-/* Writes an action coil and waits until the controller answered. */
-static void
-action(struct fx *f, int index)
-{
-	assert_int_equal(modbus_write_bit(f->mb, CO_ACTION + index, 1), 1);
-	assert_true(wait_coil(f, CO_ACTION + index, false, 3000));
-	assert_false(read_di(f, DI_ACTION_FAILED + index));
-}
-
-static void
-power_on_enable(struct fx *f)
-{
-	action(f, 0);
-	assert_true(wait_di(f, 303, true, 2000));
-	action(f, 2);
-	assert_true(wait_di(f, 304, true, 2000));
-}
-
-/* Register offset of a parameter in a command's block, by its path. */
-static unsigned
-param_off(const struct cmd_def *c, const char *path)
-{
-	unsigned i, off = 0;
-
-	for (i = 0; i < c->n_params; i++) {
-		if (strcmp(c->params[i].path, path) == 0)
-			return off;
-		off += cmd_arg_regs(&c->params[i]);
-	}
-	fail_msg("%s has no parameter %s", c->name, path);
-	return 0;
-}
-
-static uint16_t
-submit(struct fx *f, const char *name, const uint16_t *params, int n)
-{
-	const struct cmd_def *c = cmd_by_name(name);
-
-	assert_non_null(c);
-	assert_int_equal(modbus_write_register(f->mb, HR_CMD_CODE, c->code),
-	    1);
-	if (n > 0)
-		assert_int_equal(modbus_write_registers(f->mb, HR_CMD_PARAMS, n,
-		    params), n);
-	f->seq++;
-	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, f->seq), 1);
-	return f->seq;
-}
-
-/* Waits for the mailbox to end (done, error, rejected); returns state. */
-static uint16_t
-wait_cmd_end(struct fx *f, unsigned ms)
-{
-	uint64_t end = tu_now_ms() + ms;
-	uint16_t st;
-
-	for (;;) {
-		st = read_ir(f, IR_CMD + MB_STATE);
-		if (st == MBX_DONE || st == MBX_ERROR || st == MBX_REJECTED)
-			return st;
-		if (tu_now_ms() > end)
-			return st;
-		tu_sleep_ms(5);
-	}
-}
-
 /* --- mock access (in the loop thread) ------------------------------------ */
 
 static void
-cb_view(struct tbridge *tb, void *arg)
-{
-	mock_get_view(tb->m, arg);
-}
-
-static void
-view(struct fx *f, struct mock_view *v)
-{
-	tb_call(f->tb, cb_view, v);
-}
-
-static void
-cb_get_faults(struct tbridge *tb, void *arg)
-{
-	*(struct mock_faults *)arg = *mock_get_faults(tb->m);
-}
-
-static void
-cb_set_faults(struct tbridge *tb, void *arg)
-{
-	mock_set_faults(tb->m, arg);
-}
-
-static void
-set_feed_stopped(struct fx *f, bool on)
+set_feed_stopped(struct mbt_fx *f, bool on)
 {
 	struct mock_faults mf;
 
-	tb_call(f->tb, cb_get_faults, &mf);
+	mbt_get_faults(f->tb, &mf);
 	mf.feed_stopped = on;
-	tb_call(f->tb, cb_set_faults, &mf);
+	mbt_set_faults(f->tb, &mf);
 }
 
 struct opt_q {
@@ -321,7 +53,7 @@ cb_opt(struct tbridge *tb, void *arg)
 }
 
 static bool
-wait_opt(struct fx *f, const char *key, bool want, unsigned ms)
+wait_opt(struct mbt_fx *f, const char *key, bool want, unsigned ms)
 {
 	uint64_t end = tu_now_ms() + ms;
 	struct opt_q q = {key, !want};
@@ -352,7 +84,7 @@ cb_io(struct tbridge *tb, void *arg)
 }
 
 static bool
-wait_dout(struct fx *f, unsigned type, unsigned index, uint8_t want,
+wait_dout(struct mbt_fx *f, unsigned type, unsigned index, uint8_t want,
     unsigned ms)
 {
 	uint64_t end = tu_now_ms() + ms;
@@ -369,7 +101,7 @@ wait_dout(struct fx *f, unsigned type, unsigned index, uint8_t want,
 }
 
 static bool
-wait_aout(struct fx *f, unsigned type, unsigned index, double want,
+wait_aout(struct mbt_fx *f, unsigned type, unsigned index, double want,
     unsigned ms)
 {
 	uint64_t end = tu_now_ms() + ms;
@@ -425,11 +157,11 @@ switch_index(const char *key)
 
 /* Validity of field n as the word block (input 70..73) shows it. */
 static bool
-valid_word_bit(struct fx *f, int n)
+valid_word_bit(struct mbt_fx *f, int n)
 {
 	uint16_t w[4];
 
-	read_irs(f, IR_VALID, 4, w);
+	mbt_read_irs(f->mb, IR_VALID, 4, w);
 	return ((unsigned)w[n / 16] >> (unsigned)(n % 16)) & 1u;
 }
 
@@ -438,7 +170,7 @@ valid_word_bit(struct fx *f, int n)
 static void
 test_status_follows_mock(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	uint16_t r[125], w[4];
 	uint8_t bits[55];
 	struct mock_view v;
@@ -448,34 +180,34 @@ test_status_follows_mock(void **state)
 	int i;
 
 	/* Before power_on. */
-	assert_false(read_di(f, 303));
-	assert_false(read_di(f, 304));
-	assert_int_equal(read_ir(f, 100), 1);
-	assert_int_equal(read_ir(f, 103), 0);
+	assert_false(mbt_read_di(f->mb, 303));
+	assert_false(mbt_read_di(f->mb, 304));
+	assert_int_equal(mbt_read_ir(f->mb, 100), 1);
+	assert_int_equal(mbt_read_ir(f->mb, 103), 0);
 
-	action(f, 0);	/* power_on */
-	assert_true(wait_di(f, 303, true, 2000));
-	assert_true(wait_ir(f, 103, 1, 1000));
-	assert_true(wait_ir(f, 100, 2, 1000));
-	assert_false(read_di(f, 304));
-	action(f, 2);	/* enable_robot */
-	assert_true(wait_di(f, 304, true, 2000));
-	assert_true(wait_ir(f, 104, 1, 1000));
-	assert_true(wait_ir(f, 100, 4, 1000));
+	mbt_action(f->mb, 0, 3000);	/* power_on */
+	assert_true(mbt_wait_di(f->mb, 303, true, 2000));
+	assert_true(mbt_wait_ir(f->mb, 103, 1, 1000));
+	assert_true(mbt_wait_ir(f->mb, 100, 2, 1000));
+	assert_false(mbt_read_di(f->mb, 304));
+	mbt_action(f->mb, 2, 3000);	/* enable_robot */
+	assert_true(mbt_wait_di(f->mb, 304, true, 2000));
+	assert_true(mbt_wait_ir(f->mb, 104, 1, 1000));
+	assert_true(mbt_wait_ir(f->mb, 100, 4, 1000));
 
 	/* Bridge status: links up, feed fresh, counters moving. */
-	assert_int_equal(read_ir(f, 7), 2);
-	assert_int_equal(read_ir(f, 8), 2);
-	assert_int_equal(read_ir(f, 9), 1);
-	assert_true(read_di(f, 300));
-	assert_true(read_di(f, 301));
-	assert_true(read_di(f, 302));
-	assert_int_equal(read_ir(f, 0), REGMAP_VERSION);
-	frames0 = read_ir_u32(f, 12);
-	hb0 = read_ir(f, 6);
+	assert_int_equal(mbt_read_ir(f->mb, 7), 2);
+	assert_int_equal(mbt_read_ir(f->mb, 8), 2);
+	assert_int_equal(mbt_read_ir(f->mb, 9), 1);
+	assert_true(mbt_read_di(f->mb, 300));
+	assert_true(mbt_read_di(f->mb, 301));
+	assert_true(mbt_read_di(f->mb, 302));
+	assert_int_equal(mbt_read_ir(f->mb, 0), REGMAP_VERSION);
+	frames0 = mbt_read_ir_u32(f->mb, 12);
+	hb0 = mbt_read_ir(f->mb, 6);
 	tu_sleep_ms(400);
-	frames1 = read_ir_u32(f, 12);
-	hb1 = read_ir(f, 6);
+	frames1 = mbt_read_ir_u32(f->mb, 12);
+	hb1 = mbt_read_ir(f->mb, 6);
 	assert_true(frames0 > 0);
 	/* 20 ms period: about 20 frames in 400 ms. */
 	if (!(frames1 >= frames0 + 8 && frames1 <= frames0 + 40))
@@ -484,27 +216,27 @@ test_status_follows_mock(void **state)
 	if (!((uint16_t)(hb1 - hb0) >= 3 && (uint16_t)(hb1 - hb0) <= 6))
 		fail_msg("heartbeat %u -> %u in 400 ms", hb0, hb1);
 	t0 = tu_now_ms();
-	up = read_ir_u32(f, 4);
+	up = mbt_read_ir_u32(f->mb, 4);
 	assert_true(up <= 5);
 	tu_sleep_ms(1100);
-	assert_true(read_ir_u32(f, 4) >= up + 1);
+	assert_true(mbt_read_ir_u32(f->mb, 4) >= up + 1);
 	(void)t0;
 
 	/* Joints: f32 at 200.., milli mirrors at 300.. equal the mock's. */
-	view(f, &v);
-	read_irs(f, 200, 125, r);
+	mbt_view(f->tb, &v);
+	mbt_read_irs(f->mb, 200, 125, r);
 	for (i = 0; i < 6; i++) {
-		assert_near(f32_of(&r[2 * i]), v.joint[i], 1e-3);
-		assert_int_equal(i32_of(&r[100 + 2 * i]),
+		assert_near(mbt_f32(&r[2 * i]), v.joint[i], 1e-3);
+		assert_int_equal(mbt_i32(&r[100 + 2 * i]),
 		    (int32_t)lround(v.joint[i] * 1000.0));
 		/* Commanded joints at 212/312: the mock's servo follows
 		   exactly. */
-		assert_near(f32_of(&r[12 + 2 * i]), v.joint[i], 1e-3);
+		assert_near(mbt_f32(&r[12 + 2 * i]), v.joint[i], 1e-3);
 	}
 
 	/* Validity: set for the fields the mock sends; both views agree. */
 	assert_int_equal(modbus_read_input_bits(f->mb, DI_VALID, 55, bits), 55);
-	read_irs(f, IR_VALID, 4, w);
+	mbt_read_irs(f->mb, IR_VALID, 4, w);
 	{
 		static const int present[] = {FF_JOINT_ACTUAL_POSITION,
 		    FF_JOINT_POSITION, FF_ACTUAL_POSITION, FF_POSITION, FF_DIN,
@@ -528,80 +260,81 @@ test_status_follows_mock(void **state)
 static void
 test_stale_and_back(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	uint16_t before[24], after[24], w[4];
 	uint64_t t0, dt;
 
-	power_on_enable(f);
+	mbt_power_on_enable(f->mb);
 	tu_sleep_ms(100);
-	read_irs(f, 200, 24, before);
-	assert_true(read_di(f, DI_VALID + FF_JOINT_ACTUAL_POSITION));
+	mbt_read_irs(f->mb, 200, 24, before);
+	assert_true(mbt_read_di(f->mb, DI_VALID + FF_JOINT_ACTUAL_POSITION));
 
 	set_feed_stopped(f, true);
 	t0 = tu_now_ms();
-	assert_true(wait_di(f, 302, false, 1500));
+	assert_true(mbt_wait_di(f->mb, 302, false, 1500));
 	dt = tu_now_ms() - t0;
 	/* feed_stale_ms is 300 in tests; checked 4 times a period. */
 	if (dt < 150 || dt > 900)
 		fail_msg("stale after %llu ms (stale_ms 300)",
 		    (unsigned long long)dt);
-	assert_int_equal(read_ir(f, 9), 0);
+	assert_int_equal(mbt_read_ir(f->mb, 9), 0);
 	/* Every validity bit clears; the values keep their last frame. */
-	assert_false(read_di(f, DI_VALID + FF_JOINT_ACTUAL_POSITION));
-	assert_false(read_di(f, DI_VALID + FF_POWERED_ON));
-	read_irs(f, IR_VALID, 4, w);
+	assert_false(mbt_read_di(f->mb, DI_VALID + FF_JOINT_ACTUAL_POSITION));
+	assert_false(mbt_read_di(f->mb, DI_VALID + FF_POWERED_ON));
+	mbt_read_irs(f->mb, IR_VALID, 4, w);
 	assert_int_equal(w[0] | w[1] | w[2] | w[3], 0);
-	read_irs(f, 200, 24, after);
+	mbt_read_irs(f->mb, 200, 24, after);
 	assert_memory_equal(before, after, sizeof(before));
-	assert_true(read_di(f, 303));	/* powered_on: last value */
-	assert_true(read_di(f, 304));
-	assert_int_equal(read_ir(f, 100), 4);
+	assert_true(mbt_read_di(f->mb, 303));	/* powered_on: last value */
+	assert_true(mbt_read_di(f->mb, 304));
+	assert_int_equal(mbt_read_ir(f->mb, 100), 4);
 	/* Links stay up: only the feed's freshness went. */
-	assert_int_equal(read_ir(f, 7), 2);
-	assert_int_equal(read_ir(f, 8), 2);
+	assert_int_equal(mbt_read_ir(f->mb, 7), 2);
+	assert_int_equal(mbt_read_ir(f->mb, 8), 2);
 	tu_sleep_ms(200);
-	assert_false(read_di(f, 302));
+	assert_false(mbt_read_di(f->mb, 302));
 
 	set_feed_stopped(f, false);
-	assert_true(wait_di(f, 302, true, 1000));
-	assert_int_equal(read_ir(f, 9), 1);
-	assert_true(wait_di(f, DI_VALID + FF_JOINT_ACTUAL_POSITION, true, 500));
+	assert_true(mbt_wait_di(f->mb, 302, true, 1000));
+	assert_int_equal(mbt_read_ir(f->mb, 9), 1);
+	assert_true(mbt_wait_di(f->mb, DI_VALID + FF_JOINT_ACTUAL_POSITION,
+	    true, 500));
 	assert_true(valid_word_bit(f, FF_JOINT_ACTUAL_POSITION));
-	assert_true(read_di(f, DI_VALID + FF_POWERED_ON));
+	assert_true(mbt_read_di(f->mb, DI_VALID + FF_POWERED_ON));
 }
 
 /* --- 2. field switches and the feed period ------------------------------ */
 
 static void
-check_switch(struct fx *f, const char *key, int field, int other)
+check_switch(struct mbt_fx *f, const char *key, int field, int other)
 {
 	int sw = switch_index(key);
 	int addr = HR_FEED_FIELD + sw;
 
-	assert_int_equal(read_hr(f, addr), 1);
-	assert_true(read_di(f, DI_VALID + field));
+	assert_int_equal(mbt_read_hr(f->mb, addr), 1);
+	assert_true(mbt_read_di(f->mb, DI_VALID + field));
 	assert_int_equal(modbus_write_register(f->mb, addr, 0), 1);
 	assert_true(wait_opt(f, key, false, 1000));
-	assert_true(wait_hr(f, addr, 0, 1000));
-	assert_true(wait_di(f, DI_VALID + field, false, 1000));
+	assert_true(mbt_wait_hr(f->mb, addr, 0, 1000));
+	assert_true(mbt_wait_di(f->mb, DI_VALID + field, false, 1000));
 	assert_false(valid_word_bit(f, field));
 	/* The others stay valid. */
-	assert_true(read_di(f, DI_VALID + other));
+	assert_true(mbt_read_di(f->mb, DI_VALID + other));
 	assert_true(valid_word_bit(f, other));
-	assert_true(read_di(f, 302));
+	assert_true(mbt_read_di(f->mb, 302));
 
 	assert_int_equal(modbus_write_register(f->mb, addr, 1), 1);
 	assert_true(wait_opt(f, key, true, 1000));
-	assert_true(wait_hr(f, addr, 1, 1000));
-	assert_true(wait_di(f, DI_VALID + field, true, 1000));
+	assert_true(mbt_wait_hr(f->mb, addr, 1, 1000));
+	assert_true(mbt_wait_di(f->mb, DI_VALID + field, true, 1000));
 	assert_true(valid_word_bit(f, field));
-	assert_true(read_di(f, DI_VALID + other));
+	assert_true(mbt_read_di(f->mb, DI_VALID + other));
 }
 
 static void
 test_field_switches(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	uint16_t r[12];
 	int i;
 
@@ -615,42 +348,42 @@ test_field_switches(void **state)
 	/* An absent field reads 0 (and invalid). */
 	assert_int_equal(modbus_write_register(f->mb, HR_FEED_FIELD +
 	    switch_index("joint_actual_position"), 0), 1);
-	assert_true(wait_di(f, DI_VALID + FF_JOINT_ACTUAL_POSITION, false,
-	    1000));
-	read_irs(f, 200, 12, r);
+	assert_true(mbt_wait_di(f->mb, DI_VALID + FF_JOINT_ACTUAL_POSITION,
+	    false, 1000));
+	mbt_read_irs(f->mb, 200, 12, r);
 	for (i = 0; i < 12; i++)
 		assert_int_equal(r[i], 0);
-	read_irs(f, 212, 12, r);	/* joint_position still there */
-	assert_near(f32_of(&r[2]), 90.0, 1e-3);
+	mbt_read_irs(f->mb, 212, 12, r);	/* joint_position still there */
+	assert_near(mbt_f32(&r[2]), 90.0, 1e-3);
 	assert_int_equal(modbus_write_register(f->mb, HR_FEED_FIELD +
 	    switch_index("joint_actual_position"), 1), 1);
-	assert_true(wait_di(f, DI_VALID + FF_JOINT_ACTUAL_POSITION, true,
-	    1000));
+	assert_true(mbt_wait_di(f->mb, DI_VALID + FF_JOINT_ACTUAL_POSITION,
+	    true, 1000));
 }
 
 static void
 test_feed_period(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	struct mock_view v;
 	uint32_t a, b;
 	uint64_t end;
 
-	assert_int_equal(read_hr(f, HR_FEED_PERIOD), 20);
+	assert_int_equal(mbt_read_hr(f->mb, HR_FEED_PERIOD), 20);
 	assert_int_equal(modbus_write_register(f->mb, HR_FEED_PERIOD, 50), 1);
 	end = tu_now_ms() + 1000;
 	do {
-		view(f, &v);
+		mbt_view(f->tb, &v);
 		if (v.feed_period_ms == 50)
 			break;
 		tu_sleep_ms(5);
 	} while (tu_now_ms() < end);
 	assert_int_equal(v.feed_period_ms, 50);
-	assert_true(wait_hr(f, HR_FEED_PERIOD, 50, 1000));
+	assert_true(mbt_wait_hr(f->mb, HR_FEED_PERIOD, 50, 1000));
 	/* About 10 frames in 500 ms now. */
-	a = read_ir_u32(f, 12);
+	a = mbt_read_ir_u32(f->mb, 12);
 	tu_sleep_ms(500);
-	b = read_ir_u32(f, 12);
+	b = mbt_read_ir_u32(f->mb, 12);
 	if (!(b - a >= 6 && b - a <= 14))
 		fail_msg("%u frames in 500 ms at 50 ms", b - a);
 
@@ -659,8 +392,8 @@ test_feed_period(void **state)
 	assert_int_equal(modbus_write_register(f->mb, HR_FEED_PERIOD, 5), -1);
 	assert_int_equal(errno, EMBXILVAL);
 	tu_sleep_ms(100);
-	assert_int_equal(read_hr(f, HR_FEED_PERIOD), 50);
-	view(f, &v);
+	assert_int_equal(mbt_read_hr(f->mb, HR_FEED_PERIOD), 50);
+	mbt_view(f->tb, &v);
 	assert_int_equal(v.feed_period_ms, 50);
 }
 
@@ -669,14 +402,14 @@ test_feed_period(void **state)
 static void
 test_outputs(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	struct last_q *q = calloc(1, sizeof(*q));
 	uint16_t r[2];
 	cJSON *req;
 
 	assert_non_null(q);
 	/* Cabinet DO6 = coil 5: set_digital_output type 0 index 6 value 1. */
-	assert_false(read_coil(f, CO_DOUT + 5));
+	assert_false(mbt_read_coil(f->mb, CO_DOUT + 5));
 	assert_int_equal(modbus_write_bit(f->mb, CO_DOUT + 5, 1), 1);
 	assert_true(wait_dout(f, 0, 6, 1, 1000));
 	tb_call(f->tb, cb_last, q);
@@ -688,14 +421,14 @@ test_outputs(void **state)
 	assert_near(jnum(req, "value"), 1, 0);
 	cJSON_Delete(req);
 	/* The coil shows what the feed reports. */
-	assert_true(wait_coil(f, CO_DOUT + 5, true, 1000));
+	assert_true(mbt_wait_coil(f->mb, CO_DOUT + 5, true, 1000));
 	tu_sleep_ms(100);
-	assert_true(read_coil(f, CO_DOUT + 5));
-	assert_false(read_coil(f, CO_DOUT + 4));
-	assert_false(read_coil(f, CO_DOUT + 6));
+	assert_true(mbt_read_coil(f->mb, CO_DOUT + 5));
+	assert_false(mbt_read_coil(f->mb, CO_DOUT + 4));
+	assert_false(mbt_read_coil(f->mb, CO_DOUT + 6));
 	assert_int_equal(modbus_write_bit(f->mb, CO_DOUT + 5, 0), 1);
 	assert_true(wait_dout(f, 0, 6, 0, 1000));
-	assert_true(wait_coil(f, CO_DOUT + 5, false, 1000));
+	assert_true(mbt_wait_coil(f->mb, CO_DOUT + 5, false, 1000));
 
 	/* Several outputs in one FC 15: one command each that changes. */
 	{
@@ -707,7 +440,7 @@ test_outputs(void **state)
 		    8);
 		for (k = 0; k < 8; k++)
 			assert_true(wait_dout(f, 0, 9 + k, pat[k], 1000));
-		assert_true(wait_coil(f, CO_DOUT + 14, true, 1000));
+		assert_true(mbt_wait_coil(f->mb, CO_DOUT + 14, true, 1000));
 		tu_sleep_ms(60);
 		assert_int_equal(modbus_read_bits(f->mb, CO_DOUT + 8, 8, got),
 		    8);
@@ -724,10 +457,10 @@ test_outputs(void **state)
 	assert_near(jnum(req, "type"), 1, 0);
 	assert_near(jnum(req, "index"), 1, 0);
 	cJSON_Delete(req);
-	assert_true(wait_coil(f, CO_TIO_DOUT, true, 1000));
+	assert_true(mbt_wait_coil(f->mb, CO_TIO_DOUT, true, 1000));
 
 	/* AO1 as f32 at holding 1000: set_analog_output type 0 index 1. */
-	put_f32(r, 2.5f);
+	mbt_put_f32(r, 2.5f);
 	assert_int_equal(modbus_write_registers(f->mb, 1000, 2, r), 2);
 	assert_true(wait_aout(f, 0, 1, 2.5, 1000));
 	tb_call(f->tb, cb_last, q);
@@ -740,16 +473,16 @@ test_outputs(void **state)
 	cJSON_Delete(req);
 	tu_sleep_ms(100);
 	assert_int_equal(modbus_read_registers(f->mb, 1000, 2, r), 2);
-	assert_near(f32_of(r), 2.5, 1e-6);
-	read_irs(f, 2256, 2, r);	/* robot.aout */
-	assert_near(f32_of(r), 2.5, 1e-6);
+	assert_near(mbt_f32(r), 2.5, 1e-6);
+	mbt_read_irs(f->mb, 2256, 2, r);	/* robot.aout */
+	assert_near(mbt_f32(r), 2.5, 1e-6);
 	/* Half of a 32-bit value: exception 02. */
 	errno = 0;
 	assert_int_equal(modbus_write_register(f->mb, 1000, 0), -1);
 	assert_int_equal(errno, EMBXILADD);
 
 	/* The milli mirror at holding 1300: int32 thousandths. */
-	put_i32(r, -3250);
+	mbt_put_i32(r, -3250);
 	assert_int_equal(modbus_write_registers(f->mb, 1300, 2, r), 2);
 	assert_true(wait_aout(f, 0, 1, -3.25, 1000));
 	tb_call(f->tb, cb_last, q);
@@ -761,9 +494,9 @@ test_outputs(void **state)
 	cJSON_Delete(req);
 	tu_sleep_ms(100);
 	assert_int_equal(modbus_read_registers(f->mb, 1300, 2, r), 2);
-	assert_int_equal(i32_of(r), -3250);
+	assert_int_equal(mbt_i32(r), -3250);
 	assert_int_equal(modbus_read_registers(f->mb, 1000, 2, r), 2);
-	assert_near(f32_of(r), -3.25, 1e-6);
+	assert_near(mbt_f32(r), -3.25, 1e-6);
 	free(q);
 }
 
@@ -772,8 +505,8 @@ test_outputs(void **state)
 static void
 test_consistent_reads(void **state)
 {
-	struct fx *f = *state;
-	const struct cmd_def *jog = cmd_by_name("jog");
+	struct mbt_fx *f = *state;
+	const struct cmd_def *jog = mbt_cmd("jog");
 	uint16_t p[20] = {0}, r[125];
 	double first = 0, last = 0;
 	unsigned reads = 0, changes = 0;
@@ -781,22 +514,22 @@ test_consistent_reads(void **state)
 	uint64_t end;
 	int i;
 
-	power_on_enable(f);
+	mbt_power_on_enable(f->mb);
 	/* Continuous jog of joint 1 at 40 deg/s: 40 mdeg a millisecond. */
-	p[param_off(jog, "jog_mode")] = 1;
-	p[param_off(jog, "coord_map")] = 1;
-	p[param_off(jog, "jnum")] = 0;
-	put_f32(&p[param_off(jog, "jogvel")], 40.0f);
-	submit(f, "jog", p, 7);
-	assert_int_equal(wait_cmd_end(f, 2000), MBX_DONE);
+	p[mbt_param_off(jog, "jog_mode")] = 1;
+	p[mbt_param_off(jog, "coord_map")] = 1;
+	p[mbt_param_off(jog, "jnum")] = 0;
+	mbt_put_f32(&p[mbt_param_off(jog, "jogvel")], 40.0f);
+	mbt_submit_code(f->mb, &f->seq, jog->code, p, 7);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_DONE);
 
 	end = tu_now_ms() + 3000;
 	while (tu_now_ms() < end) {
-		read_irs(f, 200, 125, r);
+		mbt_read_irs(f->mb, 200, 125, r);
 		for (i = 0; i < 12; i++) {
 			/* joint_actual (200/300) and joint_cmd (212/312). */
-			double v = f32_of(&r[2 * i]);
-			int32_t m = i32_of(&r[100 + 2 * i]);
+			double v = mbt_f32(&r[2 * i]);
+			int32_t m = mbt_i32(&r[100 + 2 * i]);
 			long want = lround(v * 1000.0);
 
 			if (labs((long)m - want) > 1)
@@ -805,11 +538,11 @@ test_consistent_reads(void **state)
 				    i, v, m);
 		}
 		if (reads == 0)
-			first = f32_of(&r[0]);
-		last = f32_of(&r[0]);
-		if (i32_of(&r[100]) != prev_mirror)
+			first = mbt_f32(&r[0]);
+		last = mbt_f32(&r[0]);
+		if (mbt_i32(&r[100]) != prev_mirror)
 			changes++;
-		prev_mirror = i32_of(&r[100]);
+		prev_mirror = mbt_i32(&r[100]);
 		reads++;
 	}
 	/* It really moved while we read, frame after frame. */
@@ -820,17 +553,17 @@ test_consistent_reads(void **state)
 
 	/* Stop the jog. */
 	memset(p, 0, sizeof(p));
-	p[param_off(jog, "jog_mode")] = 0;
-	p[param_off(jog, "coord_map")] = 1;
-	p[param_off(jog, "jnum")] = 0;
-	submit(f, "jog", p, 7);
-	assert_int_equal(wait_cmd_end(f, 2000), MBX_DONE);
+	p[mbt_param_off(jog, "jog_mode")] = 0;
+	p[mbt_param_off(jog, "coord_map")] = 1;
+	p[mbt_param_off(jog, "jnum")] = 0;
+	mbt_submit_code(f->mb, &f->seq, jog->code, p, 7);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_DONE);
 	{
 		struct mock_view v;
 		uint64_t e2 = tu_now_ms() + 1000;
 
 		do {
-			view(f, &v);
+			mbt_view(f->tb, &v);
 			if (!v.moving)
 				break;
 			tu_sleep_ms(5);
@@ -843,7 +576,7 @@ test_consistent_reads(void **state)
 static void
 test_every_field_switch(void **state)
 {
-	struct fx *f = *state;
+	struct mbt_fx *f = *state;
 	uint8_t base[55], now[55];
 	unsigned tested = 0;
 	size_t i;
@@ -854,15 +587,15 @@ test_every_field_switch(void **state)
 		int field = feed_opt_keys[i].field;
 		int addr = HR_FEED_FIELD + (int)i;
 
-		assert_int_equal(read_hr(f, addr), 1);
+		assert_int_equal(mbt_read_hr(f->mb, addr), 1);
 		if (field < 0 || !base[field])
 			continue;	/* extio parts, fields not sent */
 		assert_int_equal(modbus_write_register(f->mb, addr, 0), 1);
 		if (!wait_opt(f, feed_opt_keys[i].key, false, 1000))
 			fail_msg("%s: the mock did not switch it off",
 			    feed_opt_keys[i].key);
-		assert_true(wait_hr(f, addr, 0, 1000));
-		if (!wait_di(f, DI_VALID + field, false, 1000))
+		assert_true(mbt_wait_hr(f->mb, addr, 0, 1000));
+		if (!mbt_wait_di(f->mb, DI_VALID + field, false, 1000))
 			fail_msg("%s off: validity bit %d still 1",
 			    feed_opt_keys[i].key, field);
 		tu_sleep_ms(45);
@@ -875,8 +608,8 @@ test_every_field_switch(void **state)
 		assert_false(valid_word_bit(f, field));
 		assert_int_equal(modbus_write_register(f->mb, addr, 1), 1);
 		assert_true(wait_opt(f, feed_opt_keys[i].key, true, 1000));
-		assert_true(wait_hr(f, addr, 1, 1000));
-		if (!wait_di(f, DI_VALID + field, true, 1000))
+		assert_true(mbt_wait_hr(f->mb, addr, 1, 1000));
+		if (!mbt_wait_di(f->mb, DI_VALID + field, true, 1000))
 			fail_msg("%s on: validity bit %d still 0",
 			    feed_opt_keys[i].key, field);
 		tested++;
@@ -973,20 +706,17 @@ test_word_orders(void **state)
 	assert_non_null(q);
 	for (k = 0; k < sizeof(wos) / sizeof(wos[0]); k++) {
 		enum word_order wo = wos[k];
-		struct fx f = {0};
+		struct mbt_fx f = {0};
 		uint16_t r[24], p[4] = {0};
 		struct mock_view v;
 		cJSON *req;
 		int i;
 
-		f.tb = tb_start(edit_wo, &wo);
-		assert_true(tb_wait_ready(f.tb, 5000));
-		f.mb = tb_client(f.tb);
-		assert_non_null(f.mb);
-		assert_int_equal(read_ir(&f, 64), (uint16_t)wo);
-		view(&f, &v);
-		read_irs(&f, 200, 12, r);
-		read_irs(&f, 300, 12, &r[12]);
+		f.mb = mbt_start(&f.tb, edit_wo, &wo);
+		assert_int_equal(mbt_read_ir(f.mb, 64), (uint16_t)wo);
+		mbt_view(f.tb, &v);
+		mbt_read_irs(f.mb, 200, 12, r);
+		mbt_read_irs(f.mb, 300, 12, &r[12]);
 		for (i = 0; i < 6; i++) {
 			assert_near(wo_f32(wo, &r[2 * i]), v.joint[i], 1e-3);
 			assert_int_equal((int32_t)wo_decode(wo, &r[12 + 2 * i]),
@@ -999,7 +729,7 @@ test_word_orders(void **state)
 		assert_int_equal(modbus_write_registers(f.mb, HR_CMD_PARAMS, 2,
 		    p), 2);
 		assert_int_equal(modbus_write_register(f.mb, HR_CMD_SEQ, 1), 1);
-		assert_int_equal(wait_cmd_end(&f, 2000), MBX_DONE);
+		assert_int_equal(mbt_wait_cmd_end(f.mb, 2000), MBX_DONE);
 		tb_call(f.tb, cb_last, q);
 		req = cJSON_Parse(q->req);
 		assert_non_null(req);
@@ -1011,27 +741,25 @@ test_word_orders(void **state)
 		assert_int_equal(modbus_write_register(f.mb, HR_CMD_CODE,
 		    cmd_by_name("get_rapid_rate")->code), 1);
 		assert_int_equal(modbus_write_register(f.mb, HR_CMD_SEQ, 2), 1);
-		assert_int_equal(wait_cmd_end(&f, 2000), MBX_DONE);
-		read_irs(&f, IR_CMD_RESULT, 2, r);
+		assert_int_equal(mbt_wait_cmd_end(f.mb, 2000), MBX_DONE);
+		mbt_read_irs(f.mb, IR_CMD_RESULT, 2, r);
 		assert_near(wo_f32(wo, r), 0.625, 1e-7);
 		assert_int_equal(modbus_write_register(f.mb, HR_CMD_NUM_FORMAT,
 		    1), 1);
 		assert_int_equal(modbus_write_register(f.mb, HR_CMD_SEQ, 3), 1);
-		assert_int_equal(wait_cmd_end(&f, 2000), MBX_DONE);
-		read_irs(&f, IR_CMD_RESULT, 2, r);
+		assert_int_equal(mbt_wait_cmd_end(f.mb, 2000), MBX_DONE);
+		mbt_read_irs(f.mb, IR_CMD_RESULT, 2, r);
 		assert_int_equal((int32_t)wo_decode(wo, r), 625);
 		/* The feed's rapidrate (input 120 f32, 124 milli). */
 		tu_sleep_ms(60);
-		read_irs(&f, 120, 6, r);
+		mbt_read_irs(f.mb, 120, 6, r);
 		assert_near(wo_f32(wo, r), 0.625, 1e-6);
 		assert_int_equal((int32_t)wo_decode(wo, &r[4]), 625);
 		/* An analog output in milli: AO2 = -1.5. */
 		wo_encode(wo, (uint32_t)(int32_t)-1500, p);
 		assert_int_equal(modbus_write_registers(f.mb, 1302, 2, p), 2);
 		assert_true(wait_aout(&f, 0, 2, -1.5, 1000));
-		modbus_close(f.mb);
-		modbus_free(f.mb);
-		tb_stop(f.tb);
+		mbt_stop(f.tb, f.mb);
 	}
 	free(q);
 }
@@ -1040,19 +768,20 @@ int
 main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test_setup_teardown(test_status_follows_mock, setup,
-		    teardown),
-		cmocka_unit_test_setup_teardown(test_stale_and_back, setup,
-		    teardown),
-		cmocka_unit_test_setup_teardown(test_field_switches, setup,
-		    teardown),
-		cmocka_unit_test_setup_teardown(test_every_field_switch, setup,
-		    teardown),
-		cmocka_unit_test_setup_teardown(test_feed_period, setup,
-		    teardown),
-		cmocka_unit_test_setup_teardown(test_outputs, setup, teardown),
-		cmocka_unit_test_setup_teardown(test_consistent_reads, setup,
-		    teardown),
+		cmocka_unit_test_setup_teardown(test_status_follows_mock,
+		    mbt_setup, mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_stale_and_back, mbt_setup,
+		    mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_field_switches, mbt_setup,
+		    mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_every_field_switch,
+		    mbt_setup, mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_feed_period, mbt_setup,
+		    mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_outputs, mbt_setup,
+		    mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_consistent_reads,
+		    mbt_setup, mbt_teardown),
 		cmocka_unit_test(test_word_orders),
 	};
 

@@ -14,17 +14,10 @@
 
 #include <cmocka.h>
 
-#include <sys/stat.h>
-#include <sys/wait.h>
-
 #include <errno.h>
-#include <fcntl.h>
-#include <ftw.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <cjson/cJSON.h>
@@ -32,6 +25,7 @@
 #include "config.h"
 #include "log.h"
 #include "regmap.h"
+#include "util.h"
 
 #define SHIPPED "etc/jakabridge.json"
 #define NAME "plant.json"	/* the file name config_parse() reports */
@@ -335,55 +329,15 @@ static const struct bad_case bad_cases[] = {
 };
 #define N_BAD (sizeof(bad_cases) / sizeof(bad_cases[0]))
 
-static char tmpdir[64];
 
 /* The built daemon: $BUILD/jakabridged, BUILD defaulting to build. */
 static const char *
 daemon_path(void)
 {
 	static char path[512];
-	const char *b = getenv("BUILD");
 
-	snprintf(path, sizeof(path), "%s/jakabridged",
-	    b != NULL && *b != '\0' ? b : "build");
+	snprintf(path, sizeof(path), "%s/jakabridged", pt_build_dir());
 	return path;
-}
-
-static char *
-read_file(const char *path)
-{
-	FILE *f = fopen(path, "rb");
-	char *buf = NULL;
-	size_t len = 0, n;
-	char chunk[4096];
-
-	if (f == NULL)
-		return NULL;
-	while ((n = fread(chunk, 1, sizeof(chunk), f)) > 0) {
-		char *p = realloc(buf, len + n + 1);
-
-		if (p == NULL)
-			abort();
-		buf = p;
-		memcpy(buf + len, chunk, n);
-		len += n;
-	}
-	fclose(f);
-	if (buf == NULL)
-		buf = calloc(1, 1);
-	else
-		buf[len] = '\0';
-	return buf;
-}
-
-static void
-write_file(const char *path, const char *text)
-{
-	FILE *f = fopen(path, "wb");
-
-	assert_non_null(f);
-	assert_int_equal(fwrite(text, 1, strlen(text), f), strlen(text));
-	assert_int_equal(fclose(f), 0);
 }
 
 /* A child's exit and output. status is the exit code, or -1 if killed. */
@@ -409,11 +363,8 @@ static void
 run_daemon(struct run *r, unsigned timeout_ms, ...)
 {
 	char *argv[16], out_path[128], err_path[128];
-	struct timespec ts = {0, 5 * 1000000L};
-	unsigned waited = 0;
 	va_list ap;
-	int argc = 0, st;
-	pid_t pid, w;
+	int argc = 0;
 
 	argv[argc++] = (char *)(uintptr_t)daemon_path();
 	va_start(ap, timeout_ms);
@@ -421,41 +372,11 @@ run_daemon(struct run *r, unsigned timeout_ms, ...)
 		argc++;
 	va_end(ap);
 	argv[argc] = NULL;
-	snprintf(out_path, sizeof(out_path), "%s/stdout", tmpdir);
-	snprintf(err_path, sizeof(err_path), "%s/stderr", tmpdir);
-	fflush(NULL);
-	pid = fork();
-	assert_true(pid != -1);
-	if (pid == 0) {
-		int in = open("/dev/null", O_RDONLY);
-		int out = open(out_path, O_WRONLY | O_CREAT | O_TRUNC, 0600);
-		int err = open(err_path, O_WRONLY | O_CREAT | O_TRUNC, 0600);
-
-		if (in == -1 || out == -1 || err == -1)
-			_exit(127);
-		dup2(in, 0);
-		dup2(out, 1);
-		dup2(err, 2);
-		execv(argv[0], argv);
-		_exit(127);
-	}
-	for (;;) {
-		w = waitpid(pid, &st, WNOHANG);
-		if (w == pid)
-			break;
-		assert_int_equal(w, 0);
-		if (waited >= timeout_ms) {
-			kill(pid, SIGKILL);
-			waitpid(pid, &st, 0);
-			fail_msg("%s did not exit within %u ms", argv[0],
-			    timeout_ms);
-		}
-		nanosleep(&ts, NULL);
-		waited += 5;
-	}
-	r->status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-	r->out = read_file(out_path);
-	r->err = read_file(err_path);
+	snprintf(out_path, sizeof(out_path), "%s/stdout", pt_tmpdir());
+	snprintf(err_path, sizeof(err_path), "%s/stderr", pt_tmpdir());
+	r->status = pt_run(argv, out_path, err_path, NULL, timeout_ms);
+	r->out = pt_read_file(out_path);
+	r->err = pt_read_file(err_path);
 	assert_non_null(r->out);
 	assert_non_null(r->err);
 	if (r->status == 127 && strstr(r->err, "jakabridged") == NULL)
@@ -463,39 +384,17 @@ run_daemon(struct run *r, unsigned timeout_ms, ...)
 }
 
 static int
-rm_cb(const char *path, const struct stat *sb, int flag, struct FTW *ftw)
-{
-	(void)sb;
-	(void)flag;
-	(void)ftw;
-	remove(path);
-	return 0;
-}
-
-static int
 group_setup(void **state)
 {
 	(void)state;
 	log_init("test_config", LOG_LVL_WARN);
-	snprintf(tmpdir, sizeof(tmpdir), "/tmp/jb-test-config-XXXXXX");
-	if (mkdtemp(tmpdir) == NULL) {
-		perror("mkdtemp");
+	if (pt_tmpdir_make("config") == -1)
 		return -1;
-	}
 	if (access(daemon_path(), X_OK) != 0) {
 		fprintf(stderr, "%s: %s (build it first)\n", daemon_path(),
 		    strerror(errno));
 		return -1;
 	}
-	return 0;
-}
-
-static int
-group_teardown(void **state)
-{
-	(void)state;
-	if (tmpdir[0] != '\0')
-		nftw(tmpdir, rm_cb, 8, FTW_DEPTH | FTW_PHYS);
 	return 0;
 }
 
@@ -535,8 +434,8 @@ test_bad_binary(void **state)
 	struct run r;
 	size_t n;
 
-	snprintf(path, sizeof(path), "%s/%s.json", tmpdir, c->name);
-	write_file(path, c->text);
+	snprintf(path, sizeof(path), "%s/%s.json", pt_tmpdir(), c->name);
+	pt_write_file(path, c->text);
 	run_daemon(&r, 10000, "-c", path, "--check-config", (char *)NULL);
 	if (r.status != CONFIG_EX_CONFIG)
 		fail_msg("%s: exit status %d, expected 78; stderr: %s", c->name,
@@ -569,9 +468,9 @@ test_bad_config_daemon_mode(void **state)
 			if (strcmp(bad_cases[j].name, names[i]) == 0)
 				break;
 		assert_true(j < N_BAD);
-		snprintf(path, sizeof(path), "%s/daemon-%s.json", tmpdir,
+		snprintf(path, sizeof(path), "%s/daemon-%s.json", pt_tmpdir(),
 		    names[i]);
-		write_file(path, bad_cases[j].text);
+		pt_write_file(path, bad_cases[j].text);
 		run_daemon(&r, 10000, "-c", path, (char *)NULL);
 		if (r.status != CONFIG_EX_CONFIG)
 			fail_msg("%s: exit %d, expected 78", names[i],
@@ -589,7 +488,8 @@ test_missing_file(void **state)
 	struct run r;
 
 	(void)state;
-	snprintf(path, sizeof(path), "%s/no-such-dir/jakabridge.json", tmpdir);
+	snprintf(path, sizeof(path), "%s/no-such-dir/jakabridge.json",
+	    pt_tmpdir());
 	assert_int_equal(config_load(path, &cfg, err, sizeof(err)), -1);
 	snprintf(want, sizeof(want), "%s: cannot open: No such file or "
 	    "directory", path);
@@ -608,7 +508,8 @@ test_missing_file(void **state)
 	run_free(&r);
 
 	/* A directory is not a configuration either. */
-	run_daemon(&r, 10000, "-c", tmpdir, "--check-config", (char *)NULL);
+	run_daemon(&r, 10000, "-c", pt_tmpdir(), "--check-config",
+	    (char *)NULL);
 	assert_int_equal(r.status, CONFIG_EX_CONFIG);
 	run_free(&r);
 }
@@ -641,7 +542,7 @@ test_shipped_is_defaults(void **state)
 	snprintf(def.path, sizeof(def.path), "%s", shipped.path);
 	assert_memory_equal(&shipped, &def, sizeof(def));
 	a = print_config(&shipped);
-	text = read_file(SHIPPED);
+	text = pt_read_file(SHIPPED);
 	assert_non_null(text);
 	assert_string_equal(a, text);	/* config_print writes that file */
 	b = print_config(&def);
@@ -655,7 +556,7 @@ test_shipped_is_defaults(void **state)
 static void
 test_check_config_shipped(void **state)
 {
-	char *text = read_file(SHIPPED);
+	char *text = pt_read_file(SHIPPED);
 	struct run r;
 
 	(void)state;
@@ -675,12 +576,12 @@ test_check_config_shipped(void **state)
 static void
 test_check_config_empty_object(void **state)
 {
-	char path[160], *text = read_file(SHIPPED);
+	char path[160], *text = pt_read_file(SHIPPED);
 	struct run r;
 
 	(void)state;
-	snprintf(path, sizeof(path), "%s/empty.json", tmpdir);
-	write_file(path, "{}\n");
+	snprintf(path, sizeof(path), "%s/empty.json", pt_tmpdir());
+	pt_write_file(path, "{}\n");
 	run_daemon(&r, 10000, "-c", path, "--check-config", (char *)NULL);
 	assert_int_equal(r.status, 0);
 	assert_string_equal(r.out, text);
@@ -700,8 +601,8 @@ test_check_config_every_key(void **state)
 	struct run r;
 
 	(void)state;
-	snprintf(path, sizeof(path), "%s/empty.json", tmpdir);
-	write_file(path, "{}");
+	snprintf(path, sizeof(path), "%s/empty.json", pt_tmpdir());
+	pt_write_file(path, "{}");
 	run_daemon(&r, 10000, "-c", path, "--check-config", (char *)NULL);
 	assert_int_equal(r.status, 0);
 	root = cJSON_Parse(r.out);
@@ -812,8 +713,8 @@ test_round_trip(void **state)
 	assert_string_equal(pa, pb);
 	assert_string_equal(pa, full_config);	/* same layout as the file */
 
-	snprintf(path, sizeof(path), "%s/full.json", tmpdir);
-	write_file(path, full_config);
+	snprintf(path, sizeof(path), "%s/full.json", pt_tmpdir());
+	pt_write_file(path, full_config);
 	run_daemon(&r, 10000, "-c", path, "--check-config", (char *)NULL);
 	assert_int_equal(r.status, 0);
 	assert_string_equal(r.out, pa);
@@ -947,7 +848,7 @@ main(void)
 	for (i = 0; i < n_fixed; i++)
 		tests[2 * N_BAD + i] = fixed[i];
 	rc = _cmocka_run_group_tests("test_config", tests, n, group_setup,
-	    group_teardown);
+	    pt_tmpdir_teardown);
 	free(tests);
 	free(names);
 	return rc;

@@ -21,20 +21,18 @@
 #include <netinet/in.h>
 
 #include <errno.h>
-#include <fcntl.h>
-#include <ftw.h>
 #include <math.h>
 #include <signal.h>
 #include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <modbus.h>
 
 #include "regmap.h"
+#include "util.h"
 
 #define READY_MS 10000		/* bound for links up and feed fresh */
 #define WAIT_MS 5000		/* bound for one expected change */
@@ -57,32 +55,6 @@ struct fixture {
 
 static const struct opts default_opts = {0, 1000};
 static const struct opts slow_robot_opts = {5000, 20000};
-
-static const char *
-build_dir(void)
-{
-	const char *b = getenv("BUILD");
-
-	return b != NULL && *b != '\0' ? b : "build";
-}
-
-static uint64_t
-mono_ms(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (uint64_t)ts.tv_sec * 1000u + (uint64_t)ts.tv_nsec / 1000000u;
-}
-
-static void
-sleep_ms(unsigned ms)
-{
-	struct timespec ts = {(time_t)(ms / 1000), (long)(ms % 1000) * 1000000L};
-
-	while (nanosleep(&ts, &ts) == -1 && errno == EINTR)
-		;
-}
 
 /*
  * n free loopback ports: bind port 0 for each (all open at once, so they
@@ -114,36 +86,20 @@ free_ports(uint16_t *ports, size_t n)
 		close(fds[i]);
 }
 
+/* A log's text; "" while there is no file yet. */
 static char *
-read_file(const char *path)
+read_log(const char *path)
 {
-	FILE *f = fopen(path, "rb");
-	char *buf = NULL, chunk[4096];
-	size_t len = 0, n;
+	char *text = pt_read_file(path);
 
-	if (f == NULL)
-		return calloc(1, 1);
-	while ((n = fread(chunk, 1, sizeof(chunk), f)) > 0) {
-		char *p = realloc(buf, len + n + 1);
-
-		if (p == NULL)
-			abort();
-		buf = p;
-		memcpy(buf + len, chunk, n);
-		len += n;
-	}
-	fclose(f);
-	if (buf == NULL)
-		return calloc(1, 1);
-	buf[len] = '\0';
-	return buf;
+	return text != NULL ? text : calloc(1, 1);
 }
 
 /* Prints the daemon's log, so that a failure shows what it said. */
 static void
 dump_log(const struct fixture *f)
 {
-	char *log = read_file(f->daemon_log);
+	char *log = read_log(f->daemon_log);
 	size_t n = strlen(log);
 	const char *p = n > 6000 ? log + n - 6000 : log;
 
@@ -162,29 +118,11 @@ dump_log(const struct fixture *f)
 static pid_t
 spawn(char *const argv[], const char *log)
 {
-	pid_t pid;
+	/* Not the test runner's service manager or journal. */
+	static const char *const env[] = {"NOTIFY_SOCKET", "WATCHDOG_USEC",
+	    "WATCHDOG_PID", "JOURNAL_STREAM", NULL};
 
-	fflush(NULL);
-	pid = fork();
-	assert_true(pid != -1);
-	if (pid == 0) {
-		int in = open("/dev/null", O_RDONLY);
-		int out = open(log, O_WRONLY | O_CREAT | O_APPEND, 0600);
-
-		if (in == -1 || out == -1)
-			_exit(127);
-		dup2(in, 0);
-		dup2(out, 1);
-		dup2(out, 2);
-		/* Not the test runner's service manager or journal. */
-		unsetenv("NOTIFY_SOCKET");
-		unsetenv("WATCHDOG_USEC");
-		unsetenv("WATCHDOG_PID");
-		unsetenv("JOURNAL_STREAM");
-		execv(argv[0], argv);
-		_exit(127);
-	}
-	return pid;
+	return pt_spawn(argv, log, NULL, true, env);
 }
 
 /* Whether pid still runs; reaps it (status in *st) if it ended. */
@@ -220,10 +158,10 @@ start_mock(struct fixture *f)
 	char mock[512], cp[8], fp[8], delay[16];
 	char *argv[12];
 	int argc = 0;
-	uint64_t end = mono_ms() + WAIT_MS;
+	uint64_t end = tu_now_ms() + WAIT_MS;
 	struct stat sb;
 
-	snprintf(mock, sizeof(mock), "%s/jaka-mock", build_dir());
+	snprintf(mock, sizeof(mock), "%s/jaka-mock", pt_build_dir());
 	snprintf(cp, sizeof(cp), "%u", f->cmd_port);
 	snprintf(fp, sizeof(fp), "%u", f->feed_port);
 	snprintf(delay, sizeof(delay), "%u", f->o->reply_delay_ms);
@@ -245,14 +183,14 @@ start_mock(struct fixture *f)
 	/* The mock writes the ports file once it listens. */
 	while (stat(f->ports_path, &sb) != 0 || sb.st_size == 0) {
 		if (!alive(&f->mock, NULL)) {
-			char *log = read_file(f->mock_log);
+			char *log = read_log(f->mock_log);
 
 			fail_msg("jaka-mock exited: %s", log);
 		}
-		if (mono_ms() >= end)
+		if (tu_now_ms() >= end)
 			fail_msg("jaka-mock did not listen within %u ms",
 			    WAIT_MS);
-		sleep_ms(10);
+		tu_sleep_ms(10);
 	}
 }
 
@@ -294,21 +232,6 @@ write_config(const struct fixture *f, uint16_t modbus_port,
 	assert_int_equal(fclose(cf), 0);
 	/* Replace in one step: a reload never reads half a file. */
 	assert_int_equal(rename(tmp, f->cfg_path), 0);
-}
-
-static modbus_t *
-client(uint16_t port)
-{
-	modbus_t *ctx = modbus_new_tcp("127.0.0.1", port);
-
-	if (ctx == NULL)
-		return NULL;
-	modbus_set_response_timeout(ctx, 2, 0);
-	if (modbus_connect(ctx) == -1) {
-		modbus_free(ctx);
-		return NULL;
-	}
-	return ctx;
 }
 
 static void
@@ -365,22 +288,22 @@ require_daemon(struct fixture *f)
 static void
 wait_ready(struct fixture *f, unsigned ms)
 {
-	uint64_t end = mono_ms() + ms;
+	uint64_t end = tu_now_ms() + ms;
 
 	for (;;) {
 		require_daemon(f);
 		if (f->mb == NULL)
-			f->mb = client(f->modbus_port);
+			f->mb = mbt_connect(f->modbus_port);
 		if (f->mb != NULL && read_ir(f->mb, 7) == 2 &&
 		    read_ir(f->mb, 9) == 1)
 			return;
-		if (mono_ms() >= end)
+		if (tu_now_ms() >= end)
 			fail_log(f, "bridge not ready within %u ms (cmd link "
 			    "%d, feed fresh %d)", ms, read_ir(f->mb, 7),
 			    read_ir(f->mb, 9));
 		if (f->mb != NULL && read_ir(f->mb, 0) == -1)
 			client_free(&f->mb);	/* reconnect next time */
-		sleep_ms(20);
+		tu_sleep_ms(20);
 	}
 }
 
@@ -388,26 +311,26 @@ wait_ready(struct fixture *f, unsigned ms)
 static void
 wait_log(struct fixture *f, const char *needle, unsigned ms)
 {
-	uint64_t end = mono_ms() + ms;
+	uint64_t end = tu_now_ms() + ms;
 
 	for (;;) {
-		char *log = read_file(f->daemon_log);
+		char *log = read_log(f->daemon_log);
 		bool found = strstr(log, needle) != NULL;
 
 		free(log);
 		if (found)
 			return;
-		if (mono_ms() >= end)
+		if (tu_now_ms() >= end)
 			fail_log(f, "the log does not say \"%s\" within %u ms",
 			    needle, ms);
-		sleep_ms(20);
+		tu_sleep_ms(20);
 	}
 }
 
 static bool
 log_has(const struct fixture *f, const char *needle)
 {
-	char *log = read_file(f->daemon_log);
+	char *log = read_log(f->daemon_log);
 	bool found = strstr(log, needle) != NULL;
 
 	free(log);
@@ -417,7 +340,7 @@ log_has(const struct fixture *f, const char *needle)
 static int
 count_log(const struct fixture *f, const char *needle)
 {
-	char *log = read_file(f->daemon_log), *p = log;
+	char *log = read_log(f->daemon_log), *p = log;
 	int n = 0;
 
 	while ((p = strstr(p, needle)) != NULL) {
@@ -426,16 +349,6 @@ count_log(const struct fixture *f, const char *needle)
 	}
 	free(log);
 	return n;
-}
-
-static int
-rm_cb(const char *path, const struct stat *sb, int flag, struct FTW *ftw)
-{
-	(void)sb;
-	(void)flag;
-	(void)ftw;
-	remove(path);
-	return 0;
 }
 
 /* The fixture whose children run: teardown may not run after a failed
@@ -454,7 +367,7 @@ cleanup(struct fixture *f)
 	if (getenv("JB_TEST_KEEP") != NULL)
 		fprintf(stderr, "kept %s\n", f->dir);
 	else if (f->dir[0] != '\0')
-		nftw(f->dir, rm_cb, 8, FTW_DEPTH | FTW_PHYS);
+		pt_rm_tree(f->dir);
 	free(f);
 	if (live == f)
 		live = NULL;
@@ -493,7 +406,7 @@ setup(void **state)
 
 	start_mock(f);
 	write_config(f, f->modbus_port, 16, "notice");
-	snprintf(daemon, sizeof(daemon), "%s/jakabridged", build_dir());
+	snprintf(daemon, sizeof(daemon), "%s/jakabridged", pt_build_dir());
 	argv[0] = daemon;
 	argv[1] = (char *)(uintptr_t)"-c";
 	argv[2] = f->cfg_path;
@@ -516,16 +429,16 @@ teardown(void **state)
 static void
 action(struct fixture *f, int coil, const char *name)
 {
-	uint64_t end = mono_ms() + WAIT_MS;
+	uint64_t end = tu_now_ms() + WAIT_MS;
 
 	if (modbus_write_bit(f->mb, coil, 1) != 1)
 		fail_log(f, "write coil %d (%s): %s", coil, name,
 		    modbus_strerror(errno));
 	while (read_coil(f->mb, coil) != 0) {
-		if (mono_ms() >= end)
+		if (tu_now_ms() >= end)
 			fail_log(f, "coil %d (%s) still 1 after %u ms", coil,
 			    name, WAIT_MS);
-		sleep_ms(10);
+		tu_sleep_ms(10);
 	}
 	/* action.failed, one bit per action coil from 300 */
 	if (read_di(f->mb, DI_ACTION_FAILED + (coil - CO_ACTION)) != 0)
@@ -535,14 +448,14 @@ action(struct fixture *f, int coil, const char *name)
 static void
 wait_di(struct fixture *f, int addr, int want, const char *what)
 {
-	uint64_t end = mono_ms() + WAIT_MS;
+	uint64_t end = tu_now_ms() + WAIT_MS;
 	int v;
 
 	while ((v = read_di(f->mb, addr)) != want) {
-		if (mono_ms() >= end)
+		if (tu_now_ms() >= end)
 			fail_log(f, "discrete input %d (%s) is %d, expected %d",
 			    addr, what, v, want);
-		sleep_ms(10);
+		tu_sleep_ms(10);
 	}
 }
 
@@ -606,7 +519,7 @@ test_sighup_reload(void **state)
 	wait_log(f, "SIGHUP: reloading", WAIT_MS);
 	wait_log(f, "reload: configuration", WAIT_MS);
 	wait_log(f, restart, WAIT_MS);
-	log = read_file(f->daemon_log);
+	log = read_log(f->daemon_log);
 	p = strstr(log, restart) + strlen(restart);
 	n = strcspn(p, "\n");
 	if (n != strlen("modbus.port") || strncmp(p, "modbus.port", n) != 0)
@@ -617,7 +530,7 @@ test_sighup_reload(void **state)
 
 	/* Still serving on the old port; the new one is not bound. */
 	assert_int_equal(read_ir(f->mb, 7), 2);
-	on_new_port = client(f->spare_port);
+	on_new_port = mbt_connect(f->spare_port);
 	if (on_new_port != NULL) {
 		client_free(&on_new_port);
 		fail_log(f, "the daemon listens on the new modbus.port without "
@@ -627,12 +540,12 @@ test_sighup_reload(void **state)
 	connected = count_log(f, "connected (");
 	assert_true(connected >= 1);
 	/* modbus.max_clients 2 applies at once: a third client is refused. */
-	second = client(f->modbus_port);
+	second = mbt_connect(f->modbus_port);
 	assert_non_null(second);
 	assert_int_equal(read_ir(second, 7), 2);
 	if (count_log(f, "connected (") != connected)
 		fail_log(f, "log.level did not change on reload");
-	third = client(f->modbus_port);
+	third = mbt_connect(f->modbus_port);
 	if (third != NULL) {
 		int rc = modbus_read_input_registers(third, 0, 1, &v);
 
@@ -668,7 +581,7 @@ test_sighup_broken_config(void **state)
 	assert_false(log_has(f, "reload: configuration"));
 
 	assert_int_equal(read_ir(f->mb, 7), 2);
-	other = client(f->modbus_port);
+	other = mbt_connect(f->modbus_port);
 	assert_non_null(other);
 	assert_int_equal(read_ir(other, 9), 1);
 	client_free(&other);
@@ -701,12 +614,12 @@ test_reconnects_after_mock_restart(void **state)
 	assert_int_equal(regs[0] << 16 | regs[1], 1);	/* cmd connects */
 
 	kill_child(&f->mock);
-	end = mono_ms() + WAIT_MS;
+	end = tu_now_ms() + WAIT_MS;
 	while ((link = read_ir(f->mb, 7)) == 2 || read_ir(f->mb, 9) != 0) {
-		if (mono_ms() >= end)
+		if (tu_now_ms() >= end)
 			fail_log(f, "the bridge did not notice the robot gone "
 			    "(cmd link %d, fresh %d)", link, read_ir(f->mb, 9));
-		sleep_ms(10);
+		tu_sleep_ms(10);
 	}
 	assert_true(link == 1 || link == 3);	/* connecting or backoff */
 	wait_log(f, "link to 127.0.0.1", WAIT_MS);
@@ -714,7 +627,7 @@ test_reconnects_after_mock_restart(void **state)
 	wait_log(f, "robot feed: stale", WAIT_MS);
 	/* Let a few attempts fail against the closed port. */
 	wait_log(f, "cannot connect to 127.0.0.1", WAIT_MS);
-	sleep_ms(300);
+	tu_sleep_ms(300);
 	require_daemon(f);
 	assert_int_equal(read_ir(f->mb, 0), REGMAP_VERSION);	/* serving */
 
@@ -734,16 +647,16 @@ test_reconnects_after_mock_restart(void **state)
 static int
 wait_exit(struct fixture *f, unsigned ms, unsigned *took)
 {
-	uint64_t start = mono_ms();
+	uint64_t start = tu_now_ms();
 	int st = 0;
 
 	while (alive(&f->daemon, &st)) {
-		if (mono_ms() - start >= ms)
+		if (tu_now_ms() - start >= ms)
 			fail_log(f, "jakabridged still running %u ms after "
 			    "SIGTERM", ms);
-		sleep_ms(10);
+		tu_sleep_ms(10);
 	}
-	*took = (unsigned)(mono_ms() - start);
+	*took = (unsigned)(tu_now_ms() - start);
 	return st;
 }
 
@@ -762,7 +675,7 @@ test_sigterm_clean_stop(void **state)
 	assert_true(log_has(f, "stopped"));
 	/* The port is free again. */
 	client_free(&f->mb);
-	assert_null(f->mb = client(f->modbus_port));
+	assert_null(f->mb = mbt_connect(f->modbus_port));
 }
 
 /* With a command the robot does not answer, the stop is bounded (2 s). */
@@ -775,7 +688,7 @@ test_sigterm_bounded_with_command_in_flight(void **state)
 
 	/* The mock delays every reply 5 s: power_on stays in flight. */
 	assert_int_equal(modbus_write_bit(f->mb, 300, 1), 1);
-	sleep_ms(100);
+	tu_sleep_ms(100);
 	assert_int_equal(read_coil(f->mb, 300), 1);
 	assert_int_equal(kill(f->daemon, SIGTERM), 0);
 	st = wait_exit(f, 4500, &took);

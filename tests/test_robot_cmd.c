@@ -81,17 +81,9 @@ on_state(enum link_state s, void *arg)
 }
 
 static bool
-link_up(void *arg)
-{
-	struct fixture *fx = arg;
-
-	return robot_cmd_state(fx->rc) == LINK_UP;
-}
-
-static bool
 link_not_up(void *arg)
 {
-	return !link_up(arg);
+	return !lt_cmd_up(arg);
 }
 
 struct want {
@@ -130,24 +122,16 @@ setup(void **state)
 	struct fixture *fx = calloc(1, sizeof(*fx));
 
 	log_init("test_robot_cmd", LOG_LVL_INFO);
-	fx->base = event_base_new();
-	fx->dns = evdns_base_new(fx->base, 0);
 	fx->mo.feed_period_ms = 50;
-	fx->m = mock_new(fx->base, &fx->mo);
-	assert_non_null(fx->m);
-	fx->ro.link.host = "127.0.0.1";
-	fx->ro.link.port = mock_command_port(fx->m);
-	fx->ro.link.connect_timeout_ms = 1000;
-	fx->ro.link.backoff_min_ms = 20;
-	fx->ro.link.backoff_max_ms = 200;
-	fx->ro.link.max_frame = 65536;
+	lt_open(&fx->base, &fx->dns, &fx->m, &fx->mo);
+	lt_link_opts(&fx->ro.link, NULL, mock_command_port(fx->m));
 	fx->ro.command_timeout_ms = 2000;
 	fx->ro.queue_length = 4;
 	fx->rc = robot_cmd_new(fx->base, fx->dns, &fx->ro);
 	assert_non_null(fx->rc);
 	robot_cmd_set_state_cb(fx->rc, on_state, fx);
 	robot_cmd_start(fx->rc);
-	assert_true(tu_loop_until(fx->base, link_up, fx, 3000));
+	assert_true(tu_loop_until(fx->base, lt_cmd_up, fx->rc, 3000));
 	*state = fx;
 	return 0;
 }
@@ -158,9 +142,7 @@ teardown(void **state)
 	struct fixture *fx = *state;
 
 	robot_cmd_free(fx->rc);
-	mock_free(fx->m);
-	evdns_base_free(fx->dns, 0);
-	event_base_free(fx->base);
+	lt_close(fx->base, fx->dns, fx->m);
 	free(fx);
 	return 0;
 }
@@ -221,7 +203,7 @@ test_timeout(void **state)
 	submit(fx, "{\"cmdName\": \"get_version\"}", 0, 300);
 	wait_results(fx, 1, 2000);
 	assert_int_equal(fx->log.status[0], CMDS_TIMEOUT);
-	assert_true(tu_loop_until(fx->base, link_up, fx, 3000));
+	assert_true(tu_loop_until(fx->base, lt_cmd_up, fx->rc, 3000));
 	assert_int_equal(robot_cmd_link_stats(fx->rc)->connects, connects + 1);
 	submit(fx, "{\"cmdName\": \"get_version\"}", 0, 0);
 	wait_results(fx, 2, 2000);
@@ -237,7 +219,7 @@ test_reconnect(void **state)
 	uint16_t fport = mock_feed_port(fx->m);
 
 	mock_free(fx->m);
-	assert_true(tu_loop_until(fx->base, link_not_up, fx, 2000));
+	assert_true(tu_loop_until(fx->base, link_not_up, fx->rc, 2000));
 	/* While it is away, commands fail at once with link down. */
 	submit(fx, "{\"cmdName\": \"get_version\"}", 0, 0);
 	wait_results(fx, 1, 1000);
@@ -248,7 +230,7 @@ test_reconnect(void **state)
 	fx->mo.feed_port = fport;
 	fx->m = mock_new(fx->base, &fx->mo);
 	assert_non_null(fx->m);
-	assert_true(tu_loop_until(fx->base, link_up, fx, 3000));
+	assert_true(tu_loop_until(fx->base, lt_cmd_up, fx->rc, 3000));
 	submit(fx, "{\"cmdName\": \"get_version\"}", 0, 0);
 	wait_results(fx, 2, 2000);
 	assert_int_equal(fx->log.status[1], CMDS_OK);
@@ -312,7 +294,7 @@ test_fail_on_drop(void **state)
 	}
 	assert_int_equal(robot_cmd_queued(fx->rc), 0);
 	assert_int_equal(robot_cmd_in_flight(fx->rc), 0);
-	assert_true(tu_loop_until(fx->base, link_up, fx, 3000));
+	assert_true(tu_loop_until(fx->base, lt_cmd_up, fx->rc, 3000));
 }
 
 /* Replies without cmdName, and errorCode as an integer, still match. */
@@ -398,8 +380,8 @@ test_no_reply(void **state)
 	wait_results(fx, 1, 2000);
 	assert_int_equal(fx->log.status[0], CMDS_OK);
 	/* The mock closes everything, as a controller shutting down does. */
-	assert_true(tu_loop_until(fx->base, link_not_up, fx, 2000));
-	assert_true(tu_loop_until(fx->base, link_up, fx, 3000));
+	assert_true(tu_loop_until(fx->base, link_not_up, fx->rc, 2000));
+	assert_true(tu_loop_until(fx->base, lt_cmd_up, fx->rc, 3000));
 }
 
 /* Another client takes port 10001: we notice and take it back. */
@@ -415,7 +397,7 @@ test_replaced(void **state)
 	tu_loop_for(fx->base, 100);
 	assert_true(mock_get_stats(fx->m)->replaced >= 1);
 	assert_true(robot_cmd_link_stats(fx->rc)->drops == drops + 1);
-	assert_true(tu_loop_until(fx->base, link_up, fx, 3000));
+	assert_true(tu_loop_until(fx->base, lt_cmd_up, fx->rc, 3000));
 	submit(fx, "{\"cmdName\": \"get_version\"}", 0, 0);
 	wait_results(fx, 1, 2000);
 	assert_int_equal(fx->log.status[0], CMDS_OK);

@@ -93,18 +93,10 @@ setup(void **state)
 	struct robot_feed_opts fo;
 
 	log_init("test_robot_feed", LOG_LVL_INFO);
-	fx->base = event_base_new();
-	fx->dns = evdns_base_new(fx->base, 0);
 	mo.feed_period_ms = 20;
-	fx->m = mock_new(fx->base, &mo);
-	assert_non_null(fx->m);
+	lt_open(&fx->base, &fx->dns, &fx->m, &mo);
 	memset(&fo, 0, sizeof(fo));
-	fo.link.host = "127.0.0.1";
-	fo.link.port = mock_feed_port(fx->m);
-	fo.link.connect_timeout_ms = 1000;
-	fo.link.backoff_min_ms = 20;
-	fo.link.backoff_max_ms = 200;
-	fo.link.max_frame = 65536;
+	lt_link_opts(&fo.link, NULL, mock_feed_port(fx->m));
 	fo.stale_ms = 200;
 	fx->rf = robot_feed_new(fx->base, fx->dns, &fo, on_frame, on_state, fx);
 	assert_non_null(fx->rf);
@@ -121,9 +113,7 @@ teardown(void **state)
 
 	robot_cmd_free(fx->rc);
 	robot_feed_free(fx->rf);
-	mock_free(fx->m);
-	evdns_base_free(fx->dns, 0);
-	event_base_free(fx->base);
+	lt_close(fx->base, fx->dns, fx->m);
 	free(fx);
 	return 0;
 }
@@ -316,14 +306,6 @@ on_cmd_done(const struct cmd_result *res, void *arg)
 }
 
 static bool
-cmd_up(void *arg)
-{
-	struct fixture *fx = arg;
-
-	return robot_cmd_state(fx->rc) == LINK_UP;
-}
-
-static bool
 all_done(void *arg)
 {
 	struct fixture *fx = arg;
@@ -336,13 +318,14 @@ static void
 test_field_switch(void **state)
 {
 	struct fixture *fx = *state;
-	struct robot_cmd_opts ro = {{"command", "127.0.0.1",
-	    mock_command_port(fx->m), 1000, 20, 200, 65536, NULL}, 2000, 8};
+	struct robot_cmd_opts ro = {.command_timeout_ms = 2000,
+	    .queue_length = 8};
 	const struct feed_snapshot *s;
 
+	lt_link_opts(&ro.link, "command", mock_command_port(fx->m));
 	fx->rc = robot_cmd_new(fx->base, fx->dns, &ro);
 	robot_cmd_start(fx->rc);
-	assert_true(tu_loop_until(fx->base, cmd_up, fx, 2000));
+	assert_true(tu_loop_until(fx->base, lt_cmd_up, fx->rc, 2000));
 	robot_cmd_submit(fx->rc, cJSON_Parse("{\"cmdName\": "
 	    "\"setOptionalInfoConfig\", \"section\": \"ATTROPTIONALDATA\", "
 	    "\"key\": \"din\", \"value\": 0}"), 0, 0, on_cmd_done, fx);

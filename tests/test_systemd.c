@@ -14,19 +14,16 @@
 #include <cmocka.h>
 
 #include <sys/stat.h>
-#include <sys/wait.h>
 
 #include <errno.h>
-#include <fcntl.h>
-#include <ftw.h>
 #include <limits.h>
-#include <signal.h>
 #include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include <unistd.h>
+
+#include "util.h"
 
 #define UNIT "systemd/jakabridge.service"
 #define TEMPLATE "systemd/jakabridge@.service"
@@ -34,16 +31,7 @@
 /* `systemd-analyze security` exposure above this fails (0 best, 10). */
 #define MAX_EXPOSURE 2.5
 
-static char tmpdir[64];
 static char analyze[PATH_MAX];	/* "" when systemd-analyze is absent */
-
-static const char *
-build_dir(void)
-{
-	const char *b = getenv("BUILD");
-
-	return b != NULL && *b != '\0' ? b : "build";
-}
 
 /* Looks name up in PATH (and the usual sbin directories). */
 static bool
@@ -64,42 +52,6 @@ find_program(const char *name, char *out, size_t len)
 	return false;
 }
 
-static char *
-read_file(const char *path)
-{
-	FILE *f = fopen(path, "rb");
-	char *buf = NULL, chunk[4096];
-	size_t len = 0, n;
-
-	if (f == NULL)
-		return NULL;
-	while ((n = fread(chunk, 1, sizeof(chunk), f)) > 0) {
-		char *p = realloc(buf, len + n + 1);
-
-		if (p == NULL)
-			abort();
-		buf = p;
-		memcpy(buf + len, chunk, n);
-		len += n;
-	}
-	fclose(f);
-	if (buf == NULL)
-		buf = calloc(1, 1);
-	else
-		buf[len] = '\0';
-	return buf;
-}
-
-static void
-write_file(const char *path, const char *text)
-{
-	FILE *f = fopen(path, "wb");
-
-	assert_non_null(f);
-	assert_int_equal(fwrite(text, 1, strlen(text), f), strlen(text));
-	assert_int_equal(fclose(f), 0);
-}
-
 /*
  * Runs argv (stdin /dev/null) with stdout+stderr into one buffer; returns
  * the exit status, -1 when killed (after timeout_ms).
@@ -107,83 +59,30 @@ write_file(const char *path, const char *text)
 static int
 run(char *const argv[], char **output, unsigned timeout_ms)
 {
+	/* Plain output; no pager, no colours; a make of its own. */
+	static const char *const env[] = {"SYSTEMD_PAGER=cat",
+	    "SYSTEMD_COLORS=0", "SYSTEMD_LOG_COLOR=0",
+	    "SYSTEMD_LOG_LEVEL=notice", "MAKEFLAGS", "MFLAGS", "MAKELEVEL",
+	    NULL};
 	char out_path[128];
-	struct timespec ts = {0, 10 * 1000000L};
-	unsigned waited = 0;
 	int st;
-	pid_t pid;
 
-	snprintf(out_path, sizeof(out_path), "%s/output", tmpdir);
-	fflush(NULL);
-	pid = fork();
-	assert_true(pid != -1);
-	if (pid == 0) {
-		int in = open("/dev/null", O_RDONLY);
-		int out = open(out_path, O_WRONLY | O_CREAT | O_TRUNC, 0600);
-
-		if (in == -1 || out == -1)
-			_exit(127);
-		dup2(in, 0);
-		dup2(out, 1);
-		dup2(out, 2);
-		/* Plain output; no pager, no colours; a make of its own. */
-		setenv("SYSTEMD_PAGER", "cat", 1);
-		setenv("SYSTEMD_COLORS", "0", 1);
-		setenv("SYSTEMD_LOG_COLOR", "0", 1);
-		setenv("SYSTEMD_LOG_LEVEL", "notice", 1);
-		unsetenv("MAKEFLAGS");
-		unsetenv("MFLAGS");
-		unsetenv("MAKELEVEL");
-		execvp(argv[0], argv);
-		_exit(127);
-	}
-	while (waitpid(pid, &st, WNOHANG) == 0) {
-		if (waited >= timeout_ms) {
-			kill(pid, SIGKILL);
-			waitpid(pid, &st, 0);
-			*output = read_file(out_path);
-			fail_msg("%s did not finish within %u ms", argv[0],
-			    timeout_ms);
-		}
-		nanosleep(&ts, NULL);
-		waited += 10;
-	}
-	*output = read_file(out_path);
+	snprintf(out_path, sizeof(out_path), "%s/output", pt_tmpdir());
+	st = pt_run(argv, out_path, NULL, env, timeout_ms);
+	*output = pt_read_file(out_path);
 	assert_non_null(*output);
-	return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
-static int
-rm_cb(const char *path, const struct stat *sb, int flag, struct FTW *ftw)
-{
-	(void)sb;
-	(void)flag;
-	(void)ftw;
-	remove(path);
-	return 0;
+	return st;
 }
 
 static int
 group_setup(void **state)
 {
 	(void)state;
-	snprintf(tmpdir, sizeof(tmpdir), "/tmp/jb-test-systemd-XXXXXX");
-	if (mkdtemp(tmpdir) == NULL) {
-		perror("mkdtemp");
+	if (pt_tmpdir_make("systemd") == -1)
 		return -1;
-	}
 	if (!find_program("systemd-analyze", analyze, sizeof(analyze)))
 		fprintf(stderr, "systemd-analyze not found: the verify and "
 		    "security tests are skipped\n");
-	return 0;
-}
-
-static int
-group_teardown(void **state)
-{
-	(void)state;
-	if (tmpdir[0] != '\0')
-		nftw(tmpdir, rm_cb, 8, FTW_DEPTH | FTW_PHYS);
 	return 0;
 }
 
@@ -198,10 +97,10 @@ copy_unit(const char *src, const char *dir, char *out, size_t len)
 	char daemon[PATH_MAX], rel[PATH_MAX], *text, *at, *p;
 	FILE *f;
 
-	snprintf(rel, sizeof(rel), "%s/jakabridged", build_dir());
+	snprintf(rel, sizeof(rel), "%s/jakabridged", pt_build_dir());
 	if (realpath(rel, daemon) == NULL)
 		fail_msg("%s: %s (build it first)", rel, strerror(errno));
-	text = read_file(src);
+	text = pt_read_file(src);
 	assert_non_null(text);
 	at = strstr(text, from);
 	if (at == NULL)
@@ -230,7 +129,8 @@ verify(const char *unit_path)
 	rc = run(argv, &out, 60000);
 	/* "jakabridge@.service" is checked as an instance "jakabridge@i". */
 	snprintf(stem, sizeof(stem), "%.*s", (int)strcspn(name, "@."), name);
-	if (rc != 0 || strstr(out, stem) != NULL || strstr(out, tmpdir) != NULL)
+	if (rc != 0 || strstr(out, stem) != NULL ||
+	    strstr(out, pt_tmpdir()) != NULL)
 		fail_msg("systemd-analyze verify %s: exit %d:\n%s", unit_path,
 		    rc, out);
 	free(out);
@@ -244,7 +144,7 @@ test_verify_service(void **state)
 	(void)state;
 	if (analyze[0] == '\0')
 		skip();
-	snprintf(dir, sizeof(dir), "%s/verify-service", tmpdir);
+	snprintf(dir, sizeof(dir), "%s/verify-service", pt_tmpdir());
 	assert_int_equal(mkdir(dir, 0700), 0);
 	copy_unit(UNIT, dir, path, sizeof(path));
 	verify(path);
@@ -258,7 +158,7 @@ test_verify_template(void **state)
 	(void)state;
 	if (analyze[0] == '\0')
 		skip();
-	snprintf(dir, sizeof(dir), "%s/verify-template", tmpdir);
+	snprintf(dir, sizeof(dir), "%s/verify-template", pt_tmpdir());
 	assert_int_equal(mkdir(dir, 0700), 0);
 	copy_unit(TEMPLATE, dir, path, sizeof(path));
 	verify(path);
@@ -281,15 +181,15 @@ test_verify_catches_errors(void **state)
 	(void)state;
 	if (analyze[0] == '\0')
 		skip();
-	snprintf(dir, sizeof(dir), "%s/verify-broken", tmpdir);
+	snprintf(dir, sizeof(dir), "%s/verify-broken", pt_tmpdir());
 	assert_int_equal(mkdir(dir, 0700), 0);
 	snprintf(path, sizeof(path), "%s/jakabridge.service", dir);
-	text = read_file(UNIT);	/* ExecStart not rewritten... */
+	text = pt_read_file(UNIT);	/* ExecStart not rewritten... */
 	assert_non_null(text);
 	p = strstr(text, "ExecStart=/usr/local/bin/jakabridged");
 	assert_non_null(p);
 	memcpy(p + strlen("ExecStart="), "/nonexistent/", 13);
-	write_file(path, text);	/* ...and pointing nowhere */
+	pt_write_file(path, text);	/* ...and pointing nowhere */
 	free(text);
 	rc = run(argv, &out, 60000);
 	assert_int_not_equal(rc, 0);
@@ -338,7 +238,7 @@ test_security_rating(void **state)
 	(void)state;
 	if (analyze[0] == '\0')
 		skip();
-	snprintf(dir, sizeof(dir), "%s/security", tmpdir);
+	snprintf(dir, sizeof(dir), "%s/security", pt_tmpdir());
 	assert_int_equal(mkdir(dir, 0700), 0);
 	for (i = 0; i < 2; i++) {
 		double level;
@@ -423,7 +323,7 @@ check_unit(const char *path, const char *config)
 		{"DevicePolicy", "closed"},
 		{"LimitNOFILE", NULL},
 	};
-	char *text = read_file(path), v[256], exec[256];
+	char *text = pt_read_file(path), v[256], exec[256];
 	size_t i;
 
 	assert_non_null(text);
@@ -477,7 +377,7 @@ read_at(const char *dir, const char *rel)
 	char path[512];
 
 	snprintf(path, sizeof(path), "%s%s", dir, rel);
-	return read_file(path);
+	return pt_read_file(path);
 }
 
 /* make install/uninstall into a staging directory. */
@@ -514,9 +414,9 @@ test_make_install(void **state)
 	(void)state;
 	if (!find_program("make", make, sizeof(make)))
 		skip();
-	snprintf(dest, sizeof(dest), "%s/stage", tmpdir);
+	snprintf(dest, sizeof(dest), "%s/stage", pt_tmpdir());
 	snprintf(destdir, sizeof(destdir), "DESTDIR=%s", dest);
-	snprintf(build, sizeof(build), "BUILD=%s", build_dir());
+	snprintf(build, sizeof(build), "BUILD=%s", pt_build_dir());
 	rc = run(inst, &out, 120000);
 	if (rc != 0)
 		fail_msg("make install: exit %d:\n%s", rc, out);
@@ -529,7 +429,7 @@ test_make_install(void **state)
 	/* A dynamic user reads the config: it must be world-readable. */
 	assert_true(exists(dest, "/etc/jakabridge/jakabridge.json", &mode));
 	assert_int_equal(mode, 0644);
-	shipped = read_file(SHIPPED);
+	shipped = pt_read_file(SHIPPED);
 	text = read_at(dest, "/etc/jakabridge/jakabridge.json");
 	assert_string_equal(text, shipped);
 	free(text);
@@ -550,7 +450,8 @@ test_make_install(void **state)
 
 		snprintf(cfg, sizeof(cfg), "%s/etc/jakabridge/jakabridge.json",
 		    dest);
-		write_file(cfg, "{\"robot\": {\"host\": \"192.168.10.20\"}}\n");
+		pt_write_file(cfg,
+		    "{\"robot\": {\"host\": \"192.168.10.20\"}}\n");
 	}
 	rc = run(inst, &out, 120000);
 	if (rc != 0)
@@ -591,5 +492,5 @@ main(void)
 		cmocka_unit_test(test_make_install),
 	};
 
-	return cmocka_run_group_tests(tests, group_setup, group_teardown);
+	return cmocka_run_group_tests(tests, group_setup, pt_tmpdir_teardown);
 }

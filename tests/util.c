@@ -1,5 +1,7 @@
 /* util.c: loopback clients, fixtures and a threaded event loop for tests. */
 #include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -7,24 +9,31 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <ftw.h>
 #include <poll.h>
 #include <pthread.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
 
+#include <event2/dns.h>
 #include <event2/event.h>
 #include <event2/thread.h>
 
 #include <modbus.h>
 
 #include "bridge.h"
+#include "cmd_table.h"
 #include "config.h"
 #include "jsplit.h"
 #include "log.h"
 #include "mock.h"
+#include "regmap.h"
+#include "robot_cmd.h"
+#include "robot_link.h"
 #include "util.h"
 
 char *
@@ -631,14 +640,5 @@ tb_wait_ready(struct tbridge *tb, unsigned timeout_ms)
 modbus_t *
 tb_client(struct tbridge *tb)
 {
-	modbus_t *ctx = modbus_new_tcp("127.0.0.1", tb->modbus_port);
-
-	if (ctx == NULL)
-		return NULL;
-	modbus_set_response_timeout(ctx, 2, 0);
-	if (modbus_connect(ctx) == -1) {
-		modbus_free(ctx);
-		return NULL;
-	}
-	return ctx;
+	return mbt_connect(tb->modbus_port);
 }

@@ -2,6 +2,8 @@
 #ifndef JB_TEST_UTIL_H
 #define JB_TEST_UTIL_H
 
+#include <sys/types.h>
+
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -102,5 +104,165 @@ void tu_sleep_ms(unsigned ms);
 /* Polls cond(arg) every 5 ms until true or timeout; returns its result. */
 bool tu_wait(bool (*cond)(void *), void *arg, unsigned timeout_ms);
 uint64_t tu_now_ms(void);
+
+/*
+ * Modbus client helpers: a libmodbus client against the bridge (tb_*).
+ * The reads assert that the request succeeded; the waits poll every 5 ms
+ * and return whether the value came within ms milliseconds. 32-bit values
+ * are in ABCD order (the default word order).
+ */
+struct cmd_def;
+struct mock_view;
+struct mock_faults;
+
+/* A ready bridge, a client of it and the last seqs of both mailboxes. */
+struct mbt_fx {
+	struct tbridge *tb;
+	struct _modbus *mb;
+	uint16_t seq, raw_seq;
+};
+/* tb_start(edit, arg), ready within 5 s; returns a client of it. */
+struct _modbus *mbt_start(struct tbridge **tbp,
+    void (*edit)(struct config *c, void *arg), void *arg);
+/* Closes the client and stops the bridge. */
+void mbt_stop(struct tbridge *tb, struct _modbus *mb);
+/* A zeroed struct mbt_fx with mbt_start(edit, arg) done. */
+struct mbt_fx *mbt_fx_new(void (*edit)(struct config *c, void *arg),
+    void *arg);
+/* Stops and frees what mbt_fx_new made. */
+void mbt_fx_free(struct mbt_fx *f);
+/* CMocka setup (default config) and teardown for a struct mbt_fx. */
+int mbt_setup(void **state);
+int mbt_teardown(void **state);
+/* A client of 127.0.0.1:port (2 s timeouts), or NULL. */
+struct _modbus *mbt_connect(uint16_t port);
+
+/* One input register. */
+uint16_t mbt_read_ir(struct _modbus *mb, int addr);
+/* n input registers into out. */
+void mbt_read_irs(struct _modbus *mb, int addr, int n, uint16_t *out);
+/* One holding register. */
+uint16_t mbt_read_hr(struct _modbus *mb, int addr);
+/* One discrete input. */
+bool mbt_read_di(struct _modbus *mb, int addr);
+/* One coil. */
+bool mbt_read_coil(struct _modbus *mb, int addr);
+/* Two input registers as uint32 (ABCD). */
+uint32_t mbt_read_ir_u32(struct _modbus *mb, int addr);
+/* Two input registers as int32 (ABCD). */
+int32_t mbt_read_ir_i32(struct _modbus *mb, int addr);
+/* Polls an input register until it reads want. */
+bool mbt_wait_ir(struct _modbus *mb, int addr, uint16_t want, unsigned ms);
+/* Polls a holding register until it reads want. */
+bool mbt_wait_hr(struct _modbus *mb, int addr, uint16_t want, unsigned ms);
+/* Polls a discrete input until it reads want. */
+bool mbt_wait_di(struct _modbus *mb, int addr, bool want, unsigned ms);
+/* Polls a coil until it reads want. */
+bool mbt_wait_coil(struct _modbus *mb, int addr, bool want, unsigned ms);
+
+/* Two registers as uint32 (ABCD). */
+uint32_t mbt_u32(const uint16_t *r);
+/* Two registers as int32 (ABCD). */
+int32_t mbt_i32(const uint16_t *r);
+/* Two registers as float32 (ABCD). */
+double mbt_f32(const uint16_t *r);
+/* v as float32 into two registers (ABCD). */
+void mbt_put_f32(uint16_t *r, double v);
+/* v as int32 into two registers (ABCD). */
+void mbt_put_i32(uint16_t *r, int32_t v);
+/* len ASCII characters, two a register, high byte first; registers used. */
+int mbt_put_str(uint16_t *r, const char *s, size_t len);
+
+/* The error code of action index (input 6400 + 2 * index). */
+int32_t mbt_action_error(struct _modbus *mb, int index);
+/* Writes action coil index; it must read 0 within ms, the action not
+   failed. */
+void mbt_action(struct _modbus *mb, int index, unsigned ms);
+/* power_on, then enable_robot, each seen in the feed within 2 s. */
+void mbt_power_on_enable(struct _modbus *mb);
+
+/* The command named name; fails the test if there is none. */
+const struct cmd_def *mbt_cmd(const char *name);
+/* Register offset of a parameter in a command's block, by its path. */
+unsigned mbt_param_off(const struct cmd_def *c, const char *path);
+/* Code and n parameter registers, then ++*seq; returns the new seq. */
+uint16_t mbt_submit_code(struct _modbus *mb, uint16_t *seq, uint16_t code,
+    const uint16_t *params, int n);
+/* Submits name with its whole parameter block (params may be NULL). */
+uint16_t mbt_submit(struct _modbus *mb, uint16_t *seq, const char *name,
+    const uint16_t *params);
+/* Waits for cmd.state done, error or rejected; returns the last state. */
+uint16_t mbt_wait_cmd_end(struct _modbus *mb, unsigned ms);
+/* A reply-text block (length at len_addr, the truncated flag after it)
+   as a malloc'd string; *trunc gets the flag unless trunc is NULL. */
+char *mbt_reply_text(struct _modbus *mb, int len_addr, int text_addr,
+    bool *trunc);
+
+/* The mock's view, from the loop thread. */
+void mbt_view(struct tbridge *tb, struct mock_view *v);
+/* The mock's faults, from the loop thread. */
+void mbt_get_faults(struct tbridge *tb, struct mock_faults *mf);
+/* Sets the mock's faults, in the loop thread. */
+void mbt_set_faults(struct tbridge *tb, const struct mock_faults *mf);
+/* Sets the mock's reply delay. */
+void mbt_set_reply_delay(struct tbridge *tb, unsigned ms);
+/* Closes the mock's command client. */
+void mbt_drop_command(struct tbridge *tb);
+/* Polls the mock's view until its arm is (not) moving. */
+bool mbt_wait_moving(struct tbridge *tb, bool want, unsigned ms);
+
+/*
+ * Robot link helpers: a robot_cmd or robot_feed link against a mock in
+ * the test's own event loop.
+ */
+struct robot_link_opts;
+struct evdns_base;
+
+/* A new event loop and resolver for this thread, and a mock (options mo)
+   in it. */
+void lt_open(struct event_base **base, struct evdns_base **dns,
+    struct mock **m, const struct mock_opts *mo);
+/* Frees the mock, the resolver and the loop. */
+void lt_close(struct event_base *base, struct evdns_base *dns,
+    struct mock *m);
+
+/* Link options to 127.0.0.1:port: 1 s connect, 20..200 ms backoff. */
+void lt_link_opts(struct robot_link_opts *lo, const char *name,
+    uint16_t port);
+/* tu_loop_until condition: the command link (a struct robot_cmd) is up. */
+bool lt_cmd_up(void *rc);
+
+/*
+ * Process helpers: the built programs as child processes, their files.
+ */
+/* $BUILD, or "build". */
+const char *pt_build_dir(void);
+/* A whole file, malloc'd and NUL-terminated; NULL if it cannot be read. */
+char *pt_read_file(const char *path);
+/* Writes text to path (asserted). */
+void pt_write_file(const char *path, const char *text);
+/* Removes dir and everything below it. */
+void pt_rm_tree(const char *dir);
+/* Makes the program's scratch directory /tmp/jb-test-<name>-XXXXXX;
+   -1 (with a message) on failure. */
+int pt_tmpdir_make(const char *name);
+/* The scratch directory ("" until pt_tmpdir_make made it). */
+const char *pt_tmpdir(void);
+/* CMocka group teardown: removes the scratch directory, if made. */
+int pt_tmpdir_teardown(void **state);
+/*
+ * Starts argv (PATH looked up when argv[0] has no '/'), stdin /dev/null,
+ * stdout to out (appended or truncated), stderr to err or, when err is
+ * NULL, to out too. env (NULL-terminated, or NULL) is applied in the
+ * child: "NAME=value" sets, "NAME" unsets. Returns the pid.
+ */
+pid_t pt_spawn(char *const argv[], const char *out, const char *err,
+    bool append, const char *const env[]);
+/* Waits for pid; after timeout_ms kills it and fails the test ("what did
+   not finish"). Returns the exit status, or -1 if a signal ended it. */
+int pt_wait(pid_t pid, const char *what, unsigned timeout_ms);
+/* pt_spawn (output files truncated), then pt_wait as argv[0]. */
+int pt_run(char *const argv[], const char *out, const char *err,
+    const char *const env[], unsigned timeout_ms);
 
 #endif
