@@ -95,6 +95,8 @@ void config_print(const struct config *c, FILE *f);
  */
 size_t config_restart_keys(const struct config *a, const struct config *b,
     char *buf, size_t len);
+/* Copies into run the keys of c that may change while running. */
+void config_take_reloadable(struct config *run, const struct config *c);
 bool config_unit_allowed(const struct config *c, uint8_t unit);
 bool config_denied(const struct config *c, const char *cmdname);
 const char *config_word_order_name(enum word_order wo);

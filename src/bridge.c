@@ -397,48 +397,29 @@ void
 bridge_reload(struct bridge *b, const struct config *cfg)
 {
 	struct mb_server_opts so;
+	struct config old;
 	char restart[512];
 
 	if (config_restart_keys(&b->cfg, cfg, restart, sizeof(restart)) > 0)
 		log_warnx("reload: these keys changed but need a restart to "
 		    "take effect: %s", restart);
-	/* Take the keys that can change while running; the others keep
-	   their start-up values until a restart. */
-	memcpy(&b->cfg.modbus.allow, &cfg->modbus.allow,
-	    sizeof(cfg->modbus.allow));
-	memcpy(&b->cfg.modbus.read_only, &cfg->modbus.read_only,
-	    sizeof(cfg->modbus.read_only));
-	b->cfg.modbus.any_unit = cfg->modbus.any_unit;
-	memcpy(b->cfg.modbus.unit_ids, cfg->modbus.unit_ids,
-	    sizeof(cfg->modbus.unit_ids));
-	b->cfg.modbus.max_clients = cfg->modbus.max_clients;
-	b->cfg.modbus.idle_timeout_s = cfg->modbus.idle_timeout_s;
-	b->cfg.robot.connect_timeout_ms = cfg->robot.connect_timeout_ms;
-	b->cfg.robot.command_timeout_ms = cfg->robot.command_timeout_ms;
-	b->cfg.robot.backoff_min_ms = cfg->robot.backoff_min_ms;
-	b->cfg.robot.backoff_max_ms = cfg->robot.backoff_max_ms;
-	b->cfg.robot.feed_stale_ms = cfg->robot.feed_stale_ms;
-	if (cfg->robot.feed_period_ms != b->cfg.robot.feed_period_ms) {
-		b->cfg.robot.feed_period_ms = cfg->robot.feed_period_ms;
-		if (cfg->robot.feed_period_ms > 0 &&
-		    robot_cmd_state(b->rc) == LINK_UP)
-			feedctl_set_period(b, cfg->robot.feed_period_ms);
-	}
-	b->cfg.commands = cfg->commands;
-	b->cfg.safety = cfg->safety;
-	b->cfg.log = cfg->log;
-	snprintf(b->cfg.path, sizeof(b->cfg.path), "%s", cfg->path);
-	robot_cmd_set_timing(b->rc, cfg->robot.connect_timeout_ms,
-	    cfg->robot.backoff_min_ms, cfg->robot.backoff_max_ms,
-	    cfg->robot.command_timeout_ms);
-	robot_feed_set_timing(b->rf, cfg->robot.connect_timeout_ms,
-	    cfg->robot.backoff_min_ms, cfg->robot.backoff_max_ms,
-	    cfg->robot.feed_stale_ms);
-	if (cfg->modbus.float_word_order != regmap_word_order(b->rm)) {
+	/* Take the keys that can change while running (the table says which);
+	   the others keep their start-up values until a restart. */
+	old = b->cfg;
+	config_take_reloadable(&b->cfg, cfg);
+	if (b->cfg.robot.feed_period_ms != old.robot.feed_period_ms &&
+	    b->cfg.robot.feed_period_ms > 0 && robot_cmd_state(b->rc) == LINK_UP)
+		feedctl_set_period(b, b->cfg.robot.feed_period_ms);
+	robot_cmd_set_timing(b->rc, b->cfg.robot.connect_timeout_ms,
+	    b->cfg.robot.backoff_min_ms, b->cfg.robot.backoff_max_ms,
+	    b->cfg.robot.command_timeout_ms);
+	robot_feed_set_timing(b->rf, b->cfg.robot.connect_timeout_ms,
+	    b->cfg.robot.backoff_min_ms, b->cfg.robot.backoff_max_ms,
+	    b->cfg.robot.feed_stale_ms);
+	if (b->cfg.modbus.float_word_order != old.modbus.float_word_order) {
 		const struct feed_snapshot *s = robot_feed_snapshot(b->rf);
 
-		b->cfg.modbus.float_word_order = cfg->modbus.float_word_order;
-		regmap_set_word_order(b->rm, cfg->modbus.float_word_order);
+		regmap_set_word_order(b->rm, b->cfg.modbus.float_word_order);
 		if (s != NULL)
 			regmap_apply_feed(b->rm, s);
 		regmap_set_fresh(b->rm, robot_feed_fresh(b->rf));

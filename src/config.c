@@ -796,6 +796,50 @@ config_restart_keys(const struct config *a, const struct config *b,
 	return n;
 }
 
+void
+config_take_reloadable(struct config *run, const struct config *c)
+{
+	size_t i;
+
+	for (i = 0; i < N_KEYS; i++) {
+		const struct ck *k = &config_keys[i];
+		char *dst = (char *)run + k->off;
+		const char *src = (const char *)c + k->off;
+
+		if (!k->doc.reloadable)
+			continue;
+		switch (k->type) {
+		case CK_STR:
+			memcpy(dst, src, k->size);
+			break;
+		case CK_UINT:
+		case CK_ENUM:
+			memcpy(dst, src, sizeof(unsigned));
+			break;
+		case CK_BOOL:
+			memcpy(dst, src, sizeof(bool));
+			break;
+		case CK_LEVEL:
+			memcpy(dst, src, sizeof(int));
+			break;
+		case CK_CIDRS:
+			memcpy(dst, src, sizeof(struct acl));
+			break;
+		case CK_UNITS:
+			run->modbus.any_unit = c->modbus.any_unit;
+			memcpy(run->modbus.unit_ids, c->modbus.unit_ids,
+			    sizeof(run->modbus.unit_ids));
+			break;
+		case CK_DENY:
+			memcpy(run->commands.deny, c->commands.deny,
+			    sizeof(run->commands.deny));
+			run->commands.n_deny = c->commands.n_deny;
+			break;
+		}
+	}
+	snprintf(run->path, sizeof(run->path), "%s", c->path);
+}
+
 bool
 config_unit_allowed(const struct config *c, uint8_t unit)
 {

@@ -811,6 +811,46 @@ test_cli_exit_codes(void **state)
 	run_free(&r);
 }
 
+/* A reload takes exactly the keys the table marks reloadable. */
+static void
+test_take_reloadable(void **state)
+{
+	struct config run, c;
+	char err[512], buf[512];
+
+	(void)state;
+	config_defaults(&run);
+	assert_int_equal(config_parse("new.json",
+	    "{\"robot\": {\"host\": \"10.0.0.9\", \"command_port\": 20001, "
+	    "\"command_timeout_ms\": 5000, \"feed_stale_ms\": 2000},"
+	    " \"modbus\": {\"port\": 1502, \"max_clients\": 4, "
+	    "\"unit_ids\": [1, 7], \"allow\": [\"10.1.0.0/16\"], "
+	    "\"float_word_order\": \"CDAB\"},"
+	    " \"commands\": {\"deny\": [\"shutdown\", \"power_off\"]},"
+	    " \"safety\": {\"heartbeat_timeout_ms\": 500},"
+	    " \"log\": {\"level\": \"debug\"}}", &c, err, sizeof(err)), 0);
+	config_take_reloadable(&run, &c);
+	/* Taken. */
+	assert_int_equal(run.robot.command_timeout_ms, 5000);
+	assert_int_equal(run.robot.feed_stale_ms, 2000);
+	assert_int_equal(run.modbus.max_clients, 4);
+	assert_false(run.modbus.any_unit);
+	assert_true(config_unit_allowed(&run, 7));
+	assert_false(config_unit_allowed(&run, 2));
+	assert_int_equal(run.modbus.allow.n, 1);
+	assert_int_equal(run.modbus.float_word_order, WO_CDAB);
+	assert_true(config_denied(&run, "power_off"));
+	assert_int_equal(run.safety.heartbeat_timeout_ms, 500);
+	assert_int_equal(run.log.level, LOG_LVL_DEBUG);
+	assert_string_equal(run.path, "new.json");
+	/* Left for a restart: exactly what config_restart_keys names. */
+	assert_string_equal(run.robot.host, "127.0.0.1");
+	assert_int_equal(run.robot.command_port, 10001);
+	assert_int_equal(run.modbus.port, 502);
+	assert_int_equal(config_restart_keys(&run, &c, buf, sizeof(buf)), 3);
+	assert_string_equal(buf, "robot.host, robot.command_port, modbus.port");
+}
+
 int
 main(void)
 {
@@ -823,6 +863,7 @@ main(void)
 		cmocka_unit_test(test_check_config_every_key),
 		cmocka_unit_test(test_round_trip),
 		cmocka_unit_test(test_restart_keys),
+		cmocka_unit_test(test_take_reloadable),
 		cmocka_unit_test(test_cli_exit_codes),
 	};
 	size_t n_fixed = sizeof(fixed) / sizeof(fixed[0]);
