@@ -181,7 +181,7 @@ mbx_start(struct bridge *b, struct mailbox *m, uint16_t seq)
 	int check;
 
 	if (!m->raw) {
-		/* cmd.code names the command of the seq just taken. */
+		/* cmd.ack_code names the command of the seq just taken. */
 		code = regmap_get_u16(b->rm, MT_HOLDING, HR_CMD_CODE);
 		regmap_put_u16(b->rm, MT_INPUT, (uint16_t)(m->ir + MB_CODE), code);
 	}

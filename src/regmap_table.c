@@ -463,7 +463,7 @@ const struct reg_def regmap_rows[] = {
 	    "", RA_R, RW_NONE, "0 none, 1 the robot (errorCode), 2 the bridge"),
 	BLOCK("cmd.error", MT_INPUT, IR_CMD + MB_ERROR, RT_I32, 1, "", RA_R,
 	    RW_NONE, "0, the robot's errorCode, or a bridge error code"),
-	BLOCK("cmd.code", MT_INPUT, IR_CMD + MB_CODE, RT_U16, 1, "", RA_R,
+	BLOCK("cmd.ack_code", MT_INPUT, IR_CMD + MB_CODE, RT_U16, 1, "", RA_R,
 	    RW_NONE, "Code of the command ack_seq refers to"),
 	BLOCK("cmd.busy", MT_INPUT, IR_CMD + MB_BUSY, RT_U16, 1, "", RA_R,
 	    RW_NONE, "1 while a command runs; a new seq is then rejected"),
@@ -500,7 +500,7 @@ const struct reg_def regmap_rows[] = {
 	    "The controller's reply as JSON text"),
 
 	/* Holding registers: the command mailbox. */
-	BLOCK("cmd.code_in", MT_HOLDING, HR_CMD_CODE, RT_U16, 1, "", RA_RW,
+	BLOCK("cmd.code", MT_HOLDING, HR_CMD_CODE, RT_U16, 1, "", RA_RW,
 	    RW_STORE, "Command code to run (see commands.md)"),
 	BLOCK("cmd.seq", MT_HOLDING, HR_CMD_SEQ, RT_U16, 1, "", RA_RW,
 	    RW_CMD_SEQ, "Change to submit cmd.code with the parameters; "

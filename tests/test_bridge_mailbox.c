@@ -876,7 +876,7 @@ test_single_write_submit(void **state)
 	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_DONE);
 }
 
-/* A rejected seq's status block describes the rejected seq: cmd.code is
+/* A rejected seq's status block describes the rejected seq: cmd.ack_code is
    "the code of the command ack_seq refers to" (register map). */
 static void
 test_busy_reject_code(void **state)
@@ -893,7 +893,7 @@ test_busy_reject_code(void **state)
 	assert_int_equal(s.ack, seq2);
 	if (s.code != mbt_cmd("get_robot_state")->code)
 		fail_msg("cmd.ack_seq %u (get_robot_state, code %u) but "
-		    "cmd.code %u (the running get_version)", s.ack,
+		    "cmd.ack_code %u (the running get_version)", s.ack,
 		    mbt_cmd("get_robot_state")->code, s.code);
 	assert_int_equal(wait_cmd_final(f, 2000), MBX_DONE);
 }
