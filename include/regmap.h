@@ -202,9 +202,13 @@ struct _modbus_mapping_t *regmap_mapping(struct regmap *rm);
 enum word_order regmap_word_order(const struct regmap *rm);
 /* The caller re-applies feed and status after a change. */
 void regmap_set_word_order(struct regmap *rm, enum word_order wo);
-/* Every feed row from one frame; absent fields read 0 and invalid. */
+/*
+ * Every feed row from one frame; absent fields read 0. The validity rows
+ * change at the regmap_set_fresh() that must follow.
+ */
 void regmap_apply_feed(struct regmap *rm, const struct feed_snapshot *s);
-/* Stale clears every validity bit; values keep their last frame. */
+/* Writes the validity rows: stale clears every bit, values keep their
+   last frame. */
 void regmap_set_fresh(struct regmap *rm, bool fresh);
 bool regmap_field_valid(const struct regmap *rm, int field);
 void regmap_apply_status(struct regmap *rm, const struct bridge_status *st);

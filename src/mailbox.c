@@ -177,6 +177,7 @@ mbx_start(struct bridge *b, struct mailbox *m, uint16_t seq)
 	const cJSON *name;
 	cJSON *req;
 	unsigned flags = 0;
+	int32_t jog_mode;
 	size_t i, n;
 	int check;
 
@@ -232,11 +233,11 @@ mbx_start(struct bridge *b, struct mailbox *m, uint16_t seq)
 			return;
 		}
 		snprintf(err, sizeof(err), "%s", m->cmd->name);
+		/* A jog waits only for a step (2) or an absolute move (3). */
+		jog_mode = (m->cmd->flags & CMD_JOG) ? cmd_codec_param_i32(
+		    m->cmd, "jog_mode", params, CMD_PARAM_REGS, &o) : 0;
 		m->wait_motion = (m->cmd->flags & CMD_WAIT_MOTION) ||
-		    ((m->cmd->flags & CMD_JOG) &&
-		    (cmd_codec_param_i32(m->cmd, "jog_mode", params,
-		    CMD_PARAM_REGS, &o) == 2 || cmd_codec_param_i32(m->cmd,
-		    "jog_mode", params, CMD_PARAM_REGS, &o) == 3));
+		    jog_mode == 2 || jog_mode == 3;
 	}
 	if (config_denied(&b->cfg, err)) {
 		cJSON_Delete(req);

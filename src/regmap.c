@@ -543,7 +543,8 @@ regmap_apply_feed(struct regmap *rm, const struct feed_snapshot *s)
 		/* absent before and now: it reads 0 already */
 	}
 	rm->dirty = false;
-	regmap_fill_valid(rm);
+	/* The validity rows follow with regmap_set_fresh(), which every
+	   caller makes next: written once per frame, not twice. */
 }
 
 void

@@ -1538,6 +1538,28 @@ test_word_orders(void **state)
 /* ---------------------------------------------------------------------- */
 /* 10. A client that does not read its responses */
 
+/*
+ * A non-blocking client with a 4 KiB receive buffer, so that the responses
+ * it never reads back up into the bridge quickly.
+ */
+static int
+slow_reader_connect(uint16_t port)
+{
+	struct sockaddr_in da;
+	int fd, small = 4096;
+
+	fd = socket(AF_INET, SOCK_STREAM, 0);
+	assert_true(fd >= 0);
+	setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof(small));
+	memset(&da, 0, sizeof(da));
+	da.sin_family = AF_INET;
+	da.sin_port = htons(port);
+	da.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+	assert_int_equal(connect(fd, (struct sockaddr *)&da, sizeof(da)), 0);
+	fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) | O_NONBLOCK);
+	return fd;
+}
+
 static void
 test_slow_reader_dropped(void **state)
 {
@@ -1545,27 +1567,13 @@ test_slow_reader_dropped(void **state)
 	struct srv_info before = srv_info(f->tb), now;
 	uint8_t pdu[5] = {0x04, 0x00, 0x00, 0x00, 125}, batch[100 * 12];
 	size_t i, n = 0, sent = 0;
-	int fd, small = 4096, fl;
+	int fd;
 	uint64_t end;
 	bool dropped = false;
 
 	for (i = 0; i < 100; i++)
 		n += adu_build(batch + n, (uint16_t)i, 0xFF, pdu, 5);
-	fd = socket(AF_INET, SOCK_STREAM, 0);
-	assert_true(fd >= 0);
-	setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof(small));
-	{
-		struct sockaddr_in da;
-
-		memset(&da, 0, sizeof(da));
-		da.sin_family = AF_INET;
-		da.sin_port = htons(f->tb->modbus_port);
-		da.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-		assert_int_equal(connect(fd, (struct sockaddr *)&da,
-		    sizeof(da)), 0);
-	}
-	fl = fcntl(fd, F_GETFL);
-	fcntl(fd, F_SETFL, fl | O_NONBLOCK);
+	fd = slow_reader_connect(f->tb->modbus_port);
 	/* Up to 2000 requests of 125 registers, never reading. */
 	end = tu_now_ms() + 3000;
 	while (sent < 2000 * 12 && tu_now_ms() < end) {
@@ -1614,27 +1622,13 @@ test_slow_reader_dropped_gradual(void **state)
 	struct srv_info before = srv_info(f->tb), now;
 	uint8_t pdu[5] = {0x04, 0x00, 0x00, 0x00, 125}, batch[20 * 12];
 	size_t i, n = 0, sent = 0;
-	int fd, small = 4096, fl;
+	int fd;
 	uint64_t end, t0;
 	bool dropped = false;
 
 	for (i = 0; i < 20; i++)
 		n += adu_build(batch + n, (uint16_t)i, 0xFF, pdu, 5);
-	fd = socket(AF_INET, SOCK_STREAM, 0);
-	assert_true(fd >= 0);
-	setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof(small));
-	{
-		struct sockaddr_in da;
-
-		memset(&da, 0, sizeof(da));
-		da.sin_family = AF_INET;
-		da.sin_port = htons(f->tb->modbus_port);
-		da.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-		assert_int_equal(connect(fd, (struct sockaddr *)&da,
-		    sizeof(da)), 0);
-	}
-	fl = fcntl(fd, F_GETFL);
-	fcntl(fd, F_SETFL, fl | O_NONBLOCK);
+	fd = slow_reader_connect(f->tb->modbus_port);
 	t0 = tu_now_ms();
 	end = t0 + 5000;
 	while (tu_now_ms() < end) {

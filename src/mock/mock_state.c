@@ -307,7 +307,7 @@ mock_tick_motion(struct mock *m, double dt)
 }
 
 /* Continuous jog: moves every axis with a jog velocity by dt. */
-static bool
+static void
 mock_tick_jog(struct mock *m, double dt)
 {
 	struct mock_state *st = &m->st;
@@ -319,7 +319,7 @@ mock_tick_jog(struct mock *m, double dt)
 		if (st->jog_vel[i] != 0.0)
 			any = true;
 	if (!any)
-		return false;
+		return;
 	if (st->jog_coord == 1) {
 		for (i = 0; i < 6; i++)
 			st->joint_cmd[i] += st->jog_vel[i] * st->rapidrate * dt;
@@ -336,7 +336,6 @@ mock_tick_jog(struct mock *m, double dt)
 			memset(st->jog_vel, 0, sizeof(st->jog_vel));
 		}
 	}
-	return true;
 }
 
 void
