@@ -61,6 +61,11 @@ enum bridge_err {
 	BE_BAD_JSON = 10013,
 	BE_CANCELLED = 10014,
 	BE_IGNORED = 10015,
+	BE_STALE_BOOT_ID = 10016,	/* the block's boot id is not bridge.boot_id */
+	BE_TRACKING_LOST = 10017,	/* the feed went stale while moving */
+	BE_STATE_UNKNOWN = 10018,	/* no fresh feed: the robot's state is not known */
+	BE_ROBOT_STOPPED = 10019,	/* emergency or protective stop active */
+	BE_PLC_LOST = 10020,		/* the connection that started a jog closed */
 };
 const char *bridge_err_name(int code);
 /* The bridge error that a failed robot command maps to. */
@@ -81,11 +86,16 @@ struct mailbox {
 	uint16_t reply_len_addr, reply_trunc_addr, reply_addr;
 	uint16_t reply_regs;		/* registers the reply text uses */
 	uint16_t hr_seq;		/* HR_CMD_SEQ or HR_RAW_SEQ */
+	uint16_t hr_boot;		/* HR_CMD_BOOT_ID or HR_RAW_BOOT_ID */
 	uint16_t last_seq;		/* the seq register as last seen */
 	uint16_t seq;			/* seq of the running or last command */
 	enum mbx_state state;
 	bool running;
+	bool motion;			/* the running command can move the arm */
+	bool jog_continuous;		/* a jog without an end target */
+	uint64_t client;		/* the Modbus connection that sent it */
 	bool abort;			/* stop requested before the ack */
+	bool wait_stop;			/* ends once the stop was answered */
 	int abort_code;
 	const struct cmd_def *cmd;	/* NULL for raw */
 	uint64_t id;			/* robot_cmd id */
@@ -109,6 +119,40 @@ struct feedctl {
 	bool period_set;		/* robot.feed_period_ms sent this link */
 };
 
+/* What the motion gate (motion.c) remembers between frames. */
+struct motion {
+	bool tracking_lost;		/* latched until a fresh frame at rest */
+	bool robot_stopped;		/* estop or protective stop, last frame */
+	bool moving;			/* the last fresh frame showed motion */
+	bool stop_in_flight;		/* a tracking-loss stop awaits its reply */
+	bool jog_active;		/* a continuous jog may be running */
+	uint64_t jog_client;		/* the connection that started it */
+	uint64_t jog_ms;		/* when it was acknowledged */
+};
+
+/* An action coil: the level the PLC last wrote, and its command. */
+enum action_level {
+	AL_UNKNOWN,			/* no write since the bridge started */
+	AL_LOW,
+	AL_HIGH,
+};
+struct action_state {
+	enum action_level level;
+	unsigned in_flight;		/* commands sent, not yet answered */
+	bool warned;			/* logged "held at 1 since start" */
+};
+
+/* One robot output as the PLC wants it (outputs.c). */
+struct output_state {
+	bool known;			/* the PLC wrote it since start */
+	bool busy;			/* a command for it is in flight */
+	bool again;			/* changed while busy: send once done */
+	double want;			/* 0/1 for digital outputs */
+	double sent;
+};
+#define OUT_TYPES	8		/* IO types 0..7 */
+#define OUT_MAX		256
+
 struct bridge {
 	struct event_base *base;
 	struct evdns_base *dns;
@@ -122,11 +166,15 @@ struct bridge {
 	uint64_t start_ms;
 	int32_t next_line_id;
 
+	uint32_t boot_id;		/* bridge.boot_id: new at every start */
 	struct mailbox mbx, raw;
-	bool action_pending[N_ACTIONS];
-	uint8_t dout_pending[7][256];	/* by IO type: 0 none, 1 off, 2 on */
+	struct action_state act[N_ACTIONS];
+	bool fault_reset_high;		/* fault-reset coil as last written */
+	struct output_state dout[OUT_TYPES][OUT_MAX];
+	struct output_state aout[OUT_TYPES][OUT_MAX];
 	struct feedctl fc;
 	struct safety sf;
+	struct motion mo;
 	struct bridge_status st;
 
 	bool stopping;
@@ -152,9 +200,19 @@ void bridge_set_changed_cb(struct bridge *b, void (*fn)(void *), void *arg);
 uint16_t bridge_modbus_port(const struct bridge *b);
 /* One line for systemd's STATUS=. */
 void bridge_status_line(struct bridge *b, char *buf, size_t len);
-/* Submits a command object built by a module; result to done. */
+/*
+ * Submits a command object built by a module; result to done. Commands
+ * whose table row says they can move the robot get RC_MOTION, so the
+ * motion gate is asked when they are written.
+ */
 uint64_t bridge_submit(struct bridge *b, struct cJSON *req, unsigned flags,
     robot_cmd_done_fn *done, void *arg);
+/* Sends a stop (stop_program, pause_program...) ahead of everything
+   queued; done (may be NULL) gets its result. */
+void bridge_send_stop(struct bridge *b, const char *cmdname, const char *why,
+    robot_cmd_done_fn *done, void *arg);
+/* The Modbus connection whose request is being handled (0: none). */
+uint64_t bridge_current_client(const struct bridge *b);
 int32_t bridge_next_line_id(struct bridge *b);
 void bridge_notify(struct bridge *b);
 
@@ -163,21 +221,58 @@ void mailbox_init(struct bridge *b, struct mailbox *m, bool raw);
 void mailbox_seq_written(struct bridge *b, struct mailbox *m);
 void mailbox_on_feed(struct bridge *b, const struct feed_snapshot *s);
 void mailbox_tick(struct bridge *b);
-void mailbox_feed_lost(struct bridge *b);
-/* Ends a running motion command with a bridge error (stop, watchdog). */
-void mailbox_abort(struct bridge *b, int code, const char *why);
+/*
+ * Ends the motion commands of both mailboxes with a bridge error (stop,
+ * watchdog). With wait_stop, a motion ends only when
+ * mailbox_stop_answered() says the stop sent for it was answered.
+ */
+void mailbox_abort(struct bridge *b, int code, const char *why,
+    bool wait_stop);
+void mailbox_stop_answered(struct bridge *b);
+/* Whether either mailbox runs a command that can move the robot. */
 bool mailbox_motion_running(const struct bridge *b);
 
-/* actions.c: action coils, digital and analog output writes */
+/* actions.c: action coils */
 void actions_written(struct bridge *b, const struct reg_def *d, uint16_t addr,
     uint16_t n);
+bool actions_motion_running(const struct bridge *b);
+
+/* outputs.c: digital and analog outputs, written as desired state */
 void outputs_dout_written(struct bridge *b, const struct reg_def *d,
     uint16_t addr, uint16_t n);
 void outputs_aout_written(struct bridge *b, const struct reg_def *d,
     uint16_t addr, uint16_t n);
-/* Sends stop_program at once (stop coil, heartbeat loss, disarm). */
-void actions_stop_robot(struct bridge *b, const char *cmdname,
-    const char *why);
+/* 0, or the Modbus exception for a write to outputs the robot lacks. */
+unsigned outputs_write_check(struct bridge *b, const struct reg_def *d,
+    uint16_t addr, uint16_t n);
+/* A frame: the pending bits (does the robot show what the PLC wants?). */
+void outputs_on_feed(struct bridge *b, const struct feed_snapshot *s);
+
+/* motion.c: the motion gate, and the one place that stops motion */
+void motion_init(struct bridge *b);
+/*
+ * 0 when a command that can move the robot may go to the controller now,
+ * else the bridge error that says why not. Asked at submit and again when
+ * the command is written to the link.
+ */
+int32_t motion_check(struct bridge *b, const char *cmdname);
+/* Whether something of ours may be moving the robot, or its state is not
+   known (then a stop condition stops it, in doubt). */
+bool motion_active(struct bridge *b);
+/*
+ * A stop condition: sends stopcmd (if not NULL) ahead of everything,
+ * removes every queued command that could move the robot and ends the
+ * mailboxes' motions, each exactly once with code.
+ */
+void motion_stop(struct bridge *b, int32_t code, const char *why,
+    const char *stopcmd);
+void motion_on_feed(struct bridge *b, const struct feed_snapshot *s);
+/* The feed link dropped or went stale (safety.on_feed_loss decides). */
+void motion_feed_lost(struct bridge *b, int32_t code, const char *why);
+/* A command of the mailbox was acknowledged: a continuous jog runs. */
+void motion_jog_started(struct bridge *b, uint64_t client);
+/* A Modbus connection closed: a continuous jog it started stops. */
+void motion_client_closed(struct bridge *b, uint64_t client);
 
 /* feedctl.c */
 void feedctl_init(struct bridge *b);
@@ -192,7 +287,25 @@ void safety_heartbeat_written(struct bridge *b);
 void safety_arm_written(struct bridge *b);
 void safety_reset_written(struct bridge *b);
 void safety_tick(struct bridge *b);
-/* 0 when motion may start, else BE_WATCHDOG or BE_NOT_ARMED. */
+/* 0 when the arming rules allow motion, else BE_WATCHDOG or
+   BE_NOT_ARMED (a query: motion_check() asks it). */
 int safety_motion_check(const struct bridge *b);
+
+/* raw_check.c: the raw passthrough's strict parse */
+/*
+ * Parses n bytes of raw.text: exactly one JSON object (white space around
+ * it only), no duplicate key at any depth, exactly one cmdName, a string
+ * that names a command of the table exactly. Returns the object (the
+ * caller forwards it re-serialised) with *cmd set, or NULL with err.
+ */
+struct cJSON *raw_check(const char *text, size_t n,
+    const struct cmd_def **cmd, char *err, size_t errlen);
+
+/* boot_id.c */
+/* A random non-zero id, different from `last`. */
+uint32_t boot_id_new(uint32_t last);
+/* Takes a new id, and keeps it in $STATE_DIRECTORY (systemd) when set
+   so that the next start can pick a different one. */
+uint32_t boot_id_take(void);
 
 #endif

@@ -66,6 +66,8 @@ struct cmd_arg {
 #define CMD_NO_REPLY	0x08	/* the controller sends no reply (shutdown) */
 #define CMD_URGENT	0x10	/* sent at once, ahead of anything queued */
 #define CMD_DEPRECATED	0x20	/* the protocol marks it deprecated */
+#define CMD_STOP	0x40	/* stops motion: sending it ends every motion
+				   queued or running (stop_program) */
 
 struct cmd_def {
 	uint16_t code;		/* stable mailbox code, never reused */

@@ -32,6 +32,12 @@ enum hb_action {
 	HB_NONE,
 };
 
+/* What the bridge does when the feed is lost while a motion runs. */
+enum feed_loss {
+	FL_STOP,	/* stop the robot; the command ends once stopped */
+	FL_WAIT,	/* no stop; the command ends at once */
+};
+
 struct config {
 	char path[512];
 
@@ -71,6 +77,7 @@ struct config {
 		unsigned heartbeat_timeout_ms;	/* 0: off */
 		enum hb_action heartbeat_action;
 		bool require_arm;
+		enum feed_loss on_feed_loss;
 	} safety;
 
 	struct {

@@ -24,6 +24,10 @@ struct mb_engine_hooks {
 	void (*written)(void *arg, enum mb_table t, uint16_t addr, uint16_t n);
 	/* Whether requests for this unit id are answered. */
 	bool (*unit_allowed)(void *arg, uint8_t unit);
+	/* Before a write is stored (may be NULL): 0, or the exception code
+	   it gets (outputs the robot does not have). */
+	unsigned (*write_check)(void *arg, enum mb_table t, uint16_t addr,
+	    uint16_t n);
 };
 
 struct mb_engine_stats {

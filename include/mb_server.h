@@ -23,6 +23,10 @@ struct mb_server_opts {
 	unsigned idle_timeout_s;
 	const struct acl *allow;	/* empty: every host */
 	const struct acl *read_only;
+	/* Told when a client closes, with the id mb_server_current_client()
+	   gave while its requests were answered (may be NULL). */
+	void (*closed)(void *arg, uint64_t client);
+	void *closed_arg;
 };
 
 struct mb_server_stats {
@@ -42,6 +46,8 @@ void mb_server_free(struct mb_server *s);
 void mb_server_stop_accepting(struct mb_server *s);
 /* Applies new limits and lists to new and existing clients (reload). */
 void mb_server_reconfigure(struct mb_server *s, const struct mb_server_opts *o);
+/* The id of the client whose request is being answered, 0 outside. */
+uint64_t mb_server_current_client(const struct mb_server *s);
 uint16_t mb_server_port(const struct mb_server *s);
 unsigned mb_server_clients(const struct mb_server *s);
 const struct mb_server_stats *mb_server_stats(const struct mb_server *s);

@@ -119,6 +119,7 @@ struct bridge_status {
 	uint16_t hb_fault, armed;
 	uint16_t word_order;		/* enum word_order */
 	uint32_t modbus_requests, modbus_exceptions;
+	uint32_t boot_id;
 };
 
 /* Table sizes: addresses 0..size-1 answer. Room is left to grow. */
@@ -149,26 +150,32 @@ enum {
 	/* discrete inputs */
 	DI_VALID = 1000,
 	DI_ACTION_FAILED = 320,
+	DI_ACTION_BUSY = 330,
+	DI_ACTION_DONE = 340,
+	DI_OUT_PENDING = 350,	/* one bit per output block, table order */
 	DI_CMD_BUSY = 314,
 	/* input registers */
 	IR_VALID = 70,
+	IR_BOOT_ID = 76,	/* u32 */
 	IR_ACTION_ERROR = 6400,
-	IR_CMD = 7000,		/* state, ack, done, source, error(2), code */
-	IR_CMD_RESULT = 7010,
-	IR_CMD_REPLY_LEN = 7130,
-	IR_CMD_REPLY_TRUNC = 7131,
-	IR_CMD_REPLY = 7132,
+	IR_CMD = 7000,		/* MB_* offsets: the seq's outcome, the run's */
+	IR_CMD_RESULT = 7016,
+	IR_CMD_REPLY_LEN = 7136,
+	IR_CMD_REPLY_TRUNC = 7137,
+	IR_CMD_REPLY = 7138,
 	IR_RAW = 9200,
-	IR_RAW_REPLY_LEN = 9206,
-	IR_RAW_REPLY_TRUNC = 9207,
-	IR_RAW_REPLY = 9210,
+	IR_RAW_REPLY_LEN = 9216,
+	IR_RAW_REPLY_TRUNC = 9217,
+	IR_RAW_REPLY = 9220,
 	/* holding registers */
 	HR_CMD_CODE = 0,
 	HR_CMD_SEQ = 1,
 	HR_CMD_NUM_FORMAT = 2,
+	HR_CMD_BOOT_ID = 4,	/* u32 */
 	HR_CMD_PARAMS = 10,
 	HR_RAW_SEQ = 200,
 	HR_RAW_LEN = 201,
+	HR_RAW_BOOT_ID = 202,	/* u32 */
 	HR_RAW_TEXT = 210,
 	HR_FEED_PERIOD = 4000,
 	HR_FEED_FIELD = 4010,
@@ -179,7 +186,12 @@ enum {
 #define RAW_TEXT_REGS	512	/* 1024 characters */
 #define N_ACTIONS	9
 
-/* Offsets in the IR_CMD / IR_RAW status blocks. */
+/*
+ * Offsets in the IR_CMD / IR_RAW status blocks (16 registers, one read).
+ * The first ten describe the seq the PLC wrote last (ack_seq) until it
+ * writes another; the run_* registers describe the command that runs or
+ * ran last, so that its end never overwrites a later seq's rejection.
+ */
 enum {
 	MB_STATE = 0,
 	MB_ACK_SEQ = 1,
@@ -189,6 +201,12 @@ enum {
 	MB_CODE = 6,
 	MB_BUSY = 7,
 	MB_ELAPSED = 8,		/* u32, 2 registers */
+	MB_RUN_SEQ = 10,
+	MB_RUN_STATE = 11,
+	MB_RUN_ERROR = 12,	/* i32, 2 registers */
+	MB_RUN_ERROR_SOURCE = 14,
+	MB_RUN_CODE = 15,
+	MB_BLOCK_REGS = 16,
 };
 
 /* The engine (regmap.c): a libmodbus mapping filled from the rows. */

@@ -25,6 +25,8 @@ enum cmd_status {
 	CMDS_QUEUE_FULL,
 	CMDS_BAD_REPLY,		/* a reply without a usable errorCode */
 	CMDS_CANCELLED,		/* the bridge is stopping */
+	CMDS_REFUSED,		/* the gate or a cancel kept it from being
+				   sent: error_code holds the reason */
 	CMDS__COUNT
 };
 const char *cmd_status_name(enum cmd_status s);
@@ -33,7 +35,8 @@ struct cmd_result {
 	enum cmd_status status;
 	uint64_t id;
 	const char *cmdname;
-	int32_t error_code;	/* the robot's errorCode (ROBOT_ERROR) */
+	int32_t error_code;	/* the robot's errorCode (ROBOT_ERROR), or the
+				   refusal's code (REFUSED) */
 	const char *error_msg;	/* the robot's errorMsg, or why it failed */
 	const struct cJSON *reply; /* the parsed reply, during the callback */
 	const char *raw;	/* the reply text as received */
@@ -47,6 +50,16 @@ typedef void robot_cmd_state_fn(enum link_state s, void *arg);
 
 #define RC_URGENT   0x01	/* send at once, ahead of the queue */
 #define RC_NO_REPLY 0x02	/* done once written (shutdown) */
+#define RC_MOTION   0x04	/* can move the robot: the gate is asked at the
+				   moment it is written, and a cancel removes it
+				   while it waits */
+
+/*
+ * The motion gate: asked just before a command flagged RC_MOTION is
+ * written to the link (not when it was submitted). 0 lets it go; any other
+ * value ends the command with CMDS_REFUSED and that value as error_code.
+ */
+typedef int32_t robot_cmd_gate_fn(const char *cmdname, void *arg);
 
 struct robot_cmd_opts {
 	struct robot_link_opts link;	/* name and resync are set here */
@@ -81,6 +94,16 @@ void robot_cmd_set_timing(struct robot_cmd *rc, unsigned connect_timeout_ms,
  */
 uint64_t robot_cmd_submit(struct robot_cmd *rc, struct cJSON *req,
     unsigned flags, unsigned timeout_ms, robot_cmd_done_fn *done, void *arg);
+void robot_cmd_set_gate(struct robot_cmd *rc, robot_cmd_gate_fn *fn,
+    void *arg);
+/*
+ * Ends every command still waiting to be sent whose flags include one of
+ * `flags` with CMDS_REFUSED and `code` (delivered from the loop, each
+ * exactly once). Commands already written are not affected. Returns how
+ * many were removed.
+ */
+size_t robot_cmd_cancel(struct robot_cmd *rc, unsigned flags, int32_t code,
+    const char *why);
 enum link_state robot_cmd_state(const struct robot_cmd *rc);
 size_t robot_cmd_queued(const struct robot_cmd *rc);
 size_t robot_cmd_in_flight(const struct robot_cmd *rc);

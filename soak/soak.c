@@ -521,6 +521,15 @@ mbc_write_bits(struct mbc *c, int addr, int n, const uint8_t *v)
 	return mbc_account(c, rc, t0, "FC15", addr, n);
 }
 
+/* An action coil acts on a 0 -> 1 edge of what the PLC writes. */
+static int
+mbc_coil_edge(struct mbc *c, int addr)
+{
+	if (mbc_write_bit(c, addr, 0) == -1)
+		return -1;
+	return mbc_write_bit(c, addr, 1);
+}
+
 static int
 mbc_write_reg(struct mbc *c, int addr, int v)
 {
@@ -1211,6 +1220,10 @@ mbx_run(int kind, uint16_t code, const uint16_t *params, int np,
 	enum end_kind ek = END_LOST;
 
 	memset(regs, 0, sizeof(regs));
+	/* The boot id of the bridge as it runs now (a restart makes it
+	   new; a block with the old one is rejected). */
+	if (mbc_read(&M.c, OP_RIR, IR_BOOT_ID, 2, &regs[HR_CMD_BOOT_ID]) == -1)
+		return END_UNSENT;
 	regs[HR_CMD_CODE] = code;
 	regs[HR_CMD_SEQ] = seq;
 	regs[HR_CMD_NUM_FORMAT] = 0;
@@ -1275,7 +1288,7 @@ mbx_run(int kind, uint16_t code, const uint16_t *params, int np,
 		} else if (b.state == MBX_MOVING && stop_when_moving &&
 		    !stopped) {
 			stopped = true;
-			mbc_write_bit(&M.c, CO_STOP_PROGRAM, 1);
+			mbc_coil_edge(&M.c, CO_STOP_PROGRAM);
 		}
 		sleep_ms(O.pace_ms > 5 ? O.pace_ms : 5);
 	}
@@ -1353,7 +1366,8 @@ mbx_run(int kind, uint16_t code, const uint16_t *params, int np,
 	return ek;
 }
 
-/* Runs action coil 300 + idx and waits until it reads 0 again. */
+/* Runs action coil 300 + idx (a 0 -> 1 edge) and waits until its
+   action.busy bit reads 0 again. */
 static void
 mbx_action(unsigned idx)
 {
@@ -1363,19 +1377,20 @@ mbx_action(unsigned idx)
 	uint16_t err[2];
 	uint8_t bit = 1, failed = 0;
 
-	if (mbc_write_bit(&M.c, (int)(CO_ACTION + idx), 1) == -1)
+	if (mbc_coil_edge(&M.c, (int)(CO_ACTION + idx)) == -1)
 		return;
 	M.actions++;
 	deadline = mono_ms() + mbx_bound_ms(false);
 	while (mono_ms() < deadline && !atomic_load(&g_abort)) {
-		if (mbc_read(&M.c, OP_RC, (int)(CO_ACTION + idx), 1, &bit) == 0 &&
-		    bit == 0)
+		if (mbc_read(&M.c, OP_RDI, (int)(DI_ACTION_BUSY + idx), 1,
+		    &bit) == 0 && bit == 0)
 			break;
 		sleep_ms(10);
 	}
+	mbc_write_bit(&M.c, (int)(CO_ACTION + idx), 0);
 	if (bit != 0) {
 		M.actions_stuck++;
-		failf("mailbox: action coil %u still reads 1 after %u ms",
+		failf("mailbox: action %u still busy after %u ms",
 		    CO_ACTION + idx, mbx_bound_ms(false));
 		return;
 	}
@@ -2114,15 +2129,17 @@ inj_clear_pstop(void)
 	for (attempt = 0; attempt < 3; attempt++) {
 		if (attempt > 0)
 			I.clear_retries++;
-		if (mbc_write_bit(&I.c, CO_CLEAR_ERROR, 1) == -1)
+		if (mbc_coil_edge(&I.c, CO_CLEAR_ERROR) == -1)
 			continue;
 		deadline = mono_ms() + mbx_bound_ms(false);
 		while (mono_ms() < deadline) {
-			if (mbc_read(&I.c, OP_RC, CO_CLEAR_ERROR, 1, &bit) == 0 &&
+			if (mbc_read(&I.c, OP_RDI, DI_ACTION_BUSY +
+			    (CO_CLEAR_ERROR - CO_ACTION), 1, &bit) == 0 &&
 			    bit == 0)
 				break;
 			sleep_ms(10);
 		}
+		mbc_write_bit(&I.c, CO_CLEAR_ERROR, 0);
 		if (bit != 0) {
 			failf("injector: clear_error coil still 1 after %u ms",
 			    mbx_bound_ms(false));
@@ -2178,7 +2195,7 @@ inj_withhold_stop(unsigned hold)
 		sleep_ms(5);
 	if (inj_unanswered() > base) {
 		I.stops_behind++;
-		mbc_write_bit(&I.c, CO_STOP_PROGRAM, 1);
+		mbc_coil_edge(&I.c, CO_STOP_PROGRAM);
 	}
 	inj_hold((unsigned)(end > mono_ms() ? end - mono_ms() : 0));
 	ctl_ok(&I.ctl, "set withhold 0");

@@ -54,6 +54,16 @@ bridge_err_name(int code)
 		return "cancelled";
 	case BE_IGNORED:
 		return "motion ignored by the controller";
+	case BE_STALE_BOOT_ID:
+		return "stale boot id";
+	case BE_TRACKING_LOST:
+		return "motion tracking lost";
+	case BE_STATE_UNKNOWN:
+		return "robot state not known";
+	case BE_ROBOT_STOPPED:
+		return "emergency or protective stop";
+	case BE_PLC_LOST:
+		return "PLC connection lost";
 	}
 	return "?";
 }
@@ -74,6 +84,7 @@ bridge_err_of_status(enum cmd_status s)
 	case CMDS_BAD_REPLY:
 		return BE_BAD_REPLY;
 	case CMDS_CANCELLED:
+	case CMDS_REFUSED:	/* carries its own code */
 	case CMDS__COUNT:
 		break;
 	}
@@ -91,7 +102,45 @@ uint64_t
 bridge_submit(struct bridge *b, cJSON *req, unsigned flags,
     robot_cmd_done_fn *done, void *arg)
 {
+	const cJSON *name = cJSON_GetObjectItemCaseSensitive(req, "cmdName");
+	const struct cmd_def *c = cJSON_IsString(name) ?
+	    cmd_by_name(name->valuestring) : NULL;
+
+	/* The table says what can move the robot; a name it does not know
+	   is treated as a motion too (the gate is asked). */
+	if (c == NULL || (c->flags & CMD_MOTION))
+		flags |= RC_MOTION;
 	return robot_cmd_submit(b->rc, req, flags, 0, done, arg);
+}
+
+static void
+bridge_stop_done(const struct cmd_result *res, void *arg)
+{
+	(void)arg;
+	if (res->status != CMDS_OK)
+		log_warnx("%s failed: %s", res->cmdname, res->error_msg);
+}
+
+void
+bridge_send_stop(struct bridge *b, const char *cmdname, const char *why,
+    robot_cmd_done_fn *done, void *arg)
+{
+	cJSON *req = cJSON_CreateObject();
+
+	log_warnx("sending %s: %s", cmdname, why);
+	if (req == NULL ||
+	    cJSON_AddStringToObject(req, "cmdName", cmdname) == NULL) {
+		cJSON_Delete(req);
+		req = NULL;
+	}
+	robot_cmd_submit(b->rc, req, RC_URGENT, 0,
+	    done != NULL ? done : bridge_stop_done, arg);
+}
+
+uint64_t
+bridge_current_client(const struct bridge *b)
+{
+	return b->srv != NULL ? mb_server_current_client(b->srv) : 0;
 }
 
 int32_t
@@ -141,6 +190,7 @@ bridge_refresh_status(struct bridge *b)
 	st->hb_fault = b->sf.state == SS_FAULT;
 	st->armed = safety_motion_check(b) == 0;
 	st->word_order = (uint16_t)regmap_word_order(b->rm);
+	st->boot_id = b->boot_id;
 	st->modbus_requests = (uint32_t)es->requests;
 	st->modbus_exceptions = 0;
 	for (i = 0; i < 16; i++)
@@ -211,6 +261,34 @@ bridge_written(void *arg, enum mb_table t, uint16_t addr, uint16_t n)
 	}
 }
 
+/* Before a write is stored: 0, or the exception it gets. */
+static unsigned
+bridge_write_check(void *arg, enum mb_table t, uint16_t addr, uint16_t n)
+{
+	struct bridge *b = arg;
+	const struct reg_def *d;
+	unsigned a = addr, exc;
+
+	while (a < (unsigned)addr + n) {
+		d = regmap_at(t, (uint16_t)a);
+		if (d == NULL) {
+			a++;
+			continue;
+		}
+		a = d->addr + reg_def_regs(d);
+		if ((exc = outputs_write_check(b, d, addr, n)) != 0)
+			return exc;
+	}
+	return 0;
+}
+
+/* A Modbus connection closed. */
+static void
+bridge_client_closed(void *arg, uint64_t client)
+{
+	motion_client_closed(arg, client);
+}
+
 static bool
 bridge_unit_allowed(void *arg, uint8_t unit)
 {
@@ -238,9 +316,13 @@ bridge_feed_frame(const struct feed_snapshot *s, void *arg)
 		memcpy(b->st.robot_errmsg, s->errmsg, n);
 		b->st.robot_errmsg[n] = '\0';
 	}
+	motion_on_feed(b, s);
 	mailbox_on_feed(b, s);
+	outputs_on_feed(b, s);
 }
 
+/* The feed link changed state or freshness: a motion that can no longer
+   be followed is stopped (motion.c). */
 static void
 bridge_feed_state(void *arg)
 {
@@ -248,7 +330,9 @@ bridge_feed_state(void *arg)
 
 	regmap_set_fresh(b->rm, robot_feed_fresh(b->rf));
 	if (robot_feed_state(b->rf) != LINK_UP)
-		mailbox_feed_lost(b);
+		motion_feed_lost(b, BE_LINK_DOWN, "the feed link is down");
+	else if (!robot_feed_fresh(b->rf))
+		motion_feed_lost(b, BE_TRACKING_LOST, "the feed went stale");
 	bridge_notify(b);
 }
 
@@ -291,13 +375,18 @@ bridge_server_opts(const struct config *c, struct mb_server_opts *o)
 	o->idle_timeout_s = c->modbus.idle_timeout_s;
 	o->allow = &c->modbus.allow;
 	o->read_only = &c->modbus.read_only;
+	o->closed = bridge_client_closed;
 }
 
 struct bridge *
 bridge_new(struct event_base *base, const struct config *cfg)
 {
-	static const struct mb_engine_hooks hooks = {bridge_refresh,
-	    bridge_written, bridge_unit_allowed};
+	static const struct mb_engine_hooks hooks = {
+		.refresh = bridge_refresh,
+		.written = bridge_written,
+		.unit_allowed = bridge_unit_allowed,
+		.write_check = bridge_write_check,
+	};
 	struct robot_link_opts lo;
 	struct robot_cmd_opts co;
 	struct robot_feed_opts fo;
@@ -343,6 +432,7 @@ bridge_new(struct event_base *base, const struct config *cfg)
 	if (b->eng == NULL)
 		goto fail;
 	bridge_server_opts(&b->cfg, &so);
+	so.closed_arg = b;
 	b->srv = mb_server_new(base, b->eng, &so);
 	if (b->srv == NULL)
 		goto fail;
@@ -350,6 +440,9 @@ bridge_new(struct event_base *base, const struct config *cfg)
 	mailbox_init(b, &b->mbx, false);
 	mailbox_init(b, &b->raw, true);
 	safety_init(b);
+	motion_init(b);
+	b->boot_id = boot_id_take();
+	log_notice("bridge: boot id %u", b->boot_id);
 	b->st.map_version = REGMAP_VERSION;
 	sscanf(JB_VERSION, "%hu.%hu.%hu", &b->st.ver_major, &b->st.ver_minor,
 	    &b->st.ver_patch);
@@ -425,6 +518,7 @@ bridge_reload(struct bridge *b, const struct config *cfg)
 		regmap_set_fresh(b->rm, robot_feed_fresh(b->rf));
 	}
 	bridge_server_opts(&b->cfg, &so);
+	so.closed_arg = b;
 	mb_server_reconfigure(b->srv, &so);
 	if (b->cfg.safety.heartbeat_timeout_ms == 0)
 		b->sf.state = SS_OFF;

@@ -1319,7 +1319,7 @@ const struct cmd_def cmd_table[] = {
 	{905, "resume_program", "Program", CMD_MOTION,
 	    "Continue the paused program",
 	    NONE, NONE},
-	{906, "stop_program", "Program", CMD_URGENT,
+	{906, "stop_program", "Program", CMD_URGENT | CMD_STOP,
 	    "Stop the program and any motion under way; use it to halt a move",
 	    NONE, NONE},
 	{907, "get_program_state", "Program", 0,

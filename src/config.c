@@ -39,6 +39,7 @@ enum ck_type {
 static const char *const wo_names[] = {"ABCD", "CDAB", "BADC", "DCBA", NULL};
 static const char *const hb_names[] = {"stop_program", "pause_program",
     "disable_robot", "none", NULL};
+static const char *const fl_names[] = {"stop", "wait", NULL};
 
 /* A key: how to read it into struct config, and its documentation. */
 struct ck {
@@ -130,6 +131,12 @@ static const struct ck config_keys[] = {
 	    "none", true, "Command sent when the heartbeat stops."}},
 	{CK_BOOL, OFF(safety.require_arm), 0, 0, 0, NULL, {"safety.require_arm", "boolean", "false", "true, false", true,
 	    "Motion only while the arm coil is 1; dropping it stops motion."}},
+	{CK_ENUM, OFF(safety.on_feed_loss), 0, 0, 0, fl_names,
+	    {"safety.on_feed_loss", "string", "\"stop\"", "stop, wait", true,
+	    "When the feed drops or goes stale during a motion: \"stop\" "
+	    "stops the robot and ends the command once the stop was answered; "
+	    "\"wait\" sends no stop. Either way no new motion starts until "
+	    "the feed is fresh and shows the arm at rest."}},
 	{CK_LEVEL, OFF(log.level), 0, 0, 0, NULL, {"log.level", "string", "\"notice\"",
 	    "error, warning, notice, info, debug", true,
 	    "Least severe level logged; each -v raises it one step."}},
@@ -165,6 +172,7 @@ config_defaults(struct config *c)
 	c->safety.heartbeat_timeout_ms = 0;
 	c->safety.heartbeat_action = HB_STOP_PROGRAM;
 	c->safety.require_arm = false;
+	c->safety.on_feed_loss = FL_STOP;
 	c->log.level = LOG_LVL_NOTICE;
 }
 

@@ -266,6 +266,9 @@ mb_engine_answer(struct mb_engine *e, const uint8_t *adu, size_t len,
 		exc = mb_engine_write_ok(r.table, waddr, wqty);
 		if (exc == 0)
 			exc = mb_engine_values_ok(e, &r, waddr, wqty);
+		if (exc == 0 && e->h.write_check != NULL)
+			exc = e->h.write_check(e->arg, (enum mb_table)r.table,
+			    waddr, wqty);
 		if (exc != 0)
 			return mb_engine_exception(e, adu, exc, s);
 	}

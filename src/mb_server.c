@@ -47,6 +47,7 @@ struct mb_client {
 	bool read_only;
 	bool paused;		/* output full: requests wait in the input */
 	uint64_t requests;
+	uint64_t id;		/* never reused: the bridge names clients so */
 };
 TAILQ_HEAD(mb_clients, mb_client);
 
@@ -63,6 +64,10 @@ struct mb_server {
 	uint16_t port;
 	struct mb_server_stats st;
 	struct log_ratelimit rl_refuse, rl_emfile;
+	uint64_t next_id;
+	uint64_t current;	/* client whose request is being answered */
+	void (*closed)(void *arg, uint64_t client);
+	void *closed_arg;
 };
 
 static void mb_client_close(struct mb_client *c, const char *why);
@@ -169,6 +174,7 @@ mb_client_read_cb(struct bufferevent *bev, void *arg)
 			return;
 		}
 		c->requests++;
+		s->current = c->id;
 		if (evbuffer_get_length(bufferevent_get_output(bev)) == 0) {
 			/* Nothing queued: libmodbus answers on the socket. */
 			if (mb_engine_handle_to(s->engine, bufferevent_getfd(bev),
@@ -188,6 +194,7 @@ mb_client_read_cb(struct bufferevent *bev, void *arg)
 				return;
 			}
 		}
+		s->current = 0;
 		answered++;
 		if (!mb_client_backpressure(c))
 			return;
@@ -252,7 +259,11 @@ mb_client_close(struct mb_client *c, const char *why)
 	    (unsigned long long)c->requests, why);
 	TAILQ_REMOVE(&s->clients, c, entry);
 	s->n_clients--;
+	if (s->current == c->id)
+		s->current = 0;
 	bufferevent_free(c->bev);
+	if (s->closed != NULL)
+		s->closed(s->closed_arg, c->id);
 	free(c);
 	if (s->lst != NULL && s->resume_ev != NULL &&
 	    !evtimer_pending(s->resume_ev, NULL))
@@ -300,6 +311,7 @@ mb_accept_cb(struct evconnlistener *l, evutil_socket_t fd,
 		return;
 	}
 	c->srv = s;
+	c->id = ++s->next_id;
 	memcpy(&c->addr, sa, (size_t)salen < sizeof(c->addr) ? (size_t)salen :
 	    sizeof(c->addr));
 	snprintf(c->peer, sizeof(c->peer), "%s", peer);
@@ -361,6 +373,8 @@ mb_server_set_opts(struct mb_server *s, const struct mb_server_opts *o)
 	s->idle_timeout_s = o->idle_timeout_s > 0 ? o->idle_timeout_s : 60;
 	s->allow = o->allow != NULL ? *o->allow : (struct acl){0};
 	s->read_only = o->read_only != NULL ? *o->read_only : (struct acl){0};
+	s->closed = o->closed;
+	s->closed_arg = o->closed_arg;
 }
 
 struct mb_server *
@@ -423,6 +437,7 @@ mb_server_free(struct mb_server *s)
 
 	if (s == NULL)
 		return;
+	s->closed = NULL;	/* the bridge is going: nothing to tell */
 	while ((c = TAILQ_FIRST(&s->clients)) != NULL)
 		mb_client_close(c, "bridge stopping");
 	if (s->lst != NULL)
@@ -461,6 +476,12 @@ mb_server_reconfigure(struct mb_server *s, const struct mb_server_opts *o)
 		if (s->idle_timeout_s != old_idle)
 			mb_client_timeouts(s, c);
 	}
+}
+
+uint64_t
+mb_server_current_client(const struct mb_server *s)
+{
+	return s->current;
 }
 
 uint16_t

@@ -247,6 +247,8 @@ flags_text(const struct cmd_def *c, char *buf, size_t len)
 		strncat(buf, "no-reply ", len - strlen(buf) - 1);
 	if (c->flags & CMD_DEPRECATED)
 		strncat(buf, "deprecated ", len - strlen(buf) - 1);
+	if (c->flags & CMD_STOP)
+		strncat(buf, "stop ", len - strlen(buf) - 1);
 	if (buf[0] != '\0')
 		buf[strlen(buf) - 1] = '\0';
 }

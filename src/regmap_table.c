@@ -144,8 +144,39 @@ const struct reg_def regmap_rows[] = {
 	BLOCK("cmd.running", MT_DISCRETE, DI_CMD_BUSY, RT_BOOL, 1, "", RA_R, RW_NONE,
 	    "A mailbox command is running (busy or moving)"),
 	BLOCK("action.failed", MT_DISCRETE, DI_ACTION_FAILED, RT_BOOL, N_ACTIONS,
-	    "", RA_R, RW_NONE, "Per action coil (same order): the last one "
+	    "", RA_R, RW_NONE, "Per action coil (same order): its last command "
 	    "failed; see action.error"),
+	BLOCK("action.busy", MT_DISCRETE, DI_ACTION_BUSY, RT_BOOL, N_ACTIONS,
+	    "", RA_R, RW_NONE, "Per action coil: its command was sent and is "
+	    "not answered yet"),
+	BLOCK("action.done", MT_DISCRETE, DI_ACTION_DONE, RT_BOOL, N_ACTIONS,
+	    "", RA_R, RW_NONE, "Per action coil: its last command succeeded"),
+	BLOCK("robot.dout_pending", MT_DISCRETE, DI_OUT_PENDING + 0, RT_BOOL, 1,
+	    "", RA_R, RW_NONE, "robot.dout: an output the PLC wrote does not "
+	    "show in the feed yet (sent, refused, or not reported)"),
+	BLOCK("robot.tio_dout_pending", MT_DISCRETE, DI_OUT_PENDING + 1, RT_BOOL,
+	    1, "", RA_R, RW_NONE, "robot.tio_dout: written, not yet in the feed"),
+	BLOCK("robot.mb_slave_dout_pending", MT_DISCRETE, DI_OUT_PENDING + 2,
+	    RT_BOOL, 1, "", RA_R, RW_NONE, "robot.mb_slave_dout: written, not "
+	    "yet in the feed"),
+	BLOCK("robot.pn_dev_dout_pending", MT_DISCRETE, DI_OUT_PENDING + 3,
+	    RT_BOOL, 1, "", RA_R, RW_NONE, "robot.pn_dev_dout: written, not yet "
+	    "in the feed"),
+	BLOCK("robot.eip_adpt_dout_pending", MT_DISCRETE, DI_OUT_PENDING + 4,
+	    RT_BOOL, 1, "", RA_R, RW_NONE, "robot.eip_adpt_dout: written, not "
+	    "yet in the feed"),
+	BLOCK("robot.aout_pending", MT_DISCRETE, DI_OUT_PENDING + 5, RT_BOOL, 1,
+	    "", RA_R, RW_NONE, "robot.aout_set (and its milli mirror): written, "
+	    "not yet in the feed"),
+	BLOCK("robot.mb_slave_aout_pending", MT_DISCRETE, DI_OUT_PENDING + 6,
+	    RT_BOOL, 1, "", RA_R, RW_NONE, "robot.mb_slave_aout_set: written, "
+	    "not yet in the feed"),
+	BLOCK("robot.pn_dev_aout_pending", MT_DISCRETE, DI_OUT_PENDING + 7,
+	    RT_BOOL, 1, "", RA_R, RW_NONE, "robot.pn_dev_aout_set: written, not "
+	    "yet in the feed"),
+	BLOCK("robot.eip_adpt_aout_pending", MT_DISCRETE, DI_OUT_PENDING + 8,
+	    RT_BOOL, 1, "", RA_R, RW_NONE, "robot.eip_adpt_aout_set: written, "
+	    "not yet in the feed"),
 	FEED("robot.mb_slave_din", MT_DISCRETE, 400, RT_BOOL, 128, "",
 	    FS(MB_SLAVE_DIN), "mb_slave_din", mb_slave_din, VK_U8, 1,
 	    "Modbus slave IO inputs"),
@@ -222,6 +253,9 @@ const struct reg_def regmap_rows[] = {
 	{"valid.words", MT_INPUT, IR_VALID, RT_U16, 4, "", RA_R, "bridge",
 	    "Feed field validity as 4 words: bit (n % 16) of word n / 16",
 	    RS_VALID, -1, 0, 0, 1, RW_NONE, 0, NULL, 0, 0},
+	STAT("bridge.boot_id", MT_INPUT, IR_BOOT_ID, RT_U32, 1, "", boot_id,
+	    VK_U32, "New at every start of the bridge (random, never 0): copy "
+	    "it into cmd.boot_id / raw.boot_id with each submission"),
 
 	/* Input registers: robot state scalars. */
 	FEED("robot.task_state", MT_INPUT, 100, RT_I16, 1, "", FS(TASK_STATE),
@@ -449,29 +483,45 @@ const struct reg_def regmap_rows[] = {
 	    RA_R, RW_NONE, "Per action coil: 0, the robot's errorCode, or a "
 	    "bridge error code (see the mailbox errors)"),
 
-	/* Input registers: the command mailbox. */
+	/* Input registers: the command mailbox (one read: 7000..7015). */
 	BLOCK("cmd.state", MT_INPUT, IR_CMD + MB_STATE, RT_U16, 1, "", RA_R,
-	    RW_NONE, "0 idle, 1 busy, 2 moving, 3 done, 4 error, 5 rejected: "
-	    "the last event; it is the outcome of your seq when done_seq (or, "
-	    "for rejected, ack_seq) equals it"),
+	    RW_NONE, "Outcome of the seq in cmd.ack_seq: 0 idle, 1 busy, 2 "
+	    "moving, 3 done, 4 error, 5 rejected; it stays until the PLC "
+	    "writes another seq"),
 	BLOCK("cmd.ack_seq", MT_INPUT, IR_CMD + MB_ACK_SEQ, RT_U16, 1, "", RA_R,
-	    RW_NONE, "The last cmd.seq the bridge took"),
+	    RW_NONE, "The last cmd.seq the PLC wrote (taken or rejected)"),
 	BLOCK("cmd.done_seq", MT_INPUT, IR_CMD + MB_DONE_SEQ, RT_U16, 1, "",
-	    RA_R, RW_NONE, "The seq of the last command that ended (done or "
-	    "error)"),
+	    RA_R, RW_NONE, "The seq of the last command that ran and ended "
+	    "(done or error)"),
 	BLOCK("cmd.error_source", MT_INPUT, IR_CMD + MB_ERROR_SOURCE, RT_U16, 1,
-	    "", RA_R, RW_NONE, "0 none, 1 the robot (errorCode), 2 the bridge"),
+	    "", RA_R, RW_NONE, "Of ack_seq: 0 none, 1 the robot (errorCode), 2 "
+	    "the bridge"),
 	BLOCK("cmd.error", MT_INPUT, IR_CMD + MB_ERROR, RT_I32, 1, "", RA_R,
-	    RW_NONE, "0, the robot's errorCode, or a bridge error code"),
+	    RW_NONE, "Of ack_seq: 0, the robot's errorCode, or a bridge error "
+	    "code"),
 	BLOCK("cmd.ack_code", MT_INPUT, IR_CMD + MB_CODE, RT_U16, 1, "", RA_R,
 	    RW_NONE, "Code of the command ack_seq refers to"),
 	BLOCK("cmd.busy", MT_INPUT, IR_CMD + MB_BUSY, RT_U16, 1, "", RA_R,
 	    RW_NONE, "1 while a command runs; a new seq is then rejected"),
 	BLOCK("cmd.elapsed", MT_INPUT, IR_CMD + MB_ELAPSED, RT_U32, 1, "ms",
-	    RA_R, RW_NONE, "Time the last command took, submit to end"),
+	    RA_R, RW_NONE, "Time the last command that ended took, submit to "
+	    "end"),
+	BLOCK("cmd.run_seq", MT_INPUT, IR_CMD + MB_RUN_SEQ, RT_U16, 1, "", RA_R,
+	    RW_NONE, "The seq of the command that runs, or ran last; results "
+	    "and reply text belong to it"),
+	BLOCK("cmd.run_state", MT_INPUT, IR_CMD + MB_RUN_STATE, RT_U16, 1, "",
+	    RA_R, RW_NONE, "State of run_seq's command: 1 busy, 2 moving, 3 "
+	    "done, 4 error"),
+	BLOCK("cmd.run_error", MT_INPUT, IR_CMD + MB_RUN_ERROR, RT_I32, 1, "",
+	    RA_R, RW_NONE, "Error of run_seq's command (0 while it runs or when "
+	    "done)"),
+	BLOCK("cmd.run_error_source", MT_INPUT, IR_CMD + MB_RUN_ERROR_SOURCE,
+	    RT_U16, 1, "", RA_R, RW_NONE, "0 none, 1 the robot, 2 the bridge"),
+	BLOCK("cmd.run_code", MT_INPUT, IR_CMD + MB_RUN_CODE, RT_U16, 1, "",
+	    RA_R, RW_NONE, "Code of run_seq's command"),
 	BLOCK("cmd.result", MT_INPUT, IR_CMD_RESULT, RT_U16, 120, "", RA_R,
-	    RW_NONE, "Typed results of the command (layout per command: see "
-	    "commands.md)"),
+	    RW_NONE, "Typed results of run_seq's command (layout per command: "
+	    "see commands.md)"),
 	BLOCK("cmd.reply_len", MT_INPUT, IR_CMD_REPLY_LEN, RT_U16, 1, "bytes",
 	    RA_R, RW_NONE, "Length of the reply text"),
 	BLOCK("cmd.reply_truncated", MT_INPUT, IR_CMD_REPLY_TRUNC, RT_U16, 1, "",
@@ -480,17 +530,35 @@ const struct reg_def regmap_rows[] = {
 	    2 * REPLY_TEXT_REGS, "", RA_R, RW_NONE,
 	    "The controller's reply as JSON text, two characters a register"),
 
-	/* Input registers: raw passthrough. */
+	/* Input registers: raw passthrough (one read: 9200..9215). */
 	BLOCK("raw.state", MT_INPUT, IR_RAW + MB_STATE, RT_U16, 1, "", RA_R,
-	    RW_NONE, "0 idle, 1 busy, 3 done, 4 error, 5 rejected"),
+	    RW_NONE, "Outcome of raw.ack_seq: 0 idle, 1 busy, 2 moving, 3 done, "
+	    "4 error, 5 rejected"),
 	BLOCK("raw.ack_seq", MT_INPUT, IR_RAW + MB_ACK_SEQ, RT_U16, 1, "", RA_R,
-	    RW_NONE, "The last raw.seq taken"),
+	    RW_NONE, "The last raw.seq the PLC wrote (taken or rejected)"),
 	BLOCK("raw.done_seq", MT_INPUT, IR_RAW + MB_DONE_SEQ, RT_U16, 1, "",
-	    RA_R, RW_NONE, "The seq of the last raw command that ended"),
+	    RA_R, RW_NONE, "The seq of the last raw command that ran and ended"),
 	BLOCK("raw.error_source", MT_INPUT, IR_RAW + MB_ERROR_SOURCE, RT_U16, 1,
-	    "", RA_R, RW_NONE, "0 none, 1 robot, 2 bridge"),
+	    "", RA_R, RW_NONE, "Of ack_seq: 0 none, 1 robot, 2 bridge"),
 	BLOCK("raw.error", MT_INPUT, IR_RAW + MB_ERROR, RT_I32, 1, "", RA_R,
-	    RW_NONE, "0, the robot's errorCode, or a bridge error code"),
+	    RW_NONE, "Of ack_seq: 0, the robot's errorCode, or a bridge error "
+	    "code"),
+	BLOCK("raw.ack_code", MT_INPUT, IR_RAW + MB_CODE, RT_U16, 1, "", RA_R,
+	    RW_NONE, "Table code of the command ack_seq named (0 if none)"),
+	BLOCK("raw.busy", MT_INPUT, IR_RAW + MB_BUSY, RT_U16, 1, "", RA_R,
+	    RW_NONE, "1 while a raw command runs"),
+	BLOCK("raw.elapsed", MT_INPUT, IR_RAW + MB_ELAPSED, RT_U32, 1, "ms",
+	    RA_R, RW_NONE, "Time the last raw command that ended took"),
+	BLOCK("raw.run_seq", MT_INPUT, IR_RAW + MB_RUN_SEQ, RT_U16, 1, "", RA_R,
+	    RW_NONE, "The seq of the raw command that runs, or ran last"),
+	BLOCK("raw.run_state", MT_INPUT, IR_RAW + MB_RUN_STATE, RT_U16, 1, "",
+	    RA_R, RW_NONE, "1 busy, 2 moving, 3 done, 4 error"),
+	BLOCK("raw.run_error", MT_INPUT, IR_RAW + MB_RUN_ERROR, RT_I32, 1, "",
+	    RA_R, RW_NONE, "Error of run_seq's command"),
+	BLOCK("raw.run_error_source", MT_INPUT, IR_RAW + MB_RUN_ERROR_SOURCE,
+	    RT_U16, 1, "", RA_R, RW_NONE, "0 none, 1 the robot, 2 the bridge"),
+	BLOCK("raw.run_code", MT_INPUT, IR_RAW + MB_RUN_CODE, RT_U16, 1, "",
+	    RA_R, RW_NONE, "Table code of run_seq's command"),
 	BLOCK("raw.reply_len", MT_INPUT, IR_RAW_REPLY_LEN, RT_U16, 1, "bytes",
 	    RA_R, RW_NONE, "Length of the reply text"),
 	BLOCK("raw.reply_truncated", MT_INPUT, IR_RAW_REPLY_TRUNC, RT_U16, 1, "",
@@ -499,7 +567,7 @@ const struct reg_def regmap_rows[] = {
 	    2 * REPLY_TEXT_REGS, "", RA_R, RW_NONE,
 	    "The controller's reply as JSON text"),
 
-	/* Holding registers: the command mailbox. */
+	/* Holding registers: the command mailbox (one FC 16: 0..129). */
 	BLOCK("cmd.code", MT_HOLDING, HR_CMD_CODE, RT_U16, 1, "", RA_RW,
 	    RW_STORE, "Command code to run (see commands.md)"),
 	BLOCK("cmd.seq", MT_HOLDING, HR_CMD_SEQ, RT_U16, 1, "", RA_RW,
@@ -508,22 +576,33 @@ const struct reg_def regmap_rows[] = {
 	{"cmd.num_format", MT_HOLDING, HR_CMD_NUM_FORMAT, RT_U16, 1, "", RA_RW,
 	    "bridge", "0: real parameters and results are float32; 1: int32 "
 	    "milli-units", RS_NONE, -1, 0, 0, 1, RW_STORE, 0, NULL, 0, 1},
-	BLOCK("cmd.reserved", MT_HOLDING, HR_CMD_NUM_FORMAT + 1, RT_U16, 7, "",
+	BLOCK("cmd.reserved", MT_HOLDING, HR_CMD_NUM_FORMAT + 1, RT_U16, 1, "",
+	    RA_RW, RW_STORE, "Reserved (write 0)"),
+	BLOCK("cmd.boot_id", MT_HOLDING, HR_CMD_BOOT_ID, RT_U32, 1, "", RA_RW,
+	    RW_STORE, "Copy of bridge.boot_id: a new seq is taken only when it "
+	    "matches (else rejected, error 10016)"),
+	BLOCK("cmd.reserved2", MT_HOLDING, HR_CMD_BOOT_ID + 2, RT_U16, 4, "",
 	    RA_RW, RW_STORE, "Reserved (write 0): lets one FC 16 write code, "
-	    "seq and parameters together"),
+	    "seq, boot id and parameters together"),
 	BLOCK("cmd.params", MT_HOLDING, HR_CMD_PARAMS, RT_U16, 120, "", RA_RW,
 	    RW_STORE, "Parameters of the command (layout per command: see "
 	    "commands.md)"),
 
-	/* Holding registers: raw passthrough. */
+	/* Holding registers: raw passthrough (one FC 16 from 200). */
 	BLOCK("raw.seq", MT_HOLDING, HR_RAW_SEQ, RT_U16, 1, "", RA_RW,
-	    RW_RAW_SEQ, "Change to send raw.text to the controller as is"),
+	    RW_RAW_SEQ, "Change to send raw.text (checked, then re-serialised) "
+	    "to the controller"),
 	{"raw.len", MT_HOLDING, HR_RAW_LEN, RT_U16, 1, "bytes", RA_RW, "bridge",
 	    "Length of the JSON command in raw.text", RS_NONE, -1, 0, 0, 1,
 	    RW_STORE, 0, NULL, 0, 2 * RAW_TEXT_REGS},
+	BLOCK("raw.boot_id", MT_HOLDING, HR_RAW_BOOT_ID, RT_U32, 1, "", RA_RW,
+	    RW_STORE, "Copy of bridge.boot_id: a new raw.seq is taken only "
+	    "when it matches (else rejected, error 10016)"),
+	BLOCK("raw.reserved", MT_HOLDING, HR_RAW_BOOT_ID + 2, RT_U16, 6, "",
+	    RA_RW, RW_STORE, "Reserved (write 0)"),
 	BLOCK("raw.text", MT_HOLDING, HR_RAW_TEXT, RT_STR, 2 * RAW_TEXT_REGS, "",
-	    RA_RW, RW_STORE, "A JSON command with cmdName, ASCII, two "
-	    "characters a register"),
+	    RA_RW, RW_STORE, "One JSON object with one cmdName the command "
+	    "table knows, ASCII, two characters a register"),
 
 	/* Holding registers: analog outputs. */
 	AOUT("robot.aout_set", 1000, RT_F32, 1, 128, FS(AOUT), "aout", aout, 0,

@@ -36,6 +36,7 @@ struct rc_entry {
 	void *arg;
 	/* A result decided before it can be delivered (deferred). */
 	enum cmd_status status;
+	int32_t refuse_code;	/* CMDS_REFUSED's error_code */
 	char why[128];
 };
 TAILQ_HEAD(rc_list, rc_entry);
@@ -51,6 +52,8 @@ struct robot_cmd {
 	struct event *defer_ev;
 	robot_cmd_state_fn *state_fn;
 	void *state_arg;
+	robot_cmd_gate_fn *gate_fn;
+	void *gate_arg;
 	struct robot_cmd_stats st;
 	struct log_ratelimit rl_mismatch, rl_unmatched, rl_bad, rl_closed;
 };
@@ -73,6 +76,8 @@ cmd_status_name(enum cmd_status s)
 		return "bad reply";
 	case CMDS_CANCELLED:
 		return "cancelled";
+	case CMDS_REFUSED:
+		return "refused";
 	case CMDS__COUNT:
 		break;
 	}
@@ -109,6 +114,8 @@ rc_finish(struct rc_entry *e, enum cmd_status status, const struct robot_reply
 		res.error_msg = rr->error_msg;
 	} else
 		res.error_msg = why != NULL ? why : cmd_status_name(status);
+	if (status == CMDS_REFUSED)
+		res.error_code = e->refuse_code;
 	if ((unsigned)status < CMDS__COUNT)
 		rc->st.by_status[status]++;
 	log_debug("robot command %s (#%llu): %s in %u ms", e->cmdname,
@@ -194,7 +201,18 @@ rc_send(struct robot_cmd *rc, struct rc_entry *e)
 {
 	struct timeval tv = {(time_t)(e->timeout_ms / 1000),
 	    (suseconds_t)((e->timeout_ms % 1000) * 1000)};
+	int32_t code;
 
+	/* The gate decides now, not at submit: what held then may not. */
+	if ((e->flags & RC_MOTION) && rc->gate_fn != NULL &&
+	    (code = rc->gate_fn(e->cmdname, rc->gate_arg)) != 0) {
+		e->refuse_code = code;
+		log_info("robot command %s (#%llu) not sent: the motion gate "
+		    "refused it (%d)", e->cmdname, (unsigned long long)e->id,
+		    code);
+		rc_defer(rc, e, CMDS_REFUSED, "refused by the motion gate");
+		return;
+	}
 	if (robot_link_send(rc->link, e->text, e->len) == -1) {
 		rc_defer(rc, e, CMDS_LINK_DOWN, "link down");
 		return;
@@ -477,6 +495,35 @@ robot_cmd_submit(struct robot_cmd *rc, cJSON *req, unsigned flags,
 	rc->n_pending++;
 	rc_pump(rc);
 	return e->id;
+}
+
+void
+robot_cmd_set_gate(struct robot_cmd *rc, robot_cmd_gate_fn *fn, void *arg)
+{
+	rc->gate_fn = fn;
+	rc->gate_arg = arg;
+}
+
+size_t
+robot_cmd_cancel(struct robot_cmd *rc, unsigned flags, int32_t code,
+    const char *why)
+{
+	struct rc_entry *e, *next;
+	size_t n = 0;
+
+	for (e = TAILQ_FIRST(&rc->pending); e != NULL; e = next) {
+		next = TAILQ_NEXT(e, q);
+		if ((e->flags & flags) == 0)
+			continue;
+		TAILQ_REMOVE(&rc->pending, e, q);
+		rc->n_pending--;
+		e->refuse_code = code;
+		log_info("robot command %s (#%llu) removed from the queue: %s",
+		    e->cmdname, (unsigned long long)e->id, why);
+		rc_defer(rc, e, CMDS_REFUSED, why);
+		n++;
+	}
+	return n;
 }
 
 enum link_state

@@ -4,9 +4,9 @@
  * With safety.heartbeat_timeout_ms set, the PLC must keep changing
  * safety.heartbeat. When it stops, the bridge sends the configured action
  * (stop_program by default), latches a fault and refuses motion until the
- * fault-reset coil is written while the heartbeat is alive again. With
- * safety.require_arm, motion runs only while the arm coil is 1, and
- * taking it to 0 stops what is moving.
+ * fault-reset coil goes from 0 to 1 while the heartbeat is alive again.
+ * With safety.require_arm, motion runs only while the arm coil is 1, and
+ * taking it to 0 stops what is moving. Both stops go through motion.c.
  */
 #include <string.h>
 
@@ -89,18 +89,24 @@ safety_tick(struct bridge *b)
 	log_warnx("safety: PLC heartbeat lost (no change for %u ms): fault "
 	    "latched, motion refused until safety.fault_reset", tmo);
 	safety_set(b, SS_FAULT);
-	mailbox_abort(b, BE_WATCHDOG, "heartbeat lost");
+	/* The configured command is the stop; every queued motion goes and
+	   a continuous jog ends with it. */
 	cmd = safety_action_cmd(b->cfg.safety.heartbeat_action);
-	if (cmd != NULL)
-		actions_stop_robot(b, cmd, "PLC heartbeat lost");
+	motion_stop(b, BE_WATCHDOG, "PLC heartbeat lost", cmd);
 }
 
+/* The reset coil acts on a 0 -> 1 change of what the PLC writes, like the
+   action coils: a PLC that holds it at 1 does not reset every fault the
+   moment it latches. */
 void
 safety_reset_written(struct bridge *b)
 {
-	if (regmap_get_u16(b->rm, MT_COIL, CO_FAULT_RESET) == 0)
+	bool high = regmap_get_u16(b->rm, MT_COIL, CO_FAULT_RESET) != 0;
+	bool was = b->fault_reset_high;
+
+	b->fault_reset_high = high;
+	if (!high || was)
 		return;
-	regmap_put_u16(b->rm, MT_COIL, CO_FAULT_RESET, 0);	/* momentary */
 	if (b->sf.state != SS_FAULT)
 		return;
 	if (!safety_hb_alive(b)) {
@@ -117,7 +123,6 @@ safety_arm_written(struct bridge *b)
 {
 	bool arm = regmap_get_u16(b->rm, MT_COIL, CO_ARM) != 0;
 	bool was = b->sf.arm;
-	const struct feed_snapshot *s;
 
 	b->sf.arm = arm;
 	if (was == arm)
@@ -125,14 +130,13 @@ safety_arm_written(struct bridge *b)
 	bridge_notify(b);
 	if (arm || !b->cfg.safety.require_arm)
 		return;
-	s = robot_feed_snapshot(b->rf);
-	if (mailbox_motion_running(b) ||
-	    (s != NULL && feed_has(s, FF_INTERP_STATE) &&
-	    s->interp_state == 3) ||
-	    (s != NULL && feed_has(s, FF_INPOS) && !s->inpos)) {
-		mailbox_abort(b, BE_NOT_ARMED, "arm coil dropped");
-		actions_stop_robot(b, "stop_program", "arm coil dropped");
-	}
+	/* The stop goes out unless nothing of ours can be moving and the
+	   feed shows the arm at rest. */
+	if (motion_active(b))
+		motion_stop(b, BE_NOT_ARMED, "arm coil dropped",
+		    "stop_program");
+	else
+		motion_stop(b, BE_NOT_ARMED, "arm coil dropped", NULL);
 }
 
 int

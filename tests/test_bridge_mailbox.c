@@ -45,14 +45,21 @@ setup_motion_timeout(void **state)
 struct cmd_st {
 	uint16_t state, ack, done, src, code, busy;
 	int32_t err;
+	uint16_t run_seq, run_state, run_src, run_code;
+	int32_t run_err;
 };
 
 static void
 cmd_status(struct mbt_fx *f, struct cmd_st *s)
 {
-	uint16_t r[8];
+	uint16_t r[MB_BLOCK_REGS];
 
-	mbt_read_irs(f->mb, IR_CMD, 8, r);
+	mbt_read_irs(f->mb, IR_CMD, MB_BLOCK_REGS, r);
+	s->run_seq = r[MB_RUN_SEQ];
+	s->run_state = r[MB_RUN_STATE];
+	s->run_src = r[MB_RUN_ERROR_SOURCE];
+	s->run_code = r[MB_RUN_CODE];
+	s->run_err = mbt_i32(&r[MB_RUN_ERROR]);
 	s->state = r[MB_STATE];
 	s->ack = r[MB_ACK_SEQ];
 	s->done = r[MB_DONE_SEQ];
@@ -62,7 +69,9 @@ cmd_status(struct mbt_fx *f, struct cmd_st *s)
 	s->busy = r[MB_BUSY];
 }
 
-/* Waits for done or error only (a rejected seq leaves the running one). */
+/* Waits for the running command's end: done or error in cmd.run_state (a
+   rejected seq leaves the running one, and cmd.state keeps showing the
+   rejection). */
 static uint16_t
 wait_cmd_final(struct mbt_fx *f, unsigned ms)
 {
@@ -70,7 +79,7 @@ wait_cmd_final(struct mbt_fx *f, unsigned ms)
 	uint16_t st;
 
 	for (;;) {
-		st = mbt_read_ir(f->mb, IR_CMD + MB_STATE);
+		st = mbt_read_ir(f->mb, IR_CMD + MB_RUN_STATE);
 		if (st == MBX_DONE || st == MBX_ERROR || tu_now_ms() > end)
 			return st;
 		tu_sleep_ms(5);
@@ -427,7 +436,12 @@ test_busy_while_moving(void **state)
 		    s3.err);
 	}
 	assert_int_equal(s.done, seq1);
-	assert_int_equal(s.err, 0);
+	assert_int_equal(s.run_seq, seq1);
+	assert_int_equal(s.run_err, 0);
+	/* The rejection of seq2 is still what the outcome registers say. */
+	assert_int_equal(s.ack, seq2);
+	assert_int_equal(s.state, MBX_REJECTED);
+	assert_int_equal(s.err, BE_BUSY);
 	/* And the mailbox takes commands again. */
 	mbt_submit(f->mb, &f->seq, "get_version", NULL);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_DONE);
@@ -451,9 +465,14 @@ test_busy_before_ack(void **state)
 	assert_int_equal(s.err, BE_BUSY);
 	assert_int_equal(wait_cmd_final(f, 2000), MBX_DONE);
 	cmd_status(f, &s);
-	assert_int_equal(s.state, MBX_DONE);
+	assert_int_equal(s.run_state, MBX_DONE);
+	assert_int_equal(s.run_seq, seq1);
 	assert_int_equal(s.done, seq1);
-	assert_int_equal(s.err, 0);
+	assert_int_equal(s.run_err, 0);
+	/* Sticky: seq2's rejection outlives seq1's end. */
+	assert_int_equal(s.state, MBX_REJECTED);
+	assert_int_equal(s.ack, seq2);
+	assert_int_equal(s.err, BE_BUSY);
 	{
 		char *t = mbt_reply_text(f->mb, IR_CMD_REPLY_LEN, IR_CMD_REPLY,
 		    NULL);
@@ -686,13 +705,13 @@ test_stopped_by_stop_coil(void **state)
 	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
 	assert_true(mbt_wait_ir(f->mb, IR_CMD + MB_STATE, MBX_MOVING, 1000));
 	tu_sleep_ms(100);
-	assert_int_equal(modbus_write_bit(f->mb, CO_ACTION + 7, 1), 1);
+	mbt_action_edge(f->mb, 7);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 1000), MBX_ERROR);
 	cmd_status(f, &s);
 	assert_int_equal(s.done, seq);
 	assert_int_equal(s.src, ES_BRIDGE);
 	assert_int_equal(s.err, BE_STOPPED);
-	assert_true(mbt_wait_coil(f->mb, CO_ACTION + 7, false, 1000));
+	assert_true(mbt_wait_di(f->mb, DI_ACTION_BUSY + 7, false, 1000));
 	assert_false(mbt_read_di(f->mb, DI_ACTION_FAILED + 7));
 	assert_true(mbt_wait_moving(f->tb, false, 500));
 	mbt_view(f->tb, &v);
@@ -718,6 +737,7 @@ raw_submit(struct mbt_fx *f, const char *json, size_t len)
 	}
 	assert_int_equal(modbus_write_register(f->mb, HR_RAW_LEN,
 	    (uint16_t)len), 1);
+	mbt_copy_boot_id(f->mb, HR_RAW_BOOT_ID);
 	f->raw_seq++;
 	assert_int_equal(modbus_write_register(f->mb, HR_RAW_SEQ, f->raw_seq),
 	    1);
@@ -864,6 +884,7 @@ test_single_write_submit(void **state)
 	w[HR_CMD_CODE] = c->code;
 	w[HR_CMD_SEQ] = 77;
 	w[HR_CMD_NUM_FORMAT] = 0;
+	mbt_read_irs(f->mb, IR_BOOT_ID, 2, &w[HR_CMD_BOOT_ID]);
 	assert_int_equal(modbus_write_registers(f->mb, 0, 10 + 25, w), 35);
 	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_ACK_SEQ), 77);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 3000), MBX_DONE);
@@ -982,14 +1003,14 @@ test_stop_before_ack(void **state)
 	joint_move_params(p, far, 20.0, false);
 	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
 	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_BUSY);
-	assert_int_equal(modbus_write_bit(f->mb, CO_ACTION + 7, 1), 1);
+	mbt_action_edge(f->mb, 7);
 	assert_true(mbt_wait_moving(f->tb, false, 500));
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_ERROR);
 	cmd_status(f, &s);
 	assert_int_equal(s.done, seq);
 	assert_int_equal(s.src, ES_BRIDGE);
 	assert_int_equal(s.err, BE_STOPPED);
-	assert_true(mbt_wait_coil(f->mb, CO_ACTION + 7, false, 2000));
+	assert_true(mbt_wait_di(f->mb, DI_ACTION_BUSY + 7, false, 2000));
 }
 
 /* Without motion_line in the feed a motion is done only once it was seen
@@ -1046,8 +1067,8 @@ test_pause_coil_while_moving(void **state)
 	joint_move_params(p, far, 20.0, false);
 	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
 	assert_true(mbt_wait_ir(f->mb, IR_CMD + MB_STATE, MBX_MOVING, 1000));
-	assert_int_equal(modbus_write_bit(f->mb, CO_ACTION + 5, 1), 1);
-	assert_true(mbt_wait_coil(f->mb, CO_ACTION + 5, false, 1000));
+	mbt_action_edge(f->mb, 5);
+	assert_true(mbt_wait_di(f->mb, DI_ACTION_BUSY + 5, false, 1000));
 	failed = mbt_read_di(f->mb, DI_ACTION_FAILED + 5);
 	tu_sleep_ms(100);
 	mbt_read_irs(f->mb, IR_CMD, 8, r);

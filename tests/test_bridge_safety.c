@@ -167,6 +167,7 @@ raw_submit(struct fx *f, const char *json)
 	assert_int_equal(modbus_write_registers(f->mb, HR_RAW_TEXT, n, r), n);
 	assert_int_equal(modbus_write_register(f->mb, HR_RAW_LEN,
 	    (uint16_t)strlen(json)), 1);
+	mbt_copy_boot_id(f->mb, HR_RAW_BOOT_ID);
 	raw_seq++;
 	assert_int_equal(modbus_write_register(f->mb, HR_RAW_SEQ, raw_seq), 1);
 	return raw_seq;
@@ -261,7 +262,11 @@ hb_stop(struct fx *f)
 
 /* --- 9. action coils ------------------------------------------------------ */
 
-/* One action with a delayed reply: 1 until answered, then 0, error 0. */
+/*
+ * One action with a delayed reply: a 0 -> 1 edge sends it once; the coil
+ * reads back what the PLC wrote, action.busy is 1 until the reply, then
+ * action.done; writing 1 again (a cyclic master) sends nothing.
+ */
 static void
 run_action(struct fx *f, int i)
 {
@@ -271,25 +276,29 @@ run_action(struct fx *f, int i)
 	last(f, &q);
 	before = q.commands;
 	t0 = tu_now_ms();
+	mbt_action_edge(f->mb, i);
+	assert_true(mbt_read_coil(f->mb, CO_ACTION + i));
+	assert_true(mbt_read_di(f->mb, DI_ACTION_BUSY + i));
+	/* Written 1 again while pending: not sent twice. */
 	assert_int_equal(modbus_write_bit(f->mb, CO_ACTION + i, 1), 1);
-	assert_true(mbt_read_coil(f->mb, CO_ACTION + i));
-	/* Written again while pending: still 1, not sent twice. */
-	assert_int_equal(modbus_write_bit(f->mb, CO_ACTION + i, 0), 1);
-	assert_true(mbt_read_coil(f->mb, CO_ACTION + i));
-	assert_int_equal(modbus_write_bit(f->mb, CO_ACTION + i, 1), 1);
-	assert_true(mbt_read_coil(f->mb, CO_ACTION + i));
-	assert_true(mbt_wait_coil(f->mb, CO_ACTION + i, false, 2000));
+	assert_true(mbt_wait_di(f->mb, DI_ACTION_BUSY + i, false, 2000));
 	/* The mock delays replies by 150 ms. */
 	if (tu_now_ms() - t0 < 120)
-		fail_msg("%s: coil cleared after %llu ms, before the reply",
+		fail_msg("%s: busy cleared after %llu ms, before the reply",
 		    action_names[i], (unsigned long long)(tu_now_ms() - t0));
 	if (mbt_read_di(f->mb, DI_ACTION_FAILED + i))
 		fail_msg("action %s failed: %d", action_names[i],
 		    mbt_action_error(f->mb, i));
+	assert_true(mbt_read_di(f->mb, DI_ACTION_DONE + i));
 	assert_int_equal(mbt_action_error(f->mb, i), 0);
+	/* The coil still reads 1 (what the PLC wrote); 1 again: nothing. */
+	assert_true(mbt_read_coil(f->mb, CO_ACTION + i));
+	assert_int_equal(modbus_write_bit(f->mb, CO_ACTION + i, 1), 1);
+	tu_sleep_ms(20);
 	last(f, &q);
 	assert_string_equal(q.name[0], action_names[i]);
 	assert_true(q.commands == before + 1);
+	assert_int_equal(modbus_write_bit(f->mb, CO_ACTION + i, 0), 1);
 }
 
 static void
@@ -342,8 +351,8 @@ test_action_failure(void **state)
 	struct fx *f = *state;
 
 	/* enable_robot before power_on: failed, with the robot's code. */
-	assert_int_equal(modbus_write_bit(f->mb, CO_ACTION + A_ENABLE, 1), 1);
-	assert_true(mbt_wait_coil(f->mb, CO_ACTION + A_ENABLE, false, 2000));
+	mbt_action_edge(f->mb, A_ENABLE);
+	assert_true(mbt_wait_di(f->mb, DI_ACTION_BUSY + A_ENABLE, false, 2000));
 	assert_true(mbt_read_di(f->mb, DI_ACTION_FAILED + A_ENABLE));
 	/* The mock's errorCode for a command refused in this state. */
 	assert_int_equal(mbt_action_error(f->mb, A_ENABLE), 2);
@@ -352,8 +361,8 @@ test_action_failure(void **state)
 	assert_int_equal(mbt_action_error(f->mb, A_POWER_ON), 0);
 
 	/* pause_program with nothing running fails too. */
-	assert_int_equal(modbus_write_bit(f->mb, CO_ACTION + A_PAUSE, 1), 1);
-	assert_true(mbt_wait_coil(f->mb, CO_ACTION + A_PAUSE, false, 2000));
+	mbt_action_edge(f->mb, A_PAUSE);
+	assert_true(mbt_wait_di(f->mb, DI_ACTION_BUSY + A_PAUSE, false, 2000));
 	assert_true(mbt_read_di(f->mb, DI_ACTION_FAILED + A_PAUSE));
 	assert_true(mbt_action_error(f->mb, A_PAUSE) != 0);
 
@@ -391,11 +400,11 @@ test_urgent_actions(void **state)
 	assert_int_equal(modbus_write_bit(f->mb, CO_DOUT + 5, 1), 1);
 
 	/* pause_program and stop_program go out at once, ahead of it. */
-	assert_int_equal(modbus_write_bit(f->mb, CO_ACTION + A_PAUSE, 1), 1);
+	mbt_action_edge(f->mb, A_PAUSE);
 	assert_true(wait_last(f, "pause_program", 200));
 	last(f, &q);
 	assert_string_equal(q.name[1], "get_version");
-	assert_int_equal(modbus_write_bit(f->mb, CO_ACTION + A_STOP, 1), 1);
+	mbt_action_edge(f->mb, A_STOP);
 	assert_true(wait_last(f, "stop_program", 200));
 	last(f, &q);
 	assert_string_equal(q.name[1], "pause_program");
@@ -408,14 +417,14 @@ test_urgent_actions(void **state)
 		fail_msg("ordering checked too late (%llu ms) to mean anything",
 		    (unsigned long long)(tu_now_ms() - t0));
 	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_BUSY);
-	assert_true(mbt_read_coil(f->mb, CO_ACTION + A_PAUSE));
-	assert_true(mbt_read_coil(f->mb, CO_ACTION + A_STOP));
+	assert_true(mbt_read_di(f->mb, DI_ACTION_BUSY + A_PAUSE));
+	assert_true(mbt_read_di(f->mb, DI_ACTION_BUSY + A_STOP));
 
 	/* Then everything ends, in order. */
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_DONE);
 	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
-	assert_true(mbt_wait_coil(f->mb, CO_ACTION + A_PAUSE, false, 2000));
-	assert_true(mbt_wait_coil(f->mb, CO_ACTION + A_STOP, false, 2000));
+	assert_true(mbt_wait_di(f->mb, DI_ACTION_BUSY + A_PAUSE, false, 2000));
+	assert_true(mbt_wait_di(f->mb, DI_ACTION_BUSY + A_STOP, false, 2000));
 	assert_false(mbt_read_di(f->mb, DI_ACTION_FAILED + A_PAUSE));
 	assert_false(mbt_read_di(f->mb, DI_ACTION_FAILED + A_STOP));
 	assert_true(wait_last(f, "set_digital_output", 2000));
@@ -449,8 +458,8 @@ test_actions_link_down(void **state)
 		tu_sleep_ms(2);
 	assert_int_not_equal(mbt_read_ir(f->mb, 7), 2);
 	assert_false(mbt_read_di(f->mb, 300));
-	assert_int_equal(modbus_write_bit(f->mb, CO_ACTION + A_POWER_ON, 1), 1);
-	assert_true(mbt_wait_coil(f->mb, CO_ACTION + A_POWER_ON, false, 500));
+	mbt_action_edge(f->mb, A_POWER_ON);
+	assert_true(mbt_wait_di(f->mb, DI_ACTION_BUSY + A_POWER_ON, false, 500));
 	assert_true(mbt_read_di(f->mb, DI_ACTION_FAILED + A_POWER_ON));
 	assert_int_equal(mbt_action_error(f->mb, A_POWER_ON), BE_LINK_DOWN);
 	/* So does a mailbox command. */
@@ -500,8 +509,8 @@ test_heartbeat_watchdog(void **state)
 		assert_string_not_equal(q0.name[0], "joint_move");
 	}
 	/* A motion action coil is refused the same way. */
-	assert_int_equal(modbus_write_bit(f->mb, CO_ACTION + A_PLAY, 1), 1);
-	assert_true(mbt_wait_coil(f->mb, CO_ACTION + A_PLAY, false, 1000));
+	mbt_action_edge(f->mb, A_PLAY);
+	assert_true(mbt_wait_di(f->mb, DI_ACTION_BUSY + A_PLAY, false, 1000));
 	assert_true(mbt_read_di(f->mb, DI_ACTION_FAILED + A_PLAY));
 	assert_int_equal(mbt_action_error(f->mb, A_PLAY), BE_WATCHDOG);
 
@@ -535,7 +544,8 @@ test_heartbeat_watchdog(void **state)
 
 	/* A reset while the heartbeat is dead is refused. */
 	assert_int_equal(modbus_write_bit(f->mb, CO_FAULT_RESET, 1), 1);
-	assert_false(mbt_read_coil(f->mb, CO_FAULT_RESET));
+	assert_true(mbt_read_coil(f->mb, CO_FAULT_RESET));	/* as written */
+	assert_int_equal(modbus_write_bit(f->mb, CO_FAULT_RESET, 0), 1);
 	tu_sleep_ms(100);
 	assert_int_equal(mbt_read_ir(f->mb, 62), SS_FAULT);
 
@@ -549,9 +559,19 @@ test_heartbeat_watchdog(void **state)
 	last(f, &q);
 	assert_string_not_equal(q.name[0], "joint_move");
 
-	/* Alive and reset: motion again. */
+	/* Alive, and a 0 -> 1 edge of the reset coil: ok again. */
 	assert_int_equal(modbus_write_bit(f->mb, CO_FAULT_RESET, 1), 1);
-	assert_false(mbt_read_coil(f->mb, CO_FAULT_RESET));	/* momentary */
+	assert_true(mbt_wait_ir(f->mb, 62, SS_OK, 500));
+	/* A PLC that holds the coil at 1 does not reset the next fault. */
+	hb_stop(f);
+	assert_true(mbt_wait_ir(f->mb, 62, SS_FAULT, 1000));
+	hb_start(f);
+	tu_sleep_ms(100);
+	assert_int_equal(modbus_write_bit(f->mb, CO_FAULT_RESET, 1), 1);
+	tu_sleep_ms(50);
+	assert_int_equal(mbt_read_ir(f->mb, 62), SS_FAULT);
+	assert_int_equal(modbus_write_bit(f->mb, CO_FAULT_RESET, 0), 1);
+	assert_int_equal(modbus_write_bit(f->mb, CO_FAULT_RESET, 1), 1);
 	assert_true(mbt_wait_ir(f->mb, 62, SS_OK, 500));
 	assert_false(mbt_read_di(f->mb, 311));
 	assert_int_equal(mbt_read_ir(f->mb, 63), 1);

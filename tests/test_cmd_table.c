@@ -378,7 +378,7 @@ test_flags(void **state)
 		"set_compliant_type", "set_torque_sensor_comm",
 		"get_torque_sensor_comm", "set_vel_compliant_ctrl" };
 	const uint16_t known = CMD_MOTION | CMD_WAIT_MOTION | CMD_JOG |
-	    CMD_NO_REPLY | CMD_URGENT | CMD_DEPRECATED;
+	    CMD_NO_REPLY | CMD_URGENT | CMD_DEPRECATED | CMD_STOP;
 	const struct cmd_def *c;
 	size_t i;
 
@@ -391,6 +391,11 @@ test_flags(void **state)
 			fail_msg("%s: waits but does not move", c->name);
 		if ((c->flags & CMD_JOG) && strcmp(c->name, "jog") != 0)
 			fail_msg("%s: CMD_JOG", c->name);
+		/* Only stop_program ends every motion (the stop coil, the
+		   motion gate's stop conditions). */
+		if ((c->flags & CMD_STOP) != 0 !=
+		    (strcmp(c->name, "stop_program") == 0))
+			fail_msg("%s: CMD_STOP", c->name);
 		if ((c->flags & CMD_NO_REPLY) && strcmp(c->name,
 		    "shutdown") != 0)
 			fail_msg("%s: CMD_NO_REPLY", c->name);

@@ -175,8 +175,10 @@ int mbt_put_str(uint16_t *r, const char *s, size_t len);
 
 /* The error code of action index (input 6400 + 2 * index). */
 int32_t mbt_action_error(struct _modbus *mb, int index);
-/* Writes action coil index; it must read 0 within ms, the action not
-   failed. */
+/* Writes action coil index 0 then 1: one 0 -> 1 edge, no wait. */
+void mbt_action_edge(struct _modbus *mb, int index);
+/* Runs action index (0 -> 1, wait for action.busy to clear, then 0); it
+   must end within ms, the action not failed. */
 void mbt_action(struct _modbus *mb, int index, unsigned ms);
 /* power_on, then enable_robot, each seen in the feed within 2 s. */
 void mbt_power_on_enable(struct _modbus *mb);
@@ -185,7 +187,10 @@ void mbt_power_on_enable(struct _modbus *mb);
 const struct cmd_def *mbt_cmd(const char *name);
 /* Register offset of a parameter in a command's block, by its path. */
 unsigned mbt_param_off(const struct cmd_def *c, const char *path);
-/* Code and n parameter registers, then ++*seq; returns the new seq. */
+/* Reads bridge.boot_id and writes it to the block's boot id at hr. */
+void mbt_copy_boot_id(struct _modbus *mb, int hr);
+/* Boot id, code and n parameter registers, then ++*seq; returns the new
+   seq. */
 uint16_t mbt_submit_code(struct _modbus *mb, uint16_t *seq, uint16_t code,
     const uint16_t *params, int n);
 /* Submits name with its whole parameter block (params may be NULL). */

@@ -62,6 +62,9 @@ mbt_start(struct tbridge **tbp, void (*edit)(struct config *c, void *arg),
 	assert_true(tb_wait_ready(*tbp, 5000));
 	mb = tb_client(*tbp);
 	assert_non_null(mb);
+	/* What a PLC program does once per connection. */
+	mbt_copy_boot_id(mb, HR_CMD_BOOT_ID);
+	mbt_copy_boot_id(mb, HR_RAW_BOOT_ID);
 	return mb;
 }
 
@@ -279,10 +282,20 @@ mbt_action_error(modbus_t *mb, int index)
 }
 
 void
+mbt_action_edge(modbus_t *mb, int index)
+{
+	assert_int_equal(modbus_write_bit(mb, CO_ACTION + index, 0), 1);
+	assert_int_equal(modbus_write_bit(mb, CO_ACTION + index, 1), 1);
+}
+
+void
 mbt_action(modbus_t *mb, int index, unsigned ms)
 {
+	/* Action coils act on a 0 -> 1 edge of what the PLC writes. */
+	assert_int_equal(modbus_write_bit(mb, CO_ACTION + index, 0), 1);
 	assert_int_equal(modbus_write_bit(mb, CO_ACTION + index, 1), 1);
-	assert_true(mbt_wait_coil(mb, CO_ACTION + index, false, ms));
+	assert_true(mbt_wait_di(mb, DI_ACTION_BUSY + index, false, ms));
+	assert_int_equal(modbus_write_bit(mb, CO_ACTION + index, 0), 1);
 	if (mbt_read_di(mb, DI_ACTION_FAILED + index))
 		fail_msg("action %d (coil %d) failed: %d", index,
 		    CO_ACTION + index, mbt_action_error(mb, index));
@@ -321,10 +334,22 @@ mbt_param_off(const struct cmd_def *c, const char *path)
 	return 0;
 }
 
+void
+mbt_copy_boot_id(modbus_t *mb, int hr)
+{
+	uint16_t boot[2];
+
+	assert_int_equal(modbus_read_input_registers(mb, IR_BOOT_ID, 2, boot),
+	    2);
+	assert_true(boot[0] != 0 || boot[1] != 0);
+	assert_int_equal(modbus_write_registers(mb, hr, 2, boot), 2);
+}
+
 uint16_t
 mbt_submit_code(modbus_t *mb, uint16_t *seq, uint16_t code,
     const uint16_t *params, int n)
 {
+	mbt_copy_boot_id(mb, HR_CMD_BOOT_ID);
 	assert_int_equal(modbus_write_register(mb, HR_CMD_CODE, code), 1);
 	if (n > 0)
 		assert_int_equal(modbus_write_registers(mb, HR_CMD_PARAMS, n,

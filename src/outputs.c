@@ -1,0 +1,271 @@
+/*
+ * outputs.c: robot outputs (digital and analog), written as desired state.
+ *
+ * A PLC writes its whole output image every cycle. A value the PLC wrote
+ * before is nothing new: only a change sends set_digital_output or
+ * set_analog_output, one command at a time per output, and changes that
+ * arrive while one is in flight are folded into the latest value. Reads
+ * show what the feed reports; a pending bit per block says that the
+ * robot does not show what the PLC wants yet. Writes to outputs the
+ * robot does not have (beyond the feed's array) get exception 02.
+ */
+#include <math.h>
+#include <stdlib.h>
+
+#include <cjson/cJSON.h>
+
+#include "bridge.h"
+#include "feed.h"
+#include "log.h"
+#include "mbap.h"
+
+struct out_ctx {
+	struct bridge *b;
+	bool digital;
+	unsigned type, index;	/* index 0-based; the protocol's is 1-based */
+};
+
+static struct output_state *
+out_state(struct bridge *b, bool digital, unsigned type, unsigned index)
+{
+	if (type >= OUT_TYPES || index >= OUT_MAX)
+		return NULL;
+	return digital ? &b->dout[type][index] : &b->aout[type][index];
+}
+
+/* The pending bit of an output row: one per feed field, in table order. */
+static int
+out_pending_bit(const struct reg_def *d)
+{
+	static int16_t fields[16];
+	static int n = -1;
+	size_t r;
+	int i;
+
+	if (n < 0) {
+		n = 0;
+		for (r = 0; r < regmap_rows_len && n < 16; r++) {
+			const struct reg_def *x = &regmap_rows[r];
+
+			if (x->wr != RW_DOUT && x->wr != RW_AOUT)
+				continue;
+			for (i = 0; i < n && fields[i] != x->field; i++)
+				;
+			if (i == n)
+				fields[n++] = x->field;
+		}
+	}
+	for (i = 0; i < n; i++)
+		if (fields[i] == d->field)
+			return i;
+	return -1;
+}
+
+/* The value the feed shows for output i of row d, if it shows one. */
+static bool
+out_feed_value(const struct reg_def *d, const struct feed_snapshot *s,
+    unsigned i, double *v)
+{
+	const char *base;
+
+	if (s == NULL || !feed_has(s, (enum feed_field)d->field) ||
+	    i >= s->n[d->field])
+		return false;
+	base = (const char *)s + d->off;
+	if (d->wr == RW_DOUT)
+		*v = ((const uint8_t *)base)[i];
+	else
+		*v = ((const double *)(const void *)base)[i];
+	return true;
+}
+
+static bool
+out_same(bool digital, double a, double b)
+{
+	return digital ? (a != 0.0) == (b != 0.0) : fabs(a - b) < 1e-6;
+}
+
+/* Recomputes the pending bit of row d's block. */
+static void
+out_pending_row(struct bridge *b, const struct reg_def *d,
+    const struct feed_snapshot *s)
+{
+	bool digital = d->wr == RW_DOUT, pending = false;
+	int bit = out_pending_bit(d);
+	struct output_state *o;
+	unsigned i;
+	double v;
+
+	if (bit < 0)
+		return;
+	for (i = 0; i < d->count && !pending; i++) {
+		o = out_state(b, digital, (unsigned)d->arg, i);
+		if (o == NULL || !o->known)
+			continue;
+		pending = o->busy || !out_feed_value(d, s, i, &v) ||
+		    !out_same(digital, v, o->want);
+	}
+	regmap_put_u16(b->rm, MT_DISCRETE, (uint16_t)(DI_OUT_PENDING + bit),
+	    pending);
+}
+
+static void out_send(struct bridge *b, bool digital, unsigned type,
+    unsigned index);
+
+static void
+out_done(const struct cmd_result *res, void *arg)
+{
+	struct out_ctx *oc = arg;
+	struct bridge *b = oc->b;
+	struct output_state *o = out_state(b, oc->digital, oc->type,
+	    oc->index);
+
+	if (res->status != CMDS_OK)
+		log_limited(&b->rl_out, LOG_LVL_WARN, "%s type %u index %u "
+		    "failed: %s", res->cmdname, oc->type, oc->index + 1,
+		    res->error_msg);
+	if (o != NULL) {
+		o->busy = false;
+		if (o->again && !out_same(oc->digital, o->sent, o->want))
+			out_send(b, oc->digital, oc->type, oc->index);
+		o->again = false;
+	}
+	free(oc);
+}
+
+/* Sends the wanted value of one output. */
+static void
+out_send(struct bridge *b, bool digital, unsigned type, unsigned index)
+{
+	struct output_state *o = out_state(b, digital, type, index);
+	struct out_ctx *oc;
+	cJSON *req;
+
+	if (o == NULL)
+		return;
+	oc = calloc(1, sizeof(*oc));
+	req = cJSON_CreateObject();
+	if (oc == NULL || req == NULL) {
+		free(oc);
+		cJSON_Delete(req);
+		return;
+	}
+	oc->b = b;
+	oc->digital = digital;
+	oc->type = type;
+	oc->index = index;
+	cJSON_AddStringToObject(req, "cmdName", digital ?
+	    "set_digital_output" : "set_analog_output");
+	cJSON_AddNumberToObject(req, "type", type);
+	cJSON_AddNumberToObject(req, "index", index + 1);
+	if (digital)
+		cJSON_AddNumberToObject(req, "value", o->want != 0.0);
+	else
+		cJSON_AddNumberToObject(req, "value", o->want);
+	o->busy = true;
+	o->sent = o->want;
+	bridge_submit(b, req, 0, out_done, oc);
+}
+
+/* The PLC wants output i of row d at v. */
+static void
+out_want(struct bridge *b, const struct reg_def *d, unsigned i, double v,
+    const struct feed_snapshot *s)
+{
+	bool digital = d->wr == RW_DOUT;
+	struct output_state *o = out_state(b, digital, (unsigned)d->arg, i);
+	double now;
+
+	if (o == NULL)
+		return;
+	if (o->known && out_same(digital, o->want, v))
+		return;	/* the same desired value: nothing new */
+	o->want = v;
+	if (!o->known) {
+		o->known = true;
+		/* The first value the PLC writes: the robot may show it
+		   already. */
+		if (out_feed_value(d, s, i, &now) && out_same(digital, now, v))
+			return;
+	}
+	if (o->busy) {
+		o->again = true;	/* sent when the one in flight ends */
+		return;
+	}
+	out_send(b, digital, (unsigned)d->arg, i);
+}
+
+void
+outputs_dout_written(struct bridge *b, const struct reg_def *d, uint16_t addr,
+    uint16_t n)
+{
+	const struct feed_snapshot *s = robot_feed_snapshot(b->rf);
+	unsigned a;
+
+	for (a = addr; a < (unsigned)addr + n; a++) {
+		if (a < d->addr || a - d->addr >= d->count)
+			continue;
+		out_want(b, d, a - d->addr,
+		    regmap_get_u16(b->rm, MT_COIL, (uint16_t)a) ? 1.0 : 0.0, s);
+	}
+	regmap_restore_row(b->rm, d, s);
+	out_pending_row(b, d, s);
+}
+
+void
+outputs_aout_written(struct bridge *b, const struct reg_def *d, uint16_t addr,
+    uint16_t n)
+{
+	const struct feed_snapshot *s = robot_feed_snapshot(b->rf);
+	unsigned a, i;
+	double v;
+
+	for (a = addr; a < (unsigned)addr + n; a++) {
+		if (a < d->addr || (a - d->addr) % 2 != 0)
+			continue;
+		i = (a - d->addr) / 2;
+		if (i >= d->count)
+			continue;
+		if (d->type == RT_F32)
+			v = regmap_get_f32(b->rm, MT_HOLDING, (uint16_t)a);
+		else
+			v = (int32_t)regmap_get_u32(b->rm, MT_HOLDING,
+			    (uint16_t)a) / (double)d->scale;
+		out_want(b, d, i, v, s);
+	}
+	regmap_restore_row(b->rm, d, s);
+	out_pending_row(b, d, s);
+}
+
+unsigned
+outputs_write_check(struct bridge *b, const struct reg_def *d, uint16_t addr,
+    uint16_t n)
+{
+	const struct feed_snapshot *s = robot_feed_snapshot(b->rf);
+	unsigned per = d->wr == RW_AOUT ? 2 : 1, end, last;
+
+	if (d->wr != RW_DOUT && d->wr != RW_AOUT)
+		return 0;
+	if (s == NULL)
+		return 0;	/* no frame yet: cannot tell; the robot says */
+	end = (unsigned)addr + n;
+	if (end > (unsigned)d->addr + reg_def_regs(d))
+		end = (unsigned)d->addr + reg_def_regs(d);
+	if (end <= d->addr)
+		return 0;
+	last = (end - 1 - d->addr) / per;
+	if (!feed_has(s, (enum feed_field)d->field) ||
+	    last >= s->n[d->field])
+		return MBX_ILLEGAL_ADDRESS;
+	return 0;
+}
+
+void
+outputs_on_feed(struct bridge *b, const struct feed_snapshot *s)
+{
+	size_t r;
+
+	for (r = 0; r < regmap_rows_len; r++)
+		if (regmap_rows[r].wr == RW_DOUT || regmap_rows[r].wr == RW_AOUT)
+			out_pending_row(b, &regmap_rows[r], s);
+}
