@@ -393,7 +393,7 @@ test_flags(void **state)
 			fail_msg("%s: CMD_JOG", c->name);
 		/* Only stop_program ends every motion (the stop coil, the
 		   motion gate's stop conditions). */
-		if ((c->flags & CMD_STOP) != 0 !=
+		if (((c->flags & CMD_STOP) != 0) !=
 		    (strcmp(c->name, "stop_program") == 0))
 			fail_msg("%s: CMD_STOP", c->name);
 		if ((c->flags & CMD_NO_REPLY) && strcmp(c->name,

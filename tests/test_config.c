@@ -677,7 +677,8 @@ static const char *const full_config =
     "  \"safety\": {\n"
     "    \"heartbeat_timeout_ms\": 500,\n"
     "    \"heartbeat_action\": \"disable_robot\",\n"
-    "    \"require_arm\": true\n"
+    "    \"require_arm\": true,\n"
+    "    \"on_feed_loss\": \"wait\"\n"
     "  },\n"
     "  \"log\": {\n"
     "    \"level\": \"debug\"\n"
@@ -705,6 +706,7 @@ test_round_trip(void **state)
 	assert_false(config_denied(&a, "power_on"));
 	assert_int_equal(a.safety.heartbeat_action, HB_DISABLE_ROBOT);
 	assert_true(a.safety.require_arm);
+	assert_int_equal(a.safety.on_feed_loss, FL_WAIT);
 	assert_int_equal(a.log.level, LOG_LVL_DEBUG);
 	pa = print_config(&a);
 	if (config_parse(NAME, pa, &b, err, sizeof(err)) != 0)

@@ -425,21 +425,26 @@ teardown(void **state)
 	return 0;
 }
 
-/* Writes an action coil and waits for the bridge to clear it. */
+/* Runs an action coil (a 0 -> 1 edge) and waits for action.busy to
+   clear. */
 static void
 action(struct fixture *f, int coil, const char *name)
 {
 	uint64_t end = tu_now_ms() + WAIT_MS;
 
-	if (modbus_write_bit(f->mb, coil, 1) != 1)
+	if (modbus_write_bit(f->mb, coil, 0) != 1 ||
+	    modbus_write_bit(f->mb, coil, 1) != 1)
 		fail_log(f, "write coil %d (%s): %s", coil, name,
 		    modbus_strerror(errno));
-	while (read_coil(f->mb, coil) != 0) {
+	while (read_di(f->mb, DI_ACTION_BUSY + (coil - CO_ACTION)) != 0) {
 		if (tu_now_ms() >= end)
-			fail_log(f, "coil %d (%s) still 1 after %u ms", coil,
-			    name, WAIT_MS);
+			fail_log(f, "action %d (%s) still busy after %u ms",
+			    coil, name, WAIT_MS);
 		tu_sleep_ms(10);
 	}
+	if (modbus_write_bit(f->mb, coil, 0) != 1)
+		fail_log(f, "write coil %d (%s): %s", coil, name,
+		    modbus_strerror(errno));
 	/* action.failed, one bit per action coil from 300 */
 	if (read_di(f->mb, DI_ACTION_FAILED + (coil - CO_ACTION)) != 0)
 		fail_log(f, "action %s failed", name);
