@@ -231,6 +231,8 @@ void mailbox_abort(struct bridge *b, int code, const char *why,
 void mailbox_stop_answered(struct bridge *b);
 /* Whether either mailbox runs a command that can move the robot. */
 bool mailbox_motion_running(const struct bridge *b);
+/* Whether a continuous jog from this Modbus connection is on its way. */
+bool mailbox_jog_of(const struct bridge *b, uint64_t client);
 
 /* actions.c: action coils */
 void actions_written(struct bridge *b, const struct reg_def *d, uint16_t addr,

@@ -63,6 +63,11 @@ struct mock_stats {
 	uint64_t bad_requests;	/* messages that were not a JSON object */
 };
 const struct mock_stats *mock_get_stats(const struct mock *m);
+/* Told the cmdName of every command received, in order (tests keep the
+   whole record with it). */
+typedef void mock_command_hook_fn(const char *cmdname, void *arg);
+void mock_set_command_hook(struct mock *m, mock_command_hook_fn *fn,
+    void *arg);
 /* The cmdName of the n-th last command received (0 = last), or NULL. */
 const char *mock_last_command(const struct mock *m, unsigned n);
 /* The raw text of the last command received, or "". */

@@ -1137,9 +1137,10 @@ err_name(int code)
 	    "bad parameters", "busy", "unknown code", "denied",
 	    "heartbeat watchdog", "queue full", "not armed", "motion stopped",
 	    "motion timeout", "bad reply", "bad JSON", "cancelled",
-	    "motion ignored"};
+	    "motion ignored", "stale boot id", "tracking lost",
+	    "state unknown", "robot stopped", "PLC lost"};
 
-	if (code >= BE_LINK_DOWN && code <= BE_IGNORED)
+	if (code >= BE_LINK_DOWN && code <= BE_PLC_LOST)
 		return names[code - BE_LINK_DOWN];
 	return "?";
 }

@@ -491,3 +491,11 @@ mailbox_motion_running(const struct bridge *b)
 	return (b->mbx.running && b->mbx.motion) ||
 	    (b->raw.running && b->raw.motion);
 }
+
+bool
+mailbox_jog_of(const struct bridge *b, uint64_t client)
+{
+	return (b->mbx.running && b->mbx.jog_continuous &&
+	    b->mbx.client == client) || (b->raw.running &&
+	    b->raw.jog_continuous && b->raw.client == client);
+}

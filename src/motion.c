@@ -184,7 +184,9 @@ motion_jog_started(struct bridge *b, uint64_t client)
 void
 motion_client_closed(struct bridge *b, uint64_t client)
 {
-	if (!b->mo.jog_active || b->mo.jog_client != client)
+	/* A jog it started that runs, or that is still on its way. */
+	if (!(b->mo.jog_active && b->mo.jog_client == client) &&
+	    !mailbox_jog_of(b, client))
 		return;
 	motion_stop(b, BE_PLC_LOST, "the Modbus connection that started a "
 	    "continuous jog closed", "stop_program");

@@ -589,6 +589,31 @@ tb_stop(struct tbridge *tb)
 	free(tb);
 }
 
+/* The bridge restarts (a new process would): freed, made anew from its
+   configuration on the same Modbus port; the mock stays. */
+static void
+tb_restart_cb(void *arg)
+{
+	struct tbridge *tb = arg;
+	struct config cfg = tb->b->cfg;
+
+	bridge_free(tb->b);
+	cfg.modbus.port = tb->modbus_port;
+	tb->b = bridge_new(tl_base(tb->tl), &cfg);
+	if (tb->b != NULL)
+		bridge_start(tb->b);
+}
+
+void
+tb_restart_bridge(struct tbridge *tb)
+{
+	tl_call(tb->tl, tb_restart_cb, tb);
+	if (tb->b == NULL) {
+		fprintf(stderr, "tb_restart_bridge: the bridge did not start\n");
+		abort();
+	}
+}
+
 struct tb_call_arg {
 	struct tbridge *tb;
 	void (*fn)(struct tbridge *, void *);

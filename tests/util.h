@@ -91,6 +91,9 @@ struct tbridge {
 struct tbridge *tb_start(void (*edit)(struct config *c, void *arg),
     void *arg);
 void tb_stop(struct tbridge *tb);
+/* Restarts the bridge (freed and made anew, same config and Modbus
+   port); the mock keeps running. Clients must reconnect. */
+void tb_restart_bridge(struct tbridge *tb);
 /* Runs fn in the loop thread (mock faults, bridge state). */
 void tb_call(struct tbridge *tb, void (*fn)(struct tbridge *, void *),
     void *arg);

@@ -32,8 +32,17 @@ static void mock_cmd_close(struct mock *m, const char *why);
 static void mock_feed_close(struct mock_feed_client *fc, const char *why);
 
 void
+mock_set_command_hook(struct mock *m, mock_command_hook_fn *fn, void *arg)
+{
+	m->command_hook = fn;
+	m->command_hook_arg = arg;
+}
+
+void
 mock_log_command(struct mock *m, const char *name)
 {
+	if (m->command_hook != NULL)
+		m->command_hook(name, m->command_hook_arg);
 	memmove(m->history[1], m->history[0],
 	    sizeof(m->history[0]) * (MOCK_HISTORY - 1));
 	snprintf(m->history[0], sizeof(m->history[0]), "%s", name);

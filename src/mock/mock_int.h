@@ -143,6 +143,8 @@ struct mock {
 	struct mock_stats stats;
 	char history[MOCK_HISTORY][48];
 	unsigned history_n;
+	mock_command_hook_fn *command_hook;
+	void *command_hook_arg;
 	char *last_request;
 };
 
