@@ -19,6 +19,11 @@
  * stay inside their block. Register blocks are heap arrays of exactly the size passed, so
  * that a read or write past them is caught.
  *
+ * The raw passthrough's parse (src/raw_check.c) gets the bytes after the
+ * head as raw.text: what it takes is one object without a duplicate key,
+ * with one cmdName that names a table row exactly, and it prints and
+ * parses back the same; what it refuses says why.
+ *
  * Also built into tests/test_fuzz_replay.c with LLVMFuzzerTestOneInput
  * renamed: helpers are static and named fco_*.
  */
@@ -31,10 +36,12 @@
 
 #include <cjson/cJSON.h>
 
+#include "bridge.h"
 #include "cmd_codec.h"
 #include "cmd_table.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+static void fco_raw(const uint8_t *text, size_t n);
 
 #define FCO_CHECK(cond)                                                        \
 	do {                                                                   \
@@ -283,5 +290,54 @@ LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	cJSON_Delete(reply);
 	free(res);
 	free(regs);
+	fco_raw(data + FCO_HEAD, size - FCO_HEAD);
 	return 0;
+}
+
+/* Whether an object or array, at any depth, holds a key twice. */
+static bool
+fco_dup(const cJSON *j)
+{
+	const cJSON *a, *b;
+
+	for (a = j->child; a != NULL; a = a->next) {
+		if (cJSON_IsObject(j))
+			for (b = a->next; b != NULL; b = b->next)
+				if (strcmp(a->string, b->string) == 0)
+					return true;
+		if ((cJSON_IsObject(a) || cJSON_IsArray(a)) && fco_dup(a))
+			return true;
+	}
+	return false;
+}
+
+/* The raw passthrough's parse over the same bytes. */
+static void
+fco_raw(const uint8_t *text, size_t n)
+{
+	const struct cmd_def *c = NULL;
+	const cJSON *name;
+	char err[160], *out;
+	cJSON *j, *back;
+
+	err[0] = '\0';
+	j = raw_check((const char *)text, n, &c, err, sizeof(err));
+	if (j == NULL) {
+		FCO_CHECK(err[0] != '\0' && memchr(err, '\0', sizeof(err)));
+		return;
+	}
+	FCO_CHECK(memchr(text, '\0', n) == NULL);
+	FCO_CHECK(cJSON_IsObject(j) && !fco_dup(j));
+	name = cJSON_GetObjectItemCaseSensitive(j, "cmdName");
+	FCO_CHECK(cJSON_IsString(name) && c != NULL &&
+	    strcmp(name->valuestring, c->name) == 0 &&
+	    cmd_by_name(c->name) == c);
+	/* What goes to the controller parses back to one such object. */
+	out = cJSON_PrintUnformatted(j);
+	FCO_CHECK(out != NULL);
+	back = cJSON_Parse(out);
+	FCO_CHECK(back != NULL && cJSON_IsObject(back) && !fco_dup(back));
+	cJSON_Delete(back);
+	free(out);
+	cJSON_Delete(j);
 }

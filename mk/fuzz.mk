@@ -42,7 +42,7 @@ FUZZ_LDLIBS := $(shell $(PKG_CONFIG) --libs $(FUZZ_PKGS) 2>/dev/null) -lm
 FUZZ_LIB_SRCS := src/jsplit.c src/feed_decode.c src/feed_fields.c \
 	src/reply.c src/mbap.c src/mb_engine.c src/regmap.c \
 	src/regmap_table.c src/log.c src/config.c src/acl.c src/cmd_table.c \
-	src/cmd_codec.c src/json_wire.c
+	src/cmd_codec.c src/json_wire.c src/raw_check.c
 FUZZ_LIB_OBJS := $(FUZZ_LIB_SRCS:%.c=$(FUZZ_BUILD)/obj/%.o)
 FUZZ_LIB := $(FUZZ_BUILD)/libjbfuzz.a
 FUZZ_BINS := $(FUZZ_TARGETS:%=$(FUZZ_BUILD)/fuzz_%)

@@ -34,6 +34,55 @@ access_name(const struct reg_def *d)
 	return d->access == RA_RW ? "rw" : "r";
 }
 
+/* The handshake a cyclic PLC program follows: boot id, seq, outcomes. */
+static void
+print_map_handshake(FILE *f)
+{
+	fprintf(f, "## The handshake of a cyclic PLC\n\n"
+	    "A PLC writes its whole output image every cycle; every write is "
+	    "a desired state, and the same value again means nothing new.\n\n"
+	    "- **Boot id.** Read `bridge.boot_id` (input %d..%d) once per "
+	    "connection. With every new submission copy it into the block's "
+	    "boot id (`cmd.boot_id` holding %d..%d, `raw.boot_id` holding "
+	    "%d..%d) together with the new seq, never on its own. A seq whose "
+	    "block carries another boot id is rejected with error 10016 and "
+	    "nothing is sent: a PLC that keeps writing its last block after a "
+	    "bridge restart causes no command. On 10016, read the boot id "
+	    "again and submit with a new seq.\n"
+	    "- **Seq.** Writing a seq different from the last one written "
+	    "submits the block; the same seq again does nothing. Write the "
+	    "block (code, seq, boot id, parameters) in one FC 16 of at most "
+	    "123 registers, or the seq last.\n"
+	    "- **Outcomes.** `cmd.ack_seq`, `cmd.state` and `cmd.error` "
+	    "describe the seq the PLC wrote last until it writes another; "
+	    "`cmd.run_seq`, `cmd.run_state` and `cmd.run_error` the command "
+	    "that runs or ran last (results and reply text belong to it). A "
+	    "seq rejected while a motion runs stays visible after that motion "
+	    "ends. The raw block works the same way. Read input %d..%d (or "
+	    "%d..%d) in one read.\n"
+	    "- **Action coils** act on a 0 -> 1 change of the value written; "
+	    "1 again does nothing, and the coil reads back what the PLC wrote. "
+	    "The first write after the bridge started is not a change (write "
+	    "0, then 1), except for `action.stop_program`. `action.busy`, "
+	    "`action.done`, `action.failed` and `action.error` report the "
+	    "last command of each coil. The fault-reset coil acts on a 0 -> 1 "
+	    "change too.\n"
+	    "- **Outputs** are desired state: a change sends one command, an "
+	    "unchanged value nothing, changes during one in flight fold into "
+	    "the latest. Reads show the feed's value; `robot.*_pending` reads "
+	    "1 until the feed shows what was written. Writes past the outputs "
+	    "the feed reports get exception 02.\n"
+	    "- **Motion** goes to the controller only while the heartbeat is "
+	    "ok (if configured), the arm coil is 1 (with "
+	    "`safety.require_arm`), the feed is fresh and shows no emergency or "
+	    "protective stop, and motion tracking was not lost; this is checked "
+	    "again when the command is written to the controller. A stop "
+	    "condition stops the robot and removes every queued motion.\n\n",
+	    IR_BOOT_ID, IR_BOOT_ID + 1, HR_CMD_BOOT_ID, HR_CMD_BOOT_ID + 1,
+	    HR_RAW_BOOT_ID, HR_RAW_BOOT_ID + 1, IR_CMD,
+	    IR_CMD + MB_BLOCK_REGS - 1, IR_RAW, IR_RAW + MB_BLOCK_REGS - 1);
+}
+
 /* Where a feed row's validity shows (discrete input number). */
 static int
 valid_bit(const struct reg_def *d)
@@ -82,8 +131,9 @@ print_map_md(FILE *f)
 	    "stale. Absent fields read 0; stale ones keep their last value.\n"
 	    "- Reads of unused addresses inside a table return 0; writes to "
 	    "them, to read-only rows, or to half of a 32-bit value get "
-	    "exception 02.\n\n",
-	    REGMAP_VERSION, DI_VALID, IR_VALID, IR_VALID + 3);
+	    "exception 02.\n\n", REGMAP_VERSION, DI_VALID, IR_VALID,
+	    IR_VALID + 3);
+	print_map_handshake(f);
 	for (t = 0; t < MT__COUNT; t++) {
 		fprintf(f, "## %s\n\nTable size: %u addresses (0..%u).\n\n"
 		    "| Address | PLC | Name | Type | Count | Regs | Unit | "
