@@ -154,6 +154,8 @@ fco_check_shape(const struct cmd_def *c, const cJSON *req,
 		bool shape_ok = true, skipped;
 		const cJSON *v, *e;
 
+		off = cmd_arg_start(a, (unsigned)off);
+
 		FCO_CHECK(off + ra <= nregs);	/* else no request at all */
 		skipped = skip != NULL && strncmp(a->path, skip, skip_len) == 0 &&
 		    a->path[skip_len] == '.';
@@ -171,7 +173,7 @@ fco_check_shape(const struct cmd_def *c, const cJSON *req,
 		FCO_CHECK(shape_ok);
 		if (skipped)
 			FCO_CHECK(v == NULL);
-		else if (!(a->flags & ARG_OMIT_ZERO))
+		else if (!(a->flags & (ARG_OMIT_ZERO | ARG_STEP_ONLY)))
 			FCO_CHECK(v != NULL);
 		if (v != NULL) {
 			if (a->count == 0 || a->type == CV_STR)
@@ -276,7 +278,7 @@ LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	    CMD_RESULT_REGS;
 	res = malloc((nregs > 0 ? nregs : 1) * sizeof(res[0]));
 	FCO_CHECK(res != NULL);
-	cmd_codec_results(c, reply, res, nregs, &o);
+	(void)cmd_codec_results(c, reply, res, nregs, &o);
 	if (cmd_results_regs(c) == 0)
 		for (i = 0; i < nregs; i++)
 			FCO_CHECK(res[i] == 0);

@@ -104,6 +104,22 @@ struct safety {
 	bool arm;			/* the arm coil */
 };
 
+/* programs.c: speed override and programs by number (desired state). */
+struct programs {
+	bool ovr_known;			/* a value was written */
+	bool ovr_inflight;
+	uint16_t ovr_want, ovr_sent;	/* percent */
+	bool coil[2];			/* load, start: as last written */
+	bool busy;			/* a load or start in flight */
+	uint16_t loading;		/* number of the last load */
+	struct log_ratelimit rl;
+};
+
+/* devid.c: the robot's identity from get_version. */
+struct devid {
+	char name[33], version[33], serial[33];
+};
+
 struct feedctl {
 	int key;			/* readback position, -1 when idle */
 	bool period_set;		/* robot.feed_period_ms sent this link */
@@ -127,6 +143,8 @@ struct bridge {
 	uint8_t dout_pending[7][256];	/* by IO type: 0 none, 1 off, 2 on */
 	struct feedctl fc;
 	struct safety sf;
+	struct programs pg;
+	struct devid dv;
 	struct bridge_status st;
 
 	bool stopping;
@@ -185,6 +203,22 @@ void feedctl_link_up(struct bridge *b);
 void feedctl_set_period(struct bridge *b, unsigned ms);
 void feedctl_period_written(struct bridge *b);
 void feedctl_field_written(struct bridge *b, uint16_t addr, uint16_t n);
+
+/* programs.c */
+void programs_init(struct bridge *b);
+void programs_override_written(struct bridge *b);
+void programs_coil_written(struct bridge *b, const struct reg_def *d);
+/* 0, or exception 03 for a number not in commands.programs. */
+unsigned programs_number_ok(const struct bridge *b, uint16_t v);
+void programs_link_down(struct bridge *b);
+
+/* devid.c */
+void devid_link_up(struct bridge *b);
+/* The text of device identification object id, or NULL (mb_engine). */
+const char *devid_object(void *arg, uint8_t id);
+
+/* feedctl.c: 0, or exception 03 when a period would make the feed stale. */
+unsigned feedctl_period_ok(const struct bridge *b, uint16_t ms);
 
 /* safety.c */
 void safety_init(struct bridge *b);

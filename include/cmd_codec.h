@@ -30,8 +30,13 @@ struct codec_opts {
 struct cJSON *cmd_codec_request(const struct cmd_def *c, const uint16_t *regs,
     size_t nregs, const struct codec_opts *o, int32_t *line_id, char *err,
     size_t errlen);
-/* Writes c's typed results from reply into regs (zeros where absent). */
-void cmd_codec_results(const struct cmd_def *c, const struct cJSON *reply,
+/*
+ * Writes c's typed results from reply into regs (zeros where absent).
+ * Returns -1, regs all 0, when a result is not a number its type holds
+ * (a string, null, an object, a float outside float32's range, an array
+ * with any such element): the command then ends in error, not done.
+ */
+int cmd_codec_results(const struct cmd_def *c, const struct cJSON *reply,
     uint16_t *regs, size_t nregs, const struct codec_opts *o);
 /* The value of one parameter register before the request is built. */
 int32_t cmd_codec_param_i32(const struct cmd_def *c, const char *path,

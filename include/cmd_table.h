@@ -8,6 +8,7 @@
 #ifndef JB_CMD_TABLE_H
 #define JB_CMD_TABLE_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -20,6 +21,8 @@
  * I32 and F32 take 2 (word order from modbus.float_word_order; F32 is
  * int32 milli-units instead when the PLC sets cmd.num_format = 1); STR
  * takes (count + 1) / 2, two ASCII characters a register, high byte first.
+ * Args follow one another in table order, except that an I32 or F32 arg
+ * starts on an even offset (map 2: a pad register after an odd end).
  */
 enum cmd_val_type {
 	CV_BOOL,	/* JSON true/false (results also accept 0/1) */
@@ -36,10 +39,15 @@ enum cmd_val_type {
 /* Arg flags. */
 #define ARG_OMIT_ZERO	0x01	/* left out of the request when all 0 */
 #define ARG_LINE_ID	0x02	/* executing_line_id: 0 = bridge assigns one */
-#define ARG_VARLEN	0x04	/* array preceded by 1 register: its length,
-				   0..count */
+#define ARG_VARLEN	0x04	/* array preceded by its length, 0..count,
+				   in 1 register (2 for I32/F32: length, pad) */
 #define ARG_TEXT	0x08	/* results only: the value is copied as JSON
 				   text into the reply-text block only */
+#define ARG_ZERO_ONE	0x10	/* 0 sends 1, the protocol's default (a PLC
+				   that leaves the register 0 gets it) */
+#define ARG_STEP_ONLY	0x20	/* jog's poscmd: sent only when jog_mode is
+				   2 (step) or 3 (absolute); it means
+				   nothing in stop and continuous jog */
 
 /*
  * One parameter or result. `path` names the JSON member: a key, or keys
@@ -84,9 +92,18 @@ extern const size_t cmd_table_len;
 
 const struct cmd_def *cmd_by_code(uint16_t code);
 const struct cmd_def *cmd_by_name(const char *name);
-/* Registers one arg takes in the mailbox. */
+/* Registers one arg takes in the mailbox (with its VARLEN head). */
 unsigned cmd_arg_regs(const struct cmd_arg *a);
-/* Registers all params (results) of a command take. */
+/* I32 or F32: its values start on even registers. */
+bool cmd_arg_wide(const struct cmd_arg *a);
+/* Registers before an arg's values: VARLEN length (+ pad when wide). */
+unsigned cmd_arg_head(const struct cmd_arg *a);
+/* Offset arg a starts at when the args before it end at off. */
+unsigned cmd_arg_start(const struct cmd_arg *a, unsigned off);
+/* Offset of param (result) i in its block. */
+unsigned cmd_param_offset(const struct cmd_def *c, unsigned i);
+unsigned cmd_result_offset(const struct cmd_def *c, unsigned i);
+/* Registers all params (results) of a command take, padding included. */
 unsigned cmd_params_regs(const struct cmd_def *c);
 unsigned cmd_results_regs(const struct cmd_def *c);
 

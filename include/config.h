@@ -15,6 +15,7 @@
 #define CONFIG_DEFAULT_PATH "/etc/jakabridge/jakabridge.json"
 #define CONFIG_EX_CONFIG    78	/* sysexits.h EX_CONFIG */
 #define CONFIG_MAX_DENY	    32
+#define CONFIG_MAX_PROGRAMS 64	/* commands.programs entries */
 
 /* How a 32-bit value is laid over two registers (A = most significant). */
 enum word_order {
@@ -65,6 +66,11 @@ struct config {
 		char deny[CONFIG_MAX_DENY][48];
 		size_t n_deny;
 		unsigned motion_timeout_ms;	/* 0: no limit */
+		struct config_program {
+			uint16_t number;	/* 1..65535 */
+			char name[128];		/* programName to load */
+		} programs[CONFIG_MAX_PROGRAMS];
+		size_t n_programs;
 	} commands;
 
 	struct {
@@ -99,6 +105,8 @@ size_t config_restart_keys(const struct config *a, const struct config *b,
 void config_take_reloadable(struct config *run, const struct config *c);
 bool config_unit_allowed(const struct config *c, uint8_t unit);
 bool config_denied(const struct config *c, const char *cmdname);
+/* The program name of number n in commands.programs, or NULL. */
+const char *config_program(const struct config *c, unsigned n);
 const char *config_word_order_name(enum word_order wo);
 
 /* The documented keys, for the README table and tests. */

@@ -24,6 +24,12 @@ struct mb_engine_hooks {
 	void (*written)(void *arg, enum mb_table t, uint16_t addr, uint16_t n);
 	/* Whether requests for this unit id are answered. */
 	bool (*unit_allowed)(void *arg, uint8_t unit);
+	/* FC 43/14: the text of device identification object id, or NULL
+	   when there is no such object (NULL hook: none). */
+	const char *(*device_object)(void *arg, uint8_t id);
+	/* A holding register value v for row d that its min..max allow:
+	   0, or the exception (03) when the configuration refuses it. */
+	unsigned (*value_ok)(void *arg, const struct reg_def *d, uint16_t v);
 };
 
 struct mb_engine_stats {

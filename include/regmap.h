@@ -13,7 +13,7 @@
 
 #include "config.h"
 
-#define REGMAP_VERSION 1
+#define REGMAP_VERSION 2	/* README: "What changed in map 2" */
 
 enum mb_table {
 	MT_COIL,	/* FC 1, 5, 15 */
@@ -71,6 +71,9 @@ enum reg_write {
 	RW_HEARTBEAT,	/* PLC heartbeat */
 	RW_ARM,		/* arm coil */
 	RW_FAULT_RESET,	/* watchdog fault reset coil */
+	RW_SPEED_OVERRIDE, /* rapid_rate, percent (programs.c) */
+	RW_PROGRAM_NUMBER, /* stored; must be 0 or in commands.programs */
+	RW_PROGRAM_COIL, /* arg 0 load, 1 start: on a 0 -> 1 change */
 };
 
 struct reg_def {
@@ -119,6 +122,9 @@ struct bridge_status {
 	uint16_t hb_fault, armed;
 	uint16_t word_order;		/* enum word_order */
 	uint32_t modbus_requests, modbus_exceptions;
+	uint16_t ready;			/* links up, feed fresh */
+	uint16_t motion_ready;		/* ready and the robot may move */
+	uint16_t ready_word;		/* bit 0 ready, bit 1 motion_ready */
 };
 
 /* Table sizes: addresses 0..size-1 answer. Room is left to grow. */
@@ -146,12 +152,19 @@ enum {
 	CO_ACTION = 300,
 	CO_ARM = 320,
 	CO_FAULT_RESET = 321,
+	CO_PROGRAM_LOAD = 340,
+	CO_PROGRAM_START = 341,
 	/* discrete inputs */
 	DI_VALID = 1000,
 	DI_ACTION_FAILED = 320,
 	DI_CMD_BUSY = 314,
+	DI_BRIDGE_READY = 315,
+	DI_MOTION_READY = 316,
 	/* input registers */
 	IR_VALID = 70,
+	IR_PROGRAM_LOADED = 6440,
+	IR_PROGRAM_STATE = 6441,
+	IR_PROGRAM_ERROR = 6442,	/* i32 */
 	IR_ACTION_ERROR = 6400,
 	IR_CMD = 7000,		/* state, ack, done, source, error(2), code */
 	IR_CMD_RESULT = 7010,
@@ -173,6 +186,8 @@ enum {
 	HR_FEED_PERIOD = 4000,
 	HR_FEED_FIELD = 4010,
 	HR_HEARTBEAT = 4100,
+	HR_SPEED_OVERRIDE = 4120,
+	HR_PROGRAM_NUMBER = 4121,
 };
 
 #define REPLY_TEXT_REGS 2048	/* 4096 characters */
@@ -207,9 +222,13 @@ void regmap_set_word_order(struct regmap *rm, enum word_order wo);
  * change at the regmap_set_fresh() that must follow.
  */
 void regmap_apply_feed(struct regmap *rm, const struct feed_snapshot *s);
-/* Writes the validity rows: stale clears every bit, values keep their
-   last frame. */
+/*
+ * Writes the validity rows. Stale clears every validity bit and every
+ * status row (regmap_row_failsafe) reads 0; measurements keep their last
+ * frame. An absent or invalid field reads 0 in every row.
+ */
 void regmap_set_fresh(struct regmap *rm, bool fresh);
+bool regmap_row_failsafe(const struct reg_def *d);
 bool regmap_field_valid(const struct regmap *rm, int field);
 void regmap_apply_status(struct regmap *rm, const struct bridge_status *st);
 /* Whether addr..addr+n-1 of t holds a row the bridge status fills. */

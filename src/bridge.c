@@ -12,6 +12,7 @@
 #include <event2/event.h>
 
 #include "bridge.h"
+#include "feed.h"
 #include "log.h"
 #include "mb_engine.h"
 #include "mb_server.h"
@@ -104,6 +105,41 @@ bridge_next_line_id(struct bridge *b)
 	return b->next_line_id++;
 }
 
+/* A 0/1 status field of the feed that is valid now and reads v. */
+static bool
+bridge_feed_is(const struct bridge *b, enum feed_field f, bool v)
+{
+	const struct feed_snapshot *s = robot_feed_snapshot(b->rf);
+	const struct feed_field_def *d = &feed_fields[f];
+	const char *p;
+	bool on;
+
+	if (s == NULL || !regmap_field_valid(b->rm, (int)f))
+		return false;	/* not known: never ready (fail-safe) */
+	p = (const char *)s + d->offset;
+	on = d->kind == FK_BOOL ? *(const uint8_t *)p != 0 :
+	    *(const int32_t *)(const void *)p != 0;
+	return on == v;
+}
+
+/* bridge.ready and robot.motion_ready: one bit for what a PLC ANDs. */
+static void
+bridge_refresh_ready(struct bridge *b)
+{
+	struct bridge_status *st = &b->st;
+	const struct feed_snapshot *s = robot_feed_snapshot(b->rf);
+
+	st->ready = st->cmd_link_up && st->feed_link_up && st->feed_fresh;
+	st->motion_ready = st->ready && st->armed &&
+	    bridge_feed_is(b, FF_POWERED_ON, true) &&
+	    bridge_feed_is(b, FF_ENABLED, true) &&
+	    bridge_feed_is(b, FF_EMERGENCY_STOP, false) &&
+	    bridge_feed_is(b, FF_PROTECTIVE_STOP, false) &&
+	    regmap_field_valid(b->rm, FF_ERRCODE) && s != NULL &&
+	    s->errcode == 0;
+	st->ready_word = (uint16_t)(st->ready | st->motion_ready << 1);
+}
+
 /* Brings the bridge's own registers (uptime, links, counters) up to date. */
 static void
 bridge_refresh_status(struct bridge *b)
@@ -145,6 +181,7 @@ bridge_refresh_status(struct bridge *b)
 	st->modbus_exceptions = 0;
 	for (i = 0; i < 16; i++)
 		st->modbus_exceptions += (uint32_t)es->exceptions[i];
+	bridge_refresh_ready(b);
 	regmap_apply_status(b->rm, st);
 }
 
@@ -204,11 +241,31 @@ bridge_written(void *arg, enum mb_table t, uint16_t addr, uint16_t n)
 		case RW_FAULT_RESET:
 			safety_reset_written(b);
 			break;
+		case RW_SPEED_OVERRIDE:
+			programs_override_written(b);
+			break;
+		case RW_PROGRAM_COIL:
+			programs_coil_written(b, d);
+			break;
 		case RW_NONE:
 		case RW_STORE:
+		case RW_PROGRAM_NUMBER:
 			break;
 		}
 	}
+}
+
+/* Values a row takes that depend on the configuration: 0 or 03. */
+static unsigned
+bridge_value_ok(void *arg, const struct reg_def *d, uint16_t v)
+{
+	struct bridge *b = arg;
+
+	if (d->wr == RW_FEED_PERIOD)
+		return feedctl_period_ok(b, v);
+	if (d->wr == RW_PROGRAM_NUMBER)
+		return programs_number_ok(b, v);
+	return 0;
 }
 
 static bool
@@ -257,8 +314,12 @@ bridge_cmd_state(enum link_state s, void *arg)
 {
 	struct bridge *b = arg;
 
-	if (s == LINK_UP && !b->stopping)
+	if (s == LINK_UP && !b->stopping) {
 		feedctl_link_up(b);
+		devid_link_up(b);
+	}
+	if (s != LINK_UP)
+		programs_link_down(b);
 	bridge_notify(b);
 }
 
@@ -297,7 +358,8 @@ struct bridge *
 bridge_new(struct event_base *base, const struct config *cfg)
 {
 	static const struct mb_engine_hooks hooks = {bridge_refresh,
-	    bridge_written, bridge_unit_allowed};
+	    bridge_written, bridge_unit_allowed, devid_object,
+	    bridge_value_ok};
 	struct robot_link_opts lo;
 	struct robot_cmd_opts co;
 	struct robot_feed_opts fo;
@@ -350,6 +412,7 @@ bridge_new(struct event_base *base, const struct config *cfg)
 	mailbox_init(b, &b->mbx, false);
 	mailbox_init(b, &b->raw, true);
 	safety_init(b);
+	programs_init(b);
 	b->st.map_version = REGMAP_VERSION;
 	sscanf(JB_VERSION, "%hu.%hu.%hu", &b->st.ver_major, &b->st.ver_minor,
 	    &b->st.ver_patch);

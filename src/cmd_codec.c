@@ -1,9 +1,11 @@
 /*
  * cmd_codec.c: registers <-> JSON for the command mailbox, driven by the
  * rows of the command table. Parameters are laid out one after another
- * in table order (cmd_arg_regs each); so are results.
+ * in table order (cmd_arg_regs each, a 32-bit arg on an even offset:
+ * cmd_arg_start); so are results.
  */
 #include <ctype.h>
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -195,7 +197,7 @@ codec_finite(const struct cmd_arg *a, const uint16_t *r,
 		return true;
 	if (a->flags & ARG_VARLEN) {
 		n = r[0] < a->count ? r[0] : a->count;
-		r++;
+		r += cmd_arg_head(a);
 	}
 	for (i = 0; i < n; i++)
 		if (!isfinite(codec_get(a, r, i, o)))
@@ -213,6 +215,16 @@ codec_all_zero(const struct cmd_arg *a, const uint16_t *r)
 		if (r[i] != 0)
 			return false;
 	return true;
+}
+
+/* Whether a jog's jog_mode is step (2) or absolute (3): poscmd counts. */
+static bool
+codec_step_mode(const struct cmd_def *c, const uint16_t *regs, size_t nregs,
+    const struct codec_opts *o)
+{
+	int32_t mode = cmd_codec_param_i32(c, "jog_mode", regs, nregs, o);
+
+	return mode == 2 || mode == 3;
 }
 
 cJSON *
@@ -233,9 +245,11 @@ cmd_codec_request(const struct cmd_def *c, const uint16_t *regs, size_t nregs,
 	cJSON_AddStringToObject(req, "cmdName", c->name);
 	for (i = 0; i < c->n_params; i++) {
 		const struct cmd_arg *a = &c->params[i];
-		const uint16_t *r = regs + off;
 		unsigned regs_a = cmd_arg_regs(a);
+		const uint16_t *r;
 
+		off = cmd_arg_start(a, (unsigned)off);
+		r = regs + off;
 		if (off + regs_a > nregs) {
 			snprintf(err, errlen, "parameters exceed the block");
 			goto bad;
@@ -254,6 +268,9 @@ cmd_codec_request(const struct cmd_def *c, const uint16_t *regs, size_t nregs,
 		}
 		if ((a->flags & ARG_OMIT_ZERO) && codec_all_zero(a, r))
 			continue;
+		if ((a->flags & ARG_STEP_ONLY) && !codec_step_mode(c, regs,
+		    nregs, o))
+			continue;
 		if (a->type == CV_STR) {
 			item = codec_string(a, r, err, errlen);
 			if (item == NULL)
@@ -267,13 +284,16 @@ cmd_codec_request(const struct cmd_def *c, const uint16_t *regs, size_t nregs,
 			snprintf(err, errlen, "%s: not a finite number",
 			    a->path);
 			goto bad;
-		} else if (a->count == 0)
+		} else if (a->count == 0 && (a->flags & ARG_ZERO_ONE) &&
+		    codec_get(a, r, 0, o) == 0.0)
+			item = codec_number(a, 1.0);
+		else if (a->count == 0)
 			item = codec_number(a, codec_get(a, r, 0, o));
 		else {
 			n = a->count;
 			if (a->flags & ARG_VARLEN) {
 				n = r[0];
-				r++;
+				r += cmd_arg_head(a);
 				if (n > a->count) {
 					snprintf(err, errlen, "%s: length %u "
 					    "exceeds %u", a->path, n, a->count);
@@ -293,13 +313,46 @@ bad:
 	return NULL;
 }
 
-/* A reply value as a number (see json_number); 0 when it is none. */
-static double
-codec_reply_num(const cJSON *v)
+/*
+ * A reply value as a number that arg a's registers can hold: a JSON number
+ * (or what json_number takes), finite and in range of the type (float32's
+ * for F32, int32's for its milli-units). False for anything else: such a
+ * reply never shows as a valid number.
+ */
+static bool
+codec_reply_num(const struct cmd_arg *a, const cJSON *v,
+    const struct codec_opts *o, double *out)
 {
-	double d = 0.0;
+	double d;
 
-	return json_number(v, &d) ? d : 0.0;
+	if (!json_number(v, &d))
+		return false;
+	switch (a->type) {
+	case CV_I16:
+		if (d < -32768.5 || d >= 32767.5)
+			return false;
+		break;
+	case CV_U16:
+		if (d < -0.5 || d >= 65535.5)
+			return false;
+		break;
+	case CV_I32:
+		if (d < -2147483648.5 || d >= 2147483647.5)
+			return false;
+		break;
+	case CV_F32:
+		if (fabs(d) > FLT_MAX)
+			return false;
+		if (o->milli && fabs(d * 1000.0) >= 2147483647.5)
+			return false;
+		break;
+	case CV_BOOL:
+	case CV_PRESENT:
+	case CV_STR:
+		break;
+	}
+	*out = d;
+	return true;
 }
 
 /* Writes value v of arg a at value slot i of its registers. */
@@ -359,49 +412,61 @@ codec_put_string(const struct cmd_arg *a, uint16_t *r, const cJSON *v)
 	free(text);
 }
 
-void
+int
 cmd_codec_results(const struct cmd_def *c, const cJSON *reply, uint16_t *regs,
     size_t nregs, const struct codec_opts *o)
 {
 	size_t off = 0;
 	unsigned i, k, n;
+	double d;
 
 	memset(regs, 0, nregs * sizeof(regs[0]));
 	for (i = 0; i < c->n_results; i++) {
 		const struct cmd_arg *a = &c->results[i];
 		unsigned regs_a = cmd_arg_regs(a);
 		const cJSON *v;
-		uint16_t *r = regs + off;
+		uint16_t *r;
 
 		if (regs_a == 0)
 			continue;	/* text only */
+		off = cmd_arg_start(a, (unsigned)off);
 		if (off + regs_a > nregs)
-			return;
+			return 0;
+		r = regs + off;
 		off += regs_a;
 		v = codec_get_path(reply, a->path);
 		if (v == NULL)
-			continue;
+			continue;	/* left out: reads 0 */
 		if (a->type == CV_STR) {
 			codec_put_string(a, r, v);
 			continue;
 		}
 		if (a->count == 0) {
-			codec_put(a, r, 0, codec_reply_num(v), o);
+			if (!codec_reply_num(a, v, o, &d))
+				goto bad;
+			codec_put(a, r, 0, d, o);
 			continue;
 		}
 		if (!cJSON_IsArray(v))
-			continue;
+			goto bad;
 		n = (unsigned)cJSON_GetArraySize(v);
 		if (n > a->count)
 			n = a->count;
 		if (a->flags & ARG_VARLEN) {
 			r[0] = (uint16_t)n;
-			r++;
+			r += cmd_arg_head(a);
 		}
-		for (k = 0; k < n; k++)
-			codec_put(a, r, k, codec_reply_num(cJSON_GetArrayItem(v,
-			    (int)k)), o);
+		for (k = 0; k < n; k++) {
+			if (!codec_reply_num(a, cJSON_GetArrayItem(v, (int)k), o,
+			    &d))
+				goto bad;
+			codec_put(a, r, k, d, o);
+		}
 	}
+	return 0;
+bad:
+	memset(regs, 0, nregs * sizeof(regs[0]));
+	return -1;
 }
 
 int32_t
@@ -414,6 +479,7 @@ cmd_codec_param_i32(const struct cmd_def *c, const char *path,
 	for (i = 0; i < c->n_params; i++) {
 		const struct cmd_arg *a = &c->params[i];
 
+		off = cmd_arg_start(a, (unsigned)off);
 		if (off + cmd_arg_regs(a) > nregs)
 			break;
 		if (strcmp(a->path, path) == 0 && a->type != CV_STR)

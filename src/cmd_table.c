@@ -5,6 +5,7 @@
  * request JSON) and its results (reply JSON -> input registers). Codes are
  * grouped by protocol section, 100 a section; a code is never reused.
  */
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <string.h>
@@ -106,7 +107,7 @@ static const struct cmd_arg jog_params[] = {
 	    "Axis 0..5: joint 1..6, or x, y, z, rx, ry, rz"},
 	{"jogvel", CV_F32, 0, ARG_OMIT_ZERO, "",
 	    "Speed in deg/s or mm/s; in mode 1 its sign gives the direction"},
-	{"poscmd", CV_F32, 0, 0, "",
+	{"poscmd", CV_F32, 0, ARG_STEP_ONLY, "",
 	    "Step (mode 2) or target (mode 3) in deg or mm; sign = direction"},
 };
 
@@ -342,14 +343,16 @@ static const struct cmd_arg servo_move_params[] = {
 static const struct cmd_arg servo_j_params[] = {
 	{"relFlag", CV_I16, 0, 0, "", "0 = absolute set point, 1 = increment"},
 	{"jointPosition", CV_F32, 6, 0, "deg", "Set point of joints 1..6"},
-	{"stepNum", CV_I16, 0, 0, "", "Set point period as a multiple of 8 ms"},
+	{"stepNum", CV_I16, 0, ARG_ZERO_ONE, "",
+	    "Set point period as a multiple of 8 ms, 1.."},
 };
 
 static const struct cmd_arg servo_p_params[] = {
 	{"catPosition", CV_F32, 6, 0, "",
 	    "TCP set point (JAKA's spelling), x, y, z mm, rx, ry, rz deg"},
 	{"relFlag", CV_I16, 0, 0, "", "0 = absolute set point, 1 = increment"},
-	{"stepNum", CV_I16, 0, 0, "", "Set point period as a multiple of 8 ms"},
+	{"stepNum", CV_I16, 0, ARG_ZERO_ONE, "",
+	    "Set point period as a multiple of 8 ms, 1.."},
 };
 
 static const struct cmd_arg set_servo_move_filter_params[] = {
@@ -1583,6 +1586,26 @@ cmd_by_name(const char *name)
 	return NULL;
 }
 
+/* Whether an arg's values are 32-bit: they start on an even register. */
+bool
+cmd_arg_wide(const struct cmd_arg *a)
+{
+	return a->type == CV_I32 || a->type == CV_F32;
+}
+
+/*
+ * Registers ahead of the values: the length of an ARG_VARLEN array, and
+ * for 32-bit values a pad register after it, so that the values stay on
+ * even registers.
+ */
+unsigned
+cmd_arg_head(const struct cmd_arg *a)
+{
+	if (!(a->flags & ARG_VARLEN))
+		return 0;
+	return cmd_arg_wide(a) ? 2 : 1;
+}
+
 /* Registers one arg takes in the mailbox (see cmd_table.h). */
 unsigned
 cmd_arg_regs(const struct cmd_arg *a)
@@ -1612,33 +1635,59 @@ cmd_arg_regs(const struct cmd_arg *a)
 		regs = 0;
 		break;
 	}
-	if (a->flags & ARG_VARLEN)
-		regs++;
-	return regs;
+	return regs + cmd_arg_head(a);
 }
 
-/* Sum of cmd_arg_regs over n args. */
-static unsigned
-cmd_args_regs(const struct cmd_arg *args, uint8_t n)
+/*
+ * Where arg a starts when the args before it end at off (map 2): a 32-bit
+ * arg on the next even offset, leaving one pad register after a 1-register
+ * arg; the blocks start on even addresses, so every 32-bit value does.
+ */
+unsigned
+cmd_arg_start(const struct cmd_arg *a, unsigned off)
 {
-	unsigned regs = 0;
-	uint8_t i;
+	if (cmd_arg_regs(a) == 0 || !cmd_arg_wide(a))
+		return off;
+	return (off + 1u) & ~1u;
+}
 
-	for (i = 0; i < n; i++)
-		regs += cmd_arg_regs(&args[i]);
-	return regs;
+/* Offset of args[i] in its block; the end of the block for i == n. */
+static unsigned
+cmd_args_offset(const struct cmd_arg *args, unsigned n, unsigned i)
+{
+	unsigned k, off = 0;
+
+	for (k = 0; k < n && k <= i; k++) {
+		off = cmd_arg_start(&args[k], off);
+		if (k == i)
+			return off;
+		off += cmd_arg_regs(&args[k]);
+	}
+	return off;
+}
+
+unsigned
+cmd_param_offset(const struct cmd_def *c, unsigned i)
+{
+	return cmd_args_offset(c->params, c->n_params, i);
+}
+
+unsigned
+cmd_result_offset(const struct cmd_def *c, unsigned i)
+{
+	return cmd_args_offset(c->results, c->n_results, i);
 }
 
 /* Registers the params of a command take in the parameter block. */
 unsigned
 cmd_params_regs(const struct cmd_def *c)
 {
-	return cmd_args_regs(c->params, c->n_params);
+	return cmd_args_offset(c->params, c->n_params, c->n_params);
 }
 
 /* Registers the results of a command take in the result block. */
 unsigned
 cmd_results_regs(const struct cmd_def *c)
 {
-	return cmd_args_regs(c->results, c->n_results);
+	return cmd_args_offset(c->results, c->n_results, c->n_results);
 }

@@ -34,6 +34,7 @@ enum ck_type {
 	CK_UNITS,	/* "any" or a list of unit ids */
 	CK_CIDRS,	/* a list of networks, stored as struct acl */
 	CK_DENY,	/* a list of cmdNames */
+	CK_PROGRAMS,	/* an object: program number -> program name */
 };
 
 static const char *const wo_names[] = {"ABCD", "CDAB", "BADC", "DCBA", NULL};
@@ -121,6 +122,10 @@ static const struct ck config_keys[] = {
 	    0, 0, 3600000, NULL, {"commands.motion_timeout_ms", "integer",
 	    "300000", "0..3600000", true, "A motion command not finished after "
 	    "this long ends in error; 0 waits for ever."}},
+	{CK_PROGRAMS, 0, 0, 1, 65535, NULL, {"commands.programs", "object",
+	    "{}", "\"1\".. \"65535\" -> program name, up to 64", true,
+	    "Programs a PLC selects by number (program.number, then the "
+	    "program.load coil sends load_program with the name)."}},
 	{CK_UINT,
 	    OFF(safety.heartbeat_timeout_ms), 0, 0, 600000, NULL, {"safety.heartbeat_timeout_ms", "integer", "0", "0, 50..600000",
 	    true, "PLC heartbeat watchdog; 0 switches it off."}},
@@ -438,6 +443,50 @@ config_set_deny(struct config_ctx *x, const struct ck *k, const cJSON *v,
 	return 0;
 }
 
+/* commands.programs: {"1": "track/test.jks", ...}. */
+static int
+config_set_programs(struct config_ctx *x, const struct ck *k, const cJSON *v,
+    struct config *c)
+{
+	const cJSON *e;
+	char *end;
+	unsigned long n;
+	size_t i;
+
+	if (!cJSON_IsObject(v))
+		return config_fail(x, k->doc.path, "expected an object of "
+		    "number: program name, got %s", config_type_of(v));
+	c->commands.n_programs = 0;
+	cJSON_ArrayForEach(e, v) {
+		struct config_program *p;
+
+		n = strtoul(e->string, &end, 10);
+		if (e->string[0] < '0' || e->string[0] > '9' || *end != '\0' ||
+		    n < 1 || n > 65535)
+			return config_fail(x, k->doc.path, "\"%s\" is not a "
+			    "program number 1..65535", e->string);
+		if (!cJSON_IsString(e) || e->valuestring[0] == '\0')
+			return config_fail(x, k->doc.path, "program %lu: "
+			    "expected a program name, got %s", n,
+			    config_type_of(e));
+		if (strlen(e->valuestring) >= sizeof(p->name))
+			return config_fail(x, k->doc.path, "program %lu: name "
+			    "longer than %zu characters", n,
+			    sizeof(p->name) - 1);
+		for (i = 0; i < c->commands.n_programs; i++)
+			if (c->commands.programs[i].number == n)
+				return config_fail(x, k->doc.path, "program "
+				    "%lu given twice", n);
+		if (c->commands.n_programs >= CONFIG_MAX_PROGRAMS)
+			return config_fail(x, k->doc.path, "at most %d "
+			    "programs", CONFIG_MAX_PROGRAMS);
+		p = &c->commands.programs[c->commands.n_programs++];
+		p->number = (uint16_t)n;
+		snprintf(p->name, sizeof(p->name), "%s", e->valuestring);
+	}
+	return 0;
+}
+
 /* Applies one key's JSON value after checking its type and range. */
 static int
 config_set(struct config_ctx *x, const struct ck *k, const cJSON *v,
@@ -481,6 +530,8 @@ config_set(struct config_ctx *x, const struct ck *k, const cJSON *v,
 		return config_set_cidrs(x, k, v, c);
 	case CK_DENY:
 		return config_set_deny(x, k, v, c);
+	case CK_PROGRAMS:
+		return config_set_programs(x, k, v, c);
 	}
 	return -1;
 }
@@ -737,6 +788,15 @@ config_value(const struct config *c, const struct ck *k, struct sbuf *b)
 		}
 		sbuf_adds(b, "]");
 		break;
+	case CK_PROGRAMS:
+		sbuf_adds(b, "{");
+		for (i = 0; i < c->commands.n_programs; i++) {
+			sbuf_printf(b, "%s\"%u\": ", i > 0 ? ", " : "",
+			    c->commands.programs[i].number);
+			json_wire_string(b, c->commands.programs[i].name);
+		}
+		sbuf_adds(b, "}");
+		break;
 	}
 }
 
@@ -835,6 +895,11 @@ config_take_reloadable(struct config *run, const struct config *c)
 			    sizeof(run->commands.deny));
 			run->commands.n_deny = c->commands.n_deny;
 			break;
+		case CK_PROGRAMS:
+			memcpy(run->commands.programs, c->commands.programs,
+			    sizeof(run->commands.programs));
+			run->commands.n_programs = c->commands.n_programs;
+			break;
 		}
 	}
 	snprintf(run->path, sizeof(run->path), "%s", c->path);
@@ -856,6 +921,17 @@ config_denied(const struct config *c, const char *cmdname)
 		if (strcmp(c->commands.deny[i], cmdname) == 0)
 			return true;
 	return false;
+}
+
+const char *
+config_program(const struct config *c, unsigned n)
+{
+	size_t i;
+
+	for (i = 0; i < c->commands.n_programs; i++)
+		if (c->commands.programs[i].number == n)
+			return c->commands.programs[i].name;
+	return NULL;
 }
 
 const char *

@@ -1,11 +1,16 @@
 /*
  * feed_decode.c: one port-10000 frame (JSON text) -> struct feed_snapshot.
  *
- * Tolerant by design: real controllers send arrays of other lengths than
- * documented, leave fields out, and add keys of their own. A value of the
- * wrong type is counted and skipped; nothing in a frame can make the
- * decoder fail beyond "this was not a JSON object".
+ * Tolerant of shape, strict about values: real controllers send arrays of
+ * other lengths than documented, leave fields out, and add keys of their
+ * own, and that is fine. But a field with any value that is no number
+ * (a string, null, true in an array, an object) or a number outside what
+ * its registers hold (beyond float32's range, or int32's) is counted and
+ * left out whole: it reads invalid, never as a plausible number. Nothing
+ * in a frame can make the decoder fail beyond "this was not a JSON
+ * object".
  */
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -25,7 +30,39 @@ fd_i32(double d)
 	return (int32_t)lround(d);
 }
 
-/* Reads up to max numbers of an array; returns the count, or -1. */
+/* A real value the registers can show: finite and within float32. */
+static bool
+fd_real(const cJSON *v, double *out)
+{
+	double d;
+
+	if (!json_number(v, &d) || fabs(d) > FLT_MAX)
+		return false;
+	*out = d;
+	return true;
+}
+
+/* An array element: a JSON number within float32 (no strings, no bools). */
+static bool
+fd_element(const cJSON *e, double *out)
+{
+	return cJSON_IsNumber(e) && fd_real(e, out);
+}
+
+/* An integer value within int32 (no saturation to a wrong number). */
+static bool
+fd_int(const cJSON *v, int32_t *out)
+{
+	double d;
+
+	if (!json_number(v, &d) || d < -2147483648.5 || d >= 2147483647.5)
+		return false;
+	*out = (int32_t)lround(d);
+	return true;
+}
+
+/* Reads up to max numbers of an array; returns the count, -1 for no
+   array, -2 for an element that is no number (counted). */
 static int
 fd_f64_array(const cJSON *v, double *dst, size_t max,
     struct feed_decode_stats *st)
@@ -40,9 +77,9 @@ fd_f64_array(const cJSON *v, double *dst, size_t max,
 			st->truncated++;
 			break;
 		}
-		if (!json_number(e, &dst[i])) {
+		if (!fd_element(e, &dst[i])) {
 			st->type_errors++;
-			dst[i] = 0.0;
+			return -2;	/* the whole field is invalid */
 		}
 		i++;
 	}
@@ -64,12 +101,11 @@ fd_u8_array(const cJSON *v, uint8_t *dst, size_t max,
 			st->truncated++;
 			break;
 		}
-		if (json_number(e, &d))
-			dst[i] = d != 0.0;
-		else {
+		if (!fd_element(e, &d)) {
 			st->type_errors++;
-			dst[i] = 0;
+			return -2;
 		}
+		dst[i] = d != 0.0;
 		i++;
 	}
 	return (int)i;
@@ -107,14 +143,18 @@ fd_funcdi(struct feed_snapshot *s, const cJSON *v, struct feed_decode_stats *st)
 			cJSON_ArrayForEach(e, pin) {
 				if (k >= 3)
 					break;
-				if (json_number(e, &d) && d >= -32768 && d <= 32767)
-					s->funcdi[i][k] = (int16_t)lround(d);
-				else
+				if (!fd_element(e, &d) || d < -32768 ||
+				    d > 32767) {
 					st->type_errors++;
+					return false;
+				}
+				s->funcdi[i][k] = (int16_t)lround(d);
 				k++;
 			}
-		else
+		else {
 			st->type_errors++;
+			return false;
+		}
 		i++;
 	}
 	s->n[FF_FUNCDI] = (uint16_t)i;
@@ -162,13 +202,14 @@ fd_monitor(struct feed_snapshot *s, const cJSON *v,
 	memset(md, 0, sizeof(*md));
 	cJSON_ArrayForEach(e, v) {
 		if (i < 5) {
-			if (!json_number(e, cab[i]))
+			if (!fd_element(e, cab[i])) {
 				st->type_errors++;
+				return false;
+			}
 		} else if (i == 5) {
 			if (!cJSON_IsArray(e)) {
 				st->type_errors++;
-				i++;
-				continue;
+				return false;
 			}
 			cJSON_ArrayForEach(j, e) {
 				if (md->joint_n >= FEED_MD_JOINTS) {
@@ -179,15 +220,17 @@ fd_monitor(struct feed_snapshot *s, const cJSON *v,
 				    FEED_MD_JVALS, st);
 				if (n < 0) {
 					st->type_errors++;
-					n = 0;
+					return false;
 				}
 				if (md->joint_n == 0 || (uint8_t)n < md->jval_n)
 					md->jval_n = (uint8_t)n;
 				md->joint_n++;
 			}
 		} else if (md->extra_n < FEED_MD_EXTRA) {
-			if (!json_number(e, &md->extra[md->extra_n]))
+			if (!fd_element(e, &md->extra[md->extra_n])) {
 				st->type_errors++;
+				return false;
+			}
 			md->extra_n++;
 		}
 		i++;
@@ -204,6 +247,7 @@ fd_torqsensor(struct feed_snapshot *s, const cJSON *v,
 	struct feed_torqsensor *t = &s->torq;
 	const cJSON *cfg, *sts, *e;
 	double d;
+	int n;
 
 	if (!cJSON_IsArray(v))
 		return false;
@@ -223,10 +267,13 @@ fd_torqsensor(struct feed_snapshot *s, const cJSON *v,
 		}
 		e = cJSON_GetArrayItem(cfg, 2);
 		if (cJSON_IsArray(e)) {
-			if (json_number(cJSON_GetArrayItem(e, 0), &d))
+			if (fd_real(cJSON_GetArrayItem(e, 0), &d))
 				t->payload_mass = d;
-			fd_f64_array(cJSON_GetArrayItem(e, 1),
-			    t->payload_centroid, 3, st);
+			else if (cJSON_GetArrayItem(e, 0) != NULL)
+				return false;
+			if (fd_f64_array(cJSON_GetArrayItem(e, 1),
+			    t->payload_centroid, 3, st) == -2)
+				return false;
 		}
 	} else
 		st->type_errors++;
@@ -235,10 +282,14 @@ fd_torqsensor(struct feed_snapshot *s, const cJSON *v,
 			t->status = fd_i32(d);
 		if (json_number(cJSON_GetArrayItem(sts, 1), &d))
 			t->errcode = fd_i32(d);
-		fd_f64_array(cJSON_GetArrayItem(sts, 2), t->force, 6, st);
-		fd_f64_array(cJSON_GetArrayItem(sts, 3), t->raw, 6, st);
-		t->has_extra = fd_f64_array(cJSON_GetArrayItem(sts, 4),
-		    t->extra, 6, st) > 0;
+		if (fd_f64_array(cJSON_GetArrayItem(sts, 2), t->force, 6,
+		    st) == -2 || fd_f64_array(cJSON_GetArrayItem(sts, 3), t->raw,
+		    6, st) == -2)
+			return false;
+		n = fd_f64_array(cJSON_GetArrayItem(sts, 4), t->extra, 6, st);
+		if (n == -2)
+			return false;
+		t->has_extra = n > 0;
 	} else
 		st->type_errors++;
 	return true;
@@ -265,7 +316,7 @@ fd_extio(struct feed_snapshot *s, const cJSON *v, struct feed_decode_stats *st)
 	struct feed_extio *x = &s->extio;
 	const cJSON *e;
 	cJSON *status, *setup;
-	bool owned;
+	bool owned, bad = false;
 	double d;
 	int n;
 
@@ -282,19 +333,25 @@ fd_extio(struct feed_snapshot *s, const cJSON *v, struct feed_decode_stats *st)
 	if (cJSON_IsArray(status)) {
 		n = fd_u8_array(cJSON_GetArrayItem(status, 0), x->di,
 		    FEED_EXTIO_DIO, st);
+		bad |= n == -2;
 		x->di_n = (uint16_t)(n > 0 ? n : 0);
 		n = fd_u8_array(cJSON_GetArrayItem(status, 1), x->dout,
 		    FEED_EXTIO_DIO, st);
+		bad |= n == -2;
 		x->dout_n = (uint16_t)(n > 0 ? n : 0);
 		n = fd_f64_array(cJSON_GetArrayItem(status, 2), x->ai,
 		    FEED_EXTIO_AIO, st);
+		bad |= n == -2;
 		x->ai_n = (uint16_t)(n > 0 ? n : 0);
 		n = fd_f64_array(cJSON_GetArrayItem(status, 3), x->ao,
 		    FEED_EXTIO_AIO, st);
+		bad |= n == -2;
 		x->ao_n = (uint16_t)(n > 0 ? n : 0);
 	}
 	if (owned)
 		cJSON_Delete(status);
+	if (bad)
+		return false;
 	setup = fd_maybe_text(cJSON_GetObjectItemCaseSensitive(v, "setup"),
 	    &owned);
 	if (cJSON_IsArray(setup))
@@ -396,17 +453,14 @@ fd_member(struct feed_snapshot *s, const struct feed_field_def *def,
 		s->n[def->field] = (uint16_t)n;
 		return true;
 	case FK_I32:
-		if (!json_number(v, &d))
-			return false;
-		*(int32_t *)(void *)base = fd_i32(d);
-		return true;
+		return fd_int(v, (int32_t *)(void *)base);
 	case FK_BOOL:
 		if (!json_number(v, &d))
 			return false;
 		*(uint8_t *)base = d != 0.0;
 		return true;
 	case FK_F64:
-		if (!json_number(v, &d))
+		if (!fd_real(v, &d))
 			return false;
 		*(double *)(void *)base = d;
 		return true;

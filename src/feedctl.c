@@ -194,3 +194,16 @@ feedctl_field_written(struct bridge *b, uint16_t addr, uint16_t n)
 		    fc_ctx_new(b, (int)key, false));
 	}
 }
+
+/*
+ * The rule robot.feed_stale_ms > robot.feed_period_ms holds for writes
+ * too: a period at or above the stale bound would make the feed flap
+ * stale between frames, so such a write gets exception 03 and is not
+ * sent (feed_stale_ms does not follow: it is the PLC's alarm bound).
+ */
+unsigned
+feedctl_period_ok(const struct bridge *b, uint16_t ms)
+{
+	return ms >= b->cfg.robot.feed_stale_ms ? 3 : 0;
+}
+

@@ -148,7 +148,12 @@ mbx_result(const struct cmd_result *res, void *arg)
 		o.milli = regmap_get_u16(b->rm, MT_HOLDING,
 		    HR_CMD_NUM_FORMAT) == 1;
 		o.line_id = 0;
-		cmd_codec_results(m->cmd, res->reply, regs, CMD_RESULT_REGS, &o);
+		if (cmd_codec_results(m->cmd, res->reply, regs, CMD_RESULT_REGS,
+		    &o) != 0) {
+			/* A result that is no number of its type: not done. */
+			mbx_finish(b, m, MBX_ERROR, ES_BRIDGE, BE_BAD_REPLY);
+			return;
+		}
 		for (i = 0; i < CMD_RESULT_REGS; i++)
 			regmap_put_u16(b->rm, MT_INPUT,
 			    (uint16_t)(IR_CMD_RESULT + i), regs[i]);

@@ -150,6 +150,100 @@ mb_engine_server_id(const uint8_t *adu, int s)
 	return w == (ssize_t)(MBAP_HEADER_LEN + pdu) ? 0 : -1;
 }
 
+/*
+ * FC 43 / MEI 14, Read Device Identification (Modbus application protocol
+ * 1.1b3, 6.21); libmodbus' modbus_reply does not answer it. Codes 1, 2
+ * and 3 stream the basic (0..2), regular (3..6) and extended (0x80..)
+ * objects from the object id asked for, as many as fit with "more
+ * follows"; code 4 gives one object, and an id with no object gets
+ * exception 02. A stream start id that is no object restarts at the
+ * first of the category, as the specification says.
+ */
+#define DEVID_MAX_PDU	(MODBUS_MAX_PDU_LENGTH)
+
+static const char *
+mb_engine_devobj(struct mb_engine *e, unsigned id)
+{
+	if (id > 0xFF || e->h.device_object == NULL)
+		return NULL;
+	return e->h.device_object(e->arg, (uint8_t)id);
+}
+
+/* The last object id of a category (1 basic, 2 regular, 3 extended). */
+static unsigned
+mb_engine_devid_last(struct mb_engine *e, unsigned code)
+{
+	unsigned id;
+
+	if (code == 1)
+		return 0x02;
+	if (code == 2)
+		return 0x06;
+	for (id = 0xFF; id > 0x80 && mb_engine_devobj(e, id) == NULL; id--)
+		;
+	return id;
+}
+
+static int
+mb_engine_devid(struct mb_engine *e, const uint8_t *adu, int s)
+{
+	uint8_t rsp[MBAP_HEADER_LEN + DEVID_MAX_PDU];
+	unsigned code = adu[9], id = adu[10], last, n = 0, more_at = 0;
+	size_t p = MBAP_HEADER_LEN + 7, pdu;
+	const char *v;
+	ssize_t w;
+
+	if (code == 4) {
+		if (mb_engine_devobj(e, id) == NULL)
+			return mb_engine_exception(e, adu, MBX_ILLEGAL_ADDRESS,
+			    s);
+		last = id;
+	} else {
+		last = mb_engine_devid_last(e, code);
+		if (id > last || mb_engine_devobj(e, id) == NULL)
+			id = code == 3 && last >= 0x80 && id >= 0x80 ? 0x80 :
+			    0x00;
+	}
+	for (; id <= last; id++) {
+		size_t len;
+
+		if (code != 4 && id == 0x07 && last >= 0x80)
+			id = 0x80;	/* extended: 7..0x7F are reserved */
+		v = mb_engine_devobj(e, id);
+		if (v == NULL)
+			continue;
+		len = strlen(v);
+		if (len > 200)
+			len = 200;
+		if (p + 2 + len > sizeof(rsp)) {
+			more_at = id;	/* the next request starts here */
+			break;
+		}
+		rsp[p++] = (uint8_t)id;
+		rsp[p++] = (uint8_t)len;
+		memcpy(rsp + p, v, len);
+		p += len;
+		n++;
+	}
+	pdu = p - MBAP_HEADER_LEN;
+	memcpy(rsp, adu, 4);			/* tid, protocol */
+	rsp[4] = (uint8_t)((pdu + 1) >> 8);
+	rsp[5] = (uint8_t)(pdu + 1);
+	rsp[6] = adu[6];			/* unit */
+	rsp[7] = 0x2B;
+	rsp[8] = 0x0E;
+	rsp[9] = (uint8_t)code;
+	/* Conformity: basic, regular and extended, stream and individual. */
+	rsp[10] = 0x83;
+	rsp[11] = more_at != 0 ? 0xFF : 0x00;
+	rsp[12] = (uint8_t)more_at;
+	rsp[13] = (uint8_t)n;
+	do
+		w = send(s, rsp, p, MSG_NOSIGNAL);
+	while (w == -1 && errno == EINTR);
+	return w == (ssize_t)p ? 0 : -1;
+}
+
 /* A read range must lie inside its table; holes read as 0. */
 static bool
 mb_engine_read_ok(uint8_t table, uint16_t addr, uint16_t qty)
@@ -218,6 +312,9 @@ mb_engine_values_ok(struct mb_engine *e, const struct mb_request *r,
 		if (d->type == RT_U16 && d->max > d->min &&
 		    (v < d->min || v > d->max))
 			return MBX_ILLEGAL_VALUE;
+		if (d->type == RT_U16 && e->h.value_ok != NULL &&
+		    e->h.value_ok(e->arg, d, v) != 0)
+			return MBX_ILLEGAL_VALUE;
 		if (d->type == RT_F32 && (a - d->addr) % 2 == 0) {
 			pair[0] = v;
 			pair[1] = mb_engine_value(e, r, i + 1, (uint16_t)(a + 1));
@@ -257,6 +354,8 @@ mb_engine_answer(struct mb_engine *e, const uint8_t *adu, size_t len,
 		e->h.refresh(e->arg, (enum mb_table)r.table, r.addr, r.qty);
 	if (r.fc == 0x11)
 		return mb_engine_server_id(adu, s);
+	if (r.fc == 0x2B)
+		return mb_engine_devid(e, adu, s);
 
 	waddr = r.fc == 0x17 ? r.waddr : r.addr;
 	wqty = r.fc == 0x17 ? r.wqty : r.qty;

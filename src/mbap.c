@@ -46,6 +46,7 @@ mbap_fc_supported(uint8_t fc)
 	case 0x11: /* report server id */
 	case 0x16: /* mask write register */
 	case 0x17: /* read/write multiple registers */
+	case 0x2B: /* encapsulated interface: read device identification */
 		return true;
 	default:
 		return false;
@@ -71,6 +72,15 @@ mbap_parse(const uint8_t *adu, size_t len, struct mb_request *r)
 	    r->fc == 0x10 || r->fc == 0x16 || r->fc == 0x17;
 	if (r->fc == 0x11)
 		return plen == 1 ? 0 : MBX_ILLEGAL_VALUE;
+	/* FC 43: only MEI 14 (device identification); CANopen (13) and
+	   others are not served. Then code 1..4 and an object id. */
+	if (r->fc == 0x2B) {
+		if (plen < 2 || pdu[1] != 0x0E)
+			return MBX_ILLEGAL_FUNCTION;
+		if (plen != 4 || pdu[2] < 1 || pdu[2] > 4)
+			return MBX_ILLEGAL_VALUE;
+		return 0;
+	}
 	if (plen < 5)
 		return MBX_ILLEGAL_VALUE;
 	r->addr = be16(pdu + 1);

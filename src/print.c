@@ -254,18 +254,23 @@ flags_text(const struct cmd_def *c, char *buf, size_t len)
 static void
 arg_flags_text(const struct cmd_arg *a, char *buf, size_t len)
 {
-	snprintf(buf, len, "%s%s%s%s",
+	snprintf(buf, len, "%s%s%s%s%s%s",
 	    (a->flags & ARG_OMIT_ZERO) ? "omitted when 0; " : "",
 	    (a->flags & ARG_LINE_ID) ? "0 = bridge assigns; " : "",
-	    (a->flags & ARG_VARLEN) ? "first register = length; " : "",
-	    (a->flags & ARG_TEXT) ? "reply text only; " : "");
+	    (a->flags & ARG_VARLEN) ? (cmd_arg_wide(a) ?
+	    "first register = length, then a pad; " :
+	    "first register = length; ") : "",
+	    (a->flags & ARG_TEXT) ? "reply text only; " : "",
+	    (a->flags & ARG_ZERO_ONE) ? "0 sends 1; " : "",
+	    (a->flags & ARG_STEP_ONLY) ? "sent in jog_mode 2 and 3 only; " :
+	    "");
 }
 
 static void
 print_args_md(FILE *f, const struct cmd_arg *args, unsigned n, unsigned base,
     const char *title)
 {
-	char flags[96];
+	char flags[160];
 	unsigned i, off = 0;
 
 	if (n == 0)
@@ -276,6 +281,7 @@ print_args_md(FILE *f, const struct cmd_arg *args, unsigned n, unsigned base,
 		const struct cmd_arg *a = &args[i];
 		unsigned regs = cmd_arg_regs(a);
 
+		off = cmd_arg_start(a, off);	/* 32-bit on even offsets */
 		arg_flags_text(a, flags, sizeof(flags));
 		if (regs == 0)
 			fprintf(f, "| text | `%s` | %s | %u | 0 | %s | ",
@@ -348,6 +354,7 @@ args_json(const struct cmd_arg *args, unsigned n, unsigned base)
 		const struct cmd_arg *a = &args[i];
 		unsigned regs = cmd_arg_regs(a);
 
+		off = cmd_arg_start(a, off);
 		o = cJSON_CreateObject();
 		cJSON_AddStringToObject(o, "name", a->path);
 		cJSON_AddStringToObject(o, "type", cv_names[a->type]);

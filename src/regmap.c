@@ -403,8 +403,9 @@ regmap_put_value(struct regmap *rm, const struct reg_def *d, unsigned i,
 	case RT_BOOL:
 	case RT_U16:
 		a = (uint16_t)(d->addr + i);
+		v *= d->scale;	/* 100 for a percent of a 0..1 value */
 		regmap_put_u16(rm, d->table, a, d->type == RT_BOOL ? v != 0.0 :
-		    (uint16_t)(v < 0 ? 0 : v > 65535 ? 65535 : v));
+		    (uint16_t)(v < 0 ? 0 : v > 65535 ? 65535 : lround(v)));
 		break;
 	case RT_I16:
 		a = (uint16_t)(d->addr + i);
@@ -547,11 +548,32 @@ regmap_apply_feed(struct regmap *rm, const struct feed_snapshot *s)
 	   caller makes next: written once per frame, not twice. */
 }
 
+/*
+ * Status rows: read-only feed values that say what state the robot is in
+ * (every bit, and the 16-bit state scalars). Stale, they read 0, which a
+ * PLC takes as "not powered, not enabled, not ready": the fail-safe side.
+ * Measurements (32-bit floats and milli mirrors) keep the last frame's
+ * value so one can see where the robot was; their validity bits are 0.
+ */
+bool
+regmap_row_failsafe(const struct reg_def *d)
+{
+	return d->src == RS_FEED && d->access == RA_R &&
+	    (d->type == RT_BOOL || d->type == RT_I16 || d->type == RT_U16);
+}
+
 void
 regmap_set_fresh(struct regmap *rm, bool fresh)
 {
+	size_t i;
+
 	rm->fresh = fresh;
 	regmap_fill_valid(rm);
+	if (fresh)
+		return;	/* the frame just applied filled every row */
+	for (i = 0; i < regmap_rows_len; i++)
+		if (regmap_row_failsafe(&regmap_rows[i]))
+			regmap_fill_row(rm, &regmap_rows[i], NULL, 0);
 }
 
 bool

@@ -89,6 +89,15 @@ const struct reg_def regmap_rows[] = {
 	    "bridge", "Write 1: clear a latched heartbeat fault (the heartbeat "
 	    "must be alive); reads 0", RS_NONE, -1, 0, 0, 1, RW_FAULT_RESET, 0,
 	    NULL, 0, 1},
+	{"program.load", MT_COIL, CO_PROGRAM_LOAD, RT_BOOL, 1, "", RA_RW,
+	    "load_program", "A 0 -> 1 change sends load_program with the name "
+	    "commands.programs gives program.number; reads what you wrote",
+	    RS_NONE, -1, 0, 0, 1, RW_PROGRAM_COIL, 0, "load_program", 0, 1},
+	{"program.start", MT_COIL, CO_PROGRAM_START, RT_BOOL, 1, "", RA_RW,
+	    "play_program", "A 0 -> 1 change sends play_program, when "
+	    "program.number is the one loaded and motion is allowed "
+	    "(safety.armed); reads what you wrote",
+	    RS_NONE, -1, 0, 0, 1, RW_PROGRAM_COIL, 1, "play_program", 0, 1},
 	DOUT("robot.mb_slave_dout", 400, 128, FS(MB_SLAVE_DOUT), "mb_slave_dout",
 	    mb_slave_dout, 4, "Modbus slave IO outputs; set_digital_output "
 	    "type 4"),
@@ -143,6 +152,13 @@ const struct reg_def regmap_rows[] = {
 	    VK_U16, "The feed reports a controller error (errcode != 0)"),
 	BLOCK("cmd.running", MT_DISCRETE, DI_CMD_BUSY, RT_BOOL, 1, "", RA_R, RW_NONE,
 	    "A mailbox command is running (busy or moving)"),
+	STAT("bridge.ready", MT_DISCRETE, DI_BRIDGE_READY, RT_BOOL, 1, "",
+	    ready, VK_U16, "Both robot links up and the feed fresh"),
+	STAT("robot.motion_ready", MT_DISCRETE, DI_MOTION_READY, RT_BOOL, 1, "",
+	    motion_ready, VK_U16, "A motion may start: bridge.ready, powered "
+	    "on, enabled, no emergency stop, no protective stop, no "
+	    "controller error (each from a valid feed field) and "
+	    "safety.armed"),
 	BLOCK("action.failed", MT_DISCRETE, DI_ACTION_FAILED, RT_BOOL, N_ACTIONS,
 	    "", RA_R, RW_NONE, "Per action coil (same order): the last one "
 	    "failed; see action.error"),
@@ -215,10 +231,15 @@ const struct reg_def regmap_rows[] = {
 	    "1 when motion is allowed by the arming rules"),
 	STAT("bridge.word_order", MT_INPUT, 64, RT_U16, 1, "", word_order,
 	    VK_U16, "32-bit word order: 0 ABCD, 1 CDAB, 2 BADC, 3 DCBA"),
-	STAT("bridge.modbus_requests", MT_INPUT, 65, RT_U32, 1, "",
-	    modbus_requests, VK_U32, "Modbus requests answered"),
-	STAT("bridge.modbus_exceptions", MT_INPUT, 67, RT_U32, 1, "",
-	    modbus_exceptions, VK_U32, "Modbus exception responses sent"),
+	STAT("bridge.ready_word", MT_INPUT, 65, RT_U16, 1, "", ready_word,
+	    VK_U16, "bit 0 bridge.ready, bit 1 robot.motion_ready (the "
+	    "discrete inputs 315 and 316, for masters that read registers "
+	    "only)"),
+	STAT("bridge.modbus_requests", MT_INPUT, 66, RT_U32, 1, "",
+	    modbus_requests, VK_U32, "Modbus requests answered (map 1: 65)"),
+	STAT("bridge.modbus_exceptions", MT_INPUT, 68, RT_U32, 1, "",
+	    modbus_exceptions, VK_U32, "Modbus exception responses sent (map "
+	    "1: 67)"),
 	{"valid.words", MT_INPUT, IR_VALID, RT_U16, 4, "", RA_R, "bridge",
 	    "Feed field validity as 4 words: bit (n % 16) of word n / 16",
 	    RS_VALID, -1, 0, 0, 1, RW_NONE, 0, NULL, 0, 0},
@@ -449,6 +470,19 @@ const struct reg_def regmap_rows[] = {
 	    RA_R, RW_NONE, "Per action coil: 0, the robot's errorCode, or a "
 	    "bridge error code (see the mailbox errors)"),
 
+	/* Input registers: programs by number. */
+	BLOCK("program.loaded", MT_INPUT, IR_PROGRAM_LOADED, RT_U16, 1, "",
+	    RA_R, RW_NONE, "Number of the program loaded by program.load; 0 "
+	    "while none is, or a load runs or failed, or after the command "
+	    "link dropped"),
+	BLOCK("program.state", MT_INPUT, IR_PROGRAM_STATE, RT_U16, 1, "", RA_R,
+	    RW_NONE, "Last program.load or program.start: 0 none, 1 busy, 3 "
+	    "done, 4 error, 5 rejected (see program.error)"),
+	BLOCK("program.error", MT_INPUT, IR_PROGRAM_ERROR, RT_I32, 1, "", RA_R,
+	    RW_NONE, "0, the robot's errorCode, or a bridge error code "
+	    "(10003: number not configured, or start of a number not "
+	    "loaded)"),
+
 	/* Input registers: the command mailbox. */
 	BLOCK("cmd.state", MT_INPUT, IR_CMD + MB_STATE, RT_U16, 1, "", RA_R,
 	    RW_NONE, "0 idle, 1 busy, 2 moving, 3 done, 4 error, 5 rejected: "
@@ -560,6 +594,18 @@ const struct reg_def regmap_rows[] = {
 	    "in the order of the field list: 1 sent, 0 left out, 0xFFFF not "
 	    "read back yet", RS_NONE, -1, 0, 0, 1, RW_FEED_FIELD, 0,
 	    "setOptionalInfoConfig", 0, 1},
+
+	/* Holding registers: speed override and program selection. */
+	{"robot.speed_override", MT_HOLDING, HR_SPEED_OVERRIDE, RT_U16, 1, "%",
+	    RA_RW, "rapid_rate", "Speed override: writing a new value sends "
+	    "rapid_rate (value / 100); a read shows the feed's rapidrate in "
+	    "percent (0 while that field is invalid)", RS_FEED, FF_RAPIDRATE,
+	    FOFF(rapidrate), VK_F64, 100, RW_SPEED_OVERRIDE, 0, "rapid_rate",
+	    0, 100},
+	{"program.number", MT_HOLDING, HR_PROGRAM_NUMBER, RT_U16, 1, "", RA_RW,
+	    "bridge", "Program to load or start: 0 none, or a number of "
+	    "commands.programs (others get exception 03)", RS_NONE, -1, 0, 0,
+	    1, RW_PROGRAM_NUMBER, 0, NULL, 0, 65535},
 
 	/* Holding registers: safety. */
 	{"safety.heartbeat", MT_HOLDING, HR_HEARTBEAT, RT_U16, 1, "", RA_RW,

@@ -252,8 +252,11 @@ encode(const struct cmd_def *c, const cJSON *req, uint16_t *regs,
 		const struct cmd_arg *a = &c->params[i];
 		unsigned n = cmd_arg_regs(a);
 		const cJSON *v = at_path(req, a->path);
-		uint16_t *r = regs + off;
+		uint16_t *r;
 		double d;
+
+		off = cmd_arg_start(a, off);
+		r = regs + off;
 
 		if (off + n > CMD_PARAM_REGS) {
 			snprintf(why, len, "%s: parameters overflow", a->path);
@@ -311,7 +314,7 @@ encode(const struct cmd_def *c, const cJSON *req, uint16_t *regs,
 		}
 		if (a->flags & ARG_VARLEN) {
 			r[0] = (uint16_t)cJSON_GetArraySize(v);
-			r++;
+			r += cmd_arg_head(a);
 		}
 		for (k = 0; k < (unsigned)cJSON_GetArraySize(v); k++) {
 			if (!as_num(cJSON_GetArrayItem(v, (int)k), &d)) {
@@ -376,12 +379,14 @@ results_match(const struct cmd_def *c, const cJSON *reply,
 	for (i = 0; i < c->n_results; i++) {
 		const struct cmd_arg *a = &c->results[i];
 		unsigned n = cmd_arg_regs(a), cnt;
-		const uint16_t *r = res + off;
+		const uint16_t *r;
 		const cJSON *v;
 		double d;
 
 		if (n == 0)
 			continue;	/* reply text only */
+		off = cmd_arg_start(a, off);
+		r = res + off;
 		off += n;
 		v = at_path(reply, a->path);
 		if (a->type == CV_STR) {
@@ -426,7 +431,7 @@ results_match(const struct cmd_def *c, const cJSON *reply,
 				    "reply %u", a->path, r[0], cnt);
 				return false;
 			}
-			r++;
+			r += cmd_arg_head(a);
 		}
 		for (k = 0; k < a->count; k++) {
 			if (k >= cnt || !as_num(cJSON_GetArrayItem(v, (int)k),

@@ -268,6 +268,8 @@ test_stale_and_back(void **state)
 	tu_sleep_ms(100);
 	mbt_read_irs(f->mb, 200, 24, before);
 	assert_true(mbt_read_di(f->mb, DI_VALID + FF_JOINT_ACTUAL_POSITION));
+	assert_true(mbt_wait_di(f->mb, DI_MOTION_READY, true, 1000));
+	assert_true(mbt_read_di(f->mb, DI_BRIDGE_READY));
 
 	set_feed_stopped(f, true);
 	t0 = tu_now_ms();
@@ -283,11 +285,19 @@ test_stale_and_back(void **state)
 	assert_false(mbt_read_di(f->mb, DI_VALID + FF_POWERED_ON));
 	mbt_read_irs(f->mb, IR_VALID, 4, w);
 	assert_int_equal(w[0] | w[1] | w[2] | w[3], 0);
+	/* Measurements keep their last frame (validity bits say stale)... */
 	mbt_read_irs(f->mb, 200, 24, after);
 	assert_memory_equal(before, after, sizeof(before));
-	assert_true(mbt_read_di(f->mb, 303));	/* powered_on: last value */
-	assert_true(mbt_read_di(f->mb, 304));
-	assert_int_equal(mbt_read_ir(f->mb, 100), 4);
+	/* ...but every status bit and state register reads 0 (map 2:
+	   fail-safe), and so do the ready bits. */
+	assert_false(mbt_read_di(f->mb, 303));	/* powered_on */
+	assert_false(mbt_read_di(f->mb, 304));	/* enabled */
+	assert_false(mbt_read_di(f->mb, 306));	/* inpos */
+	assert_false(mbt_read_di(f->mb, DI_BRIDGE_READY));
+	assert_false(mbt_read_di(f->mb, DI_MOTION_READY));
+	assert_int_equal(mbt_read_ir(f->mb, 65), 0);
+	assert_int_equal(mbt_read_ir(f->mb, 100), 0);	/* task_state */
+	assert_int_equal(mbt_read_ir(f->mb, 103), 0);	/* status.powered_on */
 	/* Links stay up: only the feed's freshness went. */
 	assert_int_equal(mbt_read_ir(f->mb, 7), 2);
 	assert_int_equal(mbt_read_ir(f->mb, 8), 2);
@@ -301,6 +311,11 @@ test_stale_and_back(void **state)
 	    true, 500));
 	assert_true(valid_word_bit(f, FF_JOINT_ACTUAL_POSITION));
 	assert_true(mbt_read_di(f->mb, DI_VALID + FF_POWERED_ON));
+	assert_true(mbt_wait_di(f->mb, 303, true, 500));
+	assert_int_equal(mbt_read_ir(f->mb, 100), 4);
+	assert_true(mbt_read_di(f->mb, DI_BRIDGE_READY));
+	assert_true(mbt_read_di(f->mb, DI_MOTION_READY));
+	assert_int_equal(mbt_read_ir(f->mb, 65), 3);
 }
 
 /* --- 2. field switches and the feed period ------------------------------ */

@@ -207,7 +207,8 @@ test_arg_regs(void **state)
 		{{"s64", CV_STR, 64, 0, "", "x"}, 32},
 		{{"p", CV_PRESENT, 0, 0, "", "x"}, 1},
 		{{"v", CV_U16, 10, ARG_VARLEN, "", "x"}, 11},
-		{{"vf", CV_F32, 4, ARG_VARLEN, "", "x"}, 9},
+		{{"vf", CV_F32, 4, ARG_VARLEN, "", "x"}, 10},	/* len, pad */
+		{{"vi", CV_I16, 4, ARG_VARLEN, "", "x"}, 5},
 		{{"t", CV_STR, 0, ARG_TEXT, "", "x"}, 0},
 		{{"tf", CV_F32, 6, ARG_TEXT, "", "x"}, 0},
 		{{"z", CV_F32, 0, ARG_OMIT_ZERO, "", "x"}, 2},
@@ -241,14 +242,20 @@ test_budgets(void **state)
 		if (cmd_results_regs(c) > CMD_RESULT_REGS)
 			fail_msg("%s: results take %u registers", c->name,
 			    cmd_results_regs(c));
+		/* The registers of the args, and at most one pad ahead of
+		   each 32-bit arg (map 2). */
 		for (sum = 0, j = 0; j < c->n_params; j++)
 			sum += cmd_arg_regs(&c->params[j]);
-		assert_int_equal(sum, cmd_params_regs(c));
+		assert_true(sum <= cmd_params_regs(c));
+		assert_true(cmd_params_regs(c) - sum <= c->n_params);
 		for (sum = 0, j = 0; j < c->n_results; j++)
 			sum += cmd_arg_regs(&c->results[j]);
-		assert_int_equal(sum, cmd_results_regs(c));
+		assert_true(sum <= cmd_results_regs(c));
+		assert_true(cmd_results_regs(c) - sum <= c->n_results);
 	}
-	assert_int_equal(cmd_params_regs(must_cmd("joint_move")), 25);
+	/* relFlag, a pad, then jointPosition at offset 2 (HR 12). */
+	assert_int_equal(cmd_param_offset(must_cmd("joint_move"), 1), 2);
+	assert_int_equal(cmd_params_regs(must_cmd("joint_move")), 26);
 	assert_int_equal(cmd_params_regs(must_cmd("power_on")), 0);
 	assert_int_equal(cmd_results_regs(must_cmd("get_user_offsets")), 0);
 }
@@ -295,7 +302,7 @@ check_arg(const struct cmd_def *c, const struct cmd_arg *args, uint8_t n,
 	if (a->unit == NULL)
 		fail_msg("%s.%s: unit is NULL", c->name, a->path);
 	if ((a->flags & ~(ARG_OMIT_ZERO | ARG_LINE_ID | ARG_VARLEN |
-	    ARG_TEXT)) != 0)
+	    ARG_TEXT | ARG_ZERO_ONE | ARG_STEP_ONLY)) != 0)
 		fail_msg("%s.%s: unknown arg flag", c->name, a->path);
 	if (a->type > CV_PRESENT)
 		fail_msg("%s.%s: unknown type", c->name, a->path);
@@ -303,7 +310,8 @@ check_arg(const struct cmd_def *c, const struct cmd_arg *args, uint8_t n,
 		fail_msg("%s.%s: ARG_TEXT in params", c->name, a->path);
 	if ((a->flags & ARG_TEXT) && a->count != 0)
 		fail_msg("%s.%s: ARG_TEXT with a count", c->name, a->path);
-	if ((a->flags & (ARG_OMIT_ZERO | ARG_LINE_ID)) && !is_param)
+	if ((a->flags & (ARG_OMIT_ZERO | ARG_LINE_ID | ARG_ZERO_ONE |
+	    ARG_STEP_ONLY)) && !is_param)
 		fail_msg("%s.%s: request-only flag in results", c->name,
 		    a->path);
 	if ((a->flags & ARG_VARLEN) && (a->count == 0 || a->type == CV_STR ||
@@ -480,9 +488,12 @@ test_motion_rows(void **state)
 	check(must_param(c, "endPosition"), CV_F32, 6, 0);
 	c = must_cmd("servo_p");
 	check(must_param(c, "catPosition"), CV_F32, 6, 0);
+	check(must_param(c, "stepNum"), CV_I16, 0, ARG_ZERO_ONE);
+	check(must_param(must_cmd("servo_j"), "stepNum"), CV_I16, 0,
+	    ARG_ZERO_ONE);
 	c = must_cmd("jog");
 	check(must_param(c, "jog_mode"), CV_I16, 0, 0);
-	check(must_param(c, "poscmd"), CV_F32, 0, 0);
+	check(must_param(c, "poscmd"), CV_F32, 0, ARG_STEP_ONLY);
 	c = must_cmd("get_motion_state");
 	check(must_result(c, "inpos"), CV_BOOL, 0, 0);
 	check(must_result(c, "queue_full"), CV_BOOL, 0, 0);

@@ -326,6 +326,30 @@ static const struct bad_case bad_cases[] = {
 	    "}\n",
 	    ":3: robot.feed_period_ms: robot.feed_stale_ms (1000) must exceed "
 	    "robot.feed_period_ms (2000)", false},
+	{"programs_bad_number",
+	    "{\n"
+	    "  \"commands\": {\n"
+	    "    \"programs\": {\"0\": \"a.jks\"}\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: commands.programs: \"0\" is not a program number 1..65535",
+	    false},
+	{"programs_not_a_name",
+	    "{\n"
+	    "  \"commands\": {\n"
+	    "    \"programs\": {\"7\": 12}\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: commands.programs: program 7: expected a program name, got a "
+	    "number", false},
+	{"programs_not_an_object",
+	    "{\n"
+	    "  \"commands\": {\n"
+	    "    \"programs\": [\"a.jks\"]\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: commands.programs: expected an object of number: program "
+	    "name, got a list", false},
 };
 #define N_BAD (sizeof(bad_cases) / sizeof(bad_cases[0]))
 
@@ -672,7 +696,8 @@ static const char *const full_config =
     "  },\n"
     "  \"commands\": {\n"
     "    \"deny\": [\"shutdown\", \"power_off\"],\n"
-    "    \"motion_timeout_ms\": 0\n"
+    "    \"motion_timeout_ms\": 0,\n"
+    "    \"programs\": {\"1\": \"track/test.jks\", \"20\": \"pick place.jks\"}\n"
     "  },\n"
     "  \"safety\": {\n"
     "    \"heartbeat_timeout_ms\": 500,\n"
@@ -703,6 +728,9 @@ test_round_trip(void **state)
 	assert_int_equal(a.modbus.float_word_order, WO_CDAB);
 	assert_true(config_denied(&a, "power_off"));
 	assert_false(config_denied(&a, "power_on"));
+	assert_string_equal(config_program(&a, 20), "pick place.jks");
+	assert_string_equal(config_program(&a, 1), "track/test.jks");
+	assert_null(config_program(&a, 2));
 	assert_int_equal(a.safety.heartbeat_action, HB_DISABLE_ROBOT);
 	assert_true(a.safety.require_arm);
 	assert_int_equal(a.log.level, LOG_LVL_DEBUG);

@@ -170,9 +170,9 @@ test_tolerance(void **state)
 	memset(&st, 0, sizeof(st));
 	assert_int_equal(feed_decode(&snap, big, strlen(big), &st), 0);
 	assert_false(feed_has(&snap, FF_DIN));
-	assert_true(feed_has(&snap, FF_DOUT));
-	assert_int_equal(snap.n[FF_DOUT], 4);
-	assert_int_equal(snap.dout[2], 1);
+	/* "x", true and null in dout: the whole field is invalid (map 2). */
+	assert_false(feed_has(&snap, FF_DOUT));
+	assert_false(feed_has(&snap, FF_FUNCDI));
 	assert_int_equal(snap.task_state, 4);
 	assert_int_equal(snap.enabled, 1);
 	assert_int_equal(snap.errcode, 0x10f0005);
@@ -191,6 +191,69 @@ test_tolerance(void **state)
 	assert_int_equal(feed_decode(&snap, "[1, 2]", 6, &st), -1);
 	assert_int_equal(feed_decode(&snap, "{\"a\": ", 6, &st), -1);
 	assert_int_equal(st.bad_json, 2);
+}
+
+/*
+ * A field with any element that is no number, or a number beyond what
+ * float32 (int32) holds, is invalid: it never reads as a valid number.
+ */
+static void
+test_garbage_elements(void **state)
+{
+	static const struct {
+		const char *frame;
+		enum feed_field f;
+	} bad[] = {
+		{"{\"joint_actual_position\": [1, \"x\", null, true, {}, 1e300]}",
+		    FF_JOINT_ACTUAL_POSITION},
+		{"{\"joint_actual_position\": [1, 2, 3, 4, 5, 1e300]}",
+		    FF_JOINT_ACTUAL_POSITION},
+		{"{\"joint_actual_position\": [1, 2, 3, 4, 5, \"6\"]}",
+		    FF_JOINT_ACTUAL_POSITION},
+		{"{\"joint_actual_position\": [1, 2, 3, 4, 5, true]}",
+		    FF_JOINT_ACTUAL_POSITION},
+		{"{\"joint_actual_position\": [1, 2, 3, 4, 5, null]}",
+		    FF_JOINT_ACTUAL_POSITION},
+		{"{\"joint_actual_position\": [1, 2, 3, 4, 5, []]}",
+		    FF_JOINT_ACTUAL_POSITION},
+		{"{\"rapidrate\": 1e300}", FF_RAPIDRATE},
+		{"{\"rapidrate\": -3.5e38}", FF_RAPIDRATE},
+		{"{\"din\": [0, 1, \"x\"]}", FF_DIN},
+		{"{\"dout\": [0, {}, 1]}", FF_DOUT},
+		{"{\"motion_line\": 3e9}", FF_MOTION_LINE},
+		{"{\"task_state\": null}", FF_TASK_STATE},
+		{"{\"monitor_data\": [1, 2, 3, 4, \"x\", []]}", FF_MONITOR_DATA},
+		{"{\"monitor_data\": [1, 2, 3, 4, 5, [[1, 1e300]]]}",
+		    FF_MONITOR_DATA},
+		{"{\"torqsensor\": [[1, [\"ip\", 1], [1, [0, 0, 0]]], "
+		    "[1, 0, [1, 2, 3, 4, 5, \"x\"], [0, 0, 0, 0, 0, 0]]]}",
+		    FF_TORQSENSOR},
+		{"{\"extio\": {\"status\": [[1, null], [], [], []]}}", FF_EXTIO},
+	};
+	struct feed_decode_stats st;
+	size_t i;
+
+	(void)state;
+	for (i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+		memset(&st, 0, sizeof(st));
+		assert_int_equal(feed_decode(&snap, bad[i].frame,
+		    strlen(bad[i].frame), &st), 0);
+		if (feed_has(&snap, bad[i].f))
+			fail_msg("%s: field still valid", bad[i].frame);
+		assert_true(st.type_errors > 0);
+	}
+	/* Float32's largest value itself, and numbers as numbers, pass. */
+	{
+		const char *ok = "{\"joint_actual_position\": [1, -2.5, 0, "
+		    "3.4e38, 5, 6], \"rapidrate\": 0.5}";
+
+		memset(&st, 0, sizeof(st));
+		assert_int_equal(feed_decode(&snap, ok, strlen(ok), &st), 0);
+		assert_true(feed_has(&snap, FF_JOINT_ACTUAL_POSITION));
+		assert_true(feed_has(&snap, FF_RAPIDRATE));
+		assert_int_equal(snap.n[FF_JOINT_ACTUAL_POSITION], 6);
+		assert_int_equal(st.type_errors, 0);
+	}
 }
 
 /* Reply envelopes as real controllers send them. */
@@ -245,6 +308,7 @@ main(void)
 		cmocka_unit_test(test_v15_frame),
 		cmocka_unit_test(test_get_data_reply),
 		cmocka_unit_test(test_tolerance),
+		cmocka_unit_test(test_garbage_elements),
 		cmocka_unit_test(test_replies),
 	};
 

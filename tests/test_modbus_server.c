@@ -346,7 +346,7 @@ test_function_codes(void **state)
 	/* FC 4: map version and software version. */
 	assert_int_equal(modbus_read_input_registers(mb, 0, 4, r), 4);
 	assert_int_equal(r[0], REGMAP_VERSION);
-	assert_int_equal(r[0], 1);
+	assert_int_equal(r[0], 2);
 	assert_int_equal(r[1], maj);
 	assert_int_equal(r[2], min);
 	assert_int_equal(r[3], pat);
@@ -474,7 +474,7 @@ test_exc_illegal_function(void **state)
 	} reqs[] = {
 		{{0xFF, 0x07}, 2},				/* exception status */
 		{{0xFF, 0x08, 0x00, 0x00, 0x12, 0x34}, 6},	/* diagnostics */
-		{{0xFF, 0x2B, 0x0E, 0x01, 0x00}, 5},		/* device id */
+		{{0xFF, 0x2B, 0x0D, 0x01, 0x00}, 5},		/* CANopen MEI */
 		{{0xFF, 0x41}, 2},				/* user defined */
 		{{0xFF, 0x14, 0x00}, 3},			/* file record */
 		{{0xFF, 0x18, 0x00, 0x00}, 4},			/* FIFO */
@@ -501,7 +501,7 @@ test_exc_illegal_function(void **state)
 
 		assert_int_equal(modbus_read_input_registers(f->mb, 0, 1, &v),
 		    1);
-		assert_int_equal(v, 1);
+		assert_int_equal(v, REGMAP_VERSION);
 	}
 }
 
@@ -675,7 +675,7 @@ test_exc_illegal_address(void **state)
 	    HR_CMD_PARAMS, 1, r), EMBXILADD);
 	/* Still answered normally after all of that. */
 	assert_int_equal(modbus_read_input_registers(mb, 0, 1, r), 1);
-	assert_int_equal(r[0], 1);
+	assert_int_equal(r[0], REGMAP_VERSION);
 }
 
 /* Values a row does not accept: 03. */
@@ -827,7 +827,7 @@ test_mbap_length_mismatch(void **state)
 	assert_int_equal(rsp[1], 0x36);
 	assert_int_equal(rsp[7], 0x04);
 	assert_int_equal(rsp[8], 2);
-	assert_int_equal(rsp[9] << 8 | rsp[10], 1);
+	assert_int_equal(rsp[9] << 8 | rsp[10], REGMAP_VERSION);
 
 	assert_int_equal(tu_send_all(fd, shorter, 11), 0);
 	assert_int_equal(rsp_read(fd, rsp, sizeof(rsp), 2000), 9);
@@ -838,7 +838,7 @@ test_mbap_length_mismatch(void **state)
 	assert_int_equal(tu_send_all(fd, good, 12), 0);
 	assert_int_equal(rsp_read(fd, rsp, sizeof(rsp), 2000), 11);
 	assert_int_equal(rsp[1], 0x37);
-	assert_int_equal(rsp[9] << 8 | rsp[10], 1);
+	assert_int_equal(rsp[9] << 8 | rsp[10], REGMAP_VERSION);
 	/* Length 2: unit and function code only. */
 	{
 		uint8_t tiny[8] = {0x12, 0x38, 0, 0, 0, 2, 0xFF, 0x03};
@@ -891,7 +891,7 @@ test_mbap_pipelined_and_split(void **state)
 	assert_int_equal(r, 7 + 2 + 8);
 	assert_int_equal(rsp[0] << 8 | rsp[1], 0x0A01);
 	assert_int_equal(rsp[7], 0x04);
-	assert_int_equal(rsp[9] << 8 | rsp[10], 1);
+	assert_int_equal(rsp[9] << 8 | rsp[10], REGMAP_VERSION);
 	r = rsp_read(fd, rsp, sizeof(rsp), 2000);
 	assert_int_equal(r, 7 + 2 + 1);
 	assert_int_equal(rsp[0] << 8 | rsp[1], 0x0A02);
@@ -940,7 +940,7 @@ test_mbap_pipelined_and_split(void **state)
 		assert_int_equal(r, 17);
 		assert_int_equal(rsp[0], 0x0C);
 		assert_int_equal(rsp[1], cut);
-		assert_int_equal(rsp[9] << 8 | rsp[10], 1);
+		assert_int_equal(rsp[9] << 8 | rsp[10], REGMAP_VERSION);
 	}
 	/* A response and half of the next request in one write. */
 	{
@@ -995,7 +995,7 @@ test_stalled_client_does_not_block(void **state)
 		t = tu_now_ms() - t;
 		if (t > worst)
 			worst = t;
-		assert_int_equal(r[0], 1);
+		assert_int_equal(r[0], REGMAP_VERSION);
 	}
 	if (worst > 200)
 		fail_msg("a round trip took %llu ms next to a stalled client",
@@ -1068,7 +1068,7 @@ test_max_clients(void **state)
 	d = tb_client(tb);
 	assert_non_null(d);
 	assert_int_equal(modbus_read_input_registers(d, 0, 1, &v), 1);
-	assert_int_equal(v, 1);
+	assert_int_equal(v, REGMAP_VERSION);
 	tu_sleep_ms(100);
 	assert_int_equal(modbus_read_input_registers(d, 0, 1, &v), 1);
 	assert_int_equal(srv_info(tb).clients, 2);
@@ -1109,7 +1109,7 @@ test_idle_timeout(void **state)
 	   goes after about 1 s. */
 	while (tu_now_ms() - t0 < 2500) {
 		assert_int_equal(modbus_read_input_registers(mb, 0, 1, &v), 1);
-		assert_int_equal(v, 1);
+		assert_int_equal(v, REGMAP_VERSION);
 		if (t_closed == 0 && !still_open(fd))
 			t_closed = tu_now_ms() - t0;
 		tu_sleep_ms(100);
@@ -1169,7 +1169,7 @@ test_allow_list(void **state)
 	mb = client_from("127.0.0.1", tb->modbus_port);
 	assert_non_null(mb);
 	assert_int_equal(modbus_read_input_registers(mb, 0, 1, &v), 1);
-	assert_int_equal(v, 1);
+	assert_int_equal(v, REGMAP_VERSION);
 	assert_int_equal(modbus_write_register(mb, HR_CMD_PARAMS, 7), 1);
 	client_free(mb);
 	assert_int_equal(srv_info(tb).st.accepted, 1);
@@ -1205,7 +1205,7 @@ test_read_only_list(void **state)
 
 	/* 127.0.0.2 reads with every read FC. */
 	assert_int_equal(modbus_read_input_registers(ro, 0, 4, r), 4);
-	assert_int_equal(r[0], 1);
+	assert_int_equal(r[0], REGMAP_VERSION);
 	assert_int_equal(modbus_read_registers(ro, HR_CMD_PARAMS, 3, r), 3);
 	assert_int_equal(r[0], 0x4242);
 	assert_int_equal(r[1], 0x1111);
@@ -1332,7 +1332,7 @@ test_unit_filter(void **state)
 	assert_non_null(mb);
 	assert_int_equal(modbus_set_slave(mb, 1), 0);
 	assert_int_equal(modbus_read_input_registers(mb, 0, 1, &v), 1);
-	assert_int_equal(v, 1);
+	assert_int_equal(v, REGMAP_VERSION);
 	assert_int_equal(modbus_write_register(mb, HR_CMD_PARAMS, 3), 1);
 	assert_int_equal(modbus_set_slave(mb, 2), 0);
 	EXPECT_MB_EXC(modbus_read_input_registers(mb, 0, 1, &v), EMBXGTAR);
@@ -1380,7 +1380,7 @@ test_unit_any(void **state)
 		    sizeof(rsp)), 11);
 		assert_int_equal(rsp[6], units[i]);
 		assert_int_equal(rsp[7], 0x04);
-		assert_int_equal(rsp[9] << 8 | rsp[10], 1);
+		assert_int_equal(rsp[9] << 8 | rsp[10], REGMAP_VERSION);
 	}
 	close(fd);
 	/* And through libmodbus with a few unit ids. */
@@ -1390,7 +1390,7 @@ test_unit_any(void **state)
 		assert_int_equal(modbus_set_slave(f->mb, units[i]), 0);
 		assert_int_equal(modbus_read_input_registers(f->mb, 0, 1, &v),
 		    1);
-		assert_int_equal(v, 1);
+		assert_int_equal(v, REGMAP_VERSION);
 	}
 	assert_int_equal(modbus_set_slave(f->mb, MODBUS_TCP_SLAVE), 0);
 }
@@ -1832,7 +1832,7 @@ test_emfile_pauses_accept(void **state)
 	/* Accepting resumes (after the 1 s pause) and answers. */
 	assert_int_equal(rsp_read(cfd, rsp, sizeof(rsp), 3000), 11);
 	assert_int_equal(rsp[0] << 8 | rsp[1], 0x4D46);
-	assert_int_equal(rsp[9] << 8 | rsp[10], 1);
+	assert_int_equal(rsp[9] << 8 | rsp[10], REGMAP_VERSION);
 	now = srv_info(tb);
 	assert_int_equal(now.st.accepted, before.st.accepted + 1);
 	assert_int_equal(modbus_read_input_registers(mb, 0, 1, &v), 1);

@@ -313,6 +313,7 @@ mbt_param_off(const struct cmd_def *c, const char *path)
 	unsigned i, off = 0;
 
 	for (i = 0; i < c->n_params; i++) {
+		off = cmd_arg_start(&c->params[i], off);
 		if (strcmp(c->params[i].path, path) == 0)
 			return off;
 		off += cmd_arg_regs(&c->params[i]);
