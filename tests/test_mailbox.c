@@ -36,12 +36,13 @@ test_joint_move(void **state)
 	mbt_action(f->mb, 2, 2000);		/* enable_robot */
 	assert_true(mbt_wait_di(f->mb, 304, true, 2000));
 
-	/* joint_move: relFlag, jointPosition[6], speed, accel, ... */
+	/* joint_move, map 2 (commands.md): relFlag at HR 10, a pad at 11,
+	   jointPosition[6] at 12, speed at 24, accel at 26, ... */
 	p[0] = 0;
 	for (i = 0; i < 6; i++)
-		mbt_put_f32(&p[1 + 2 * i], (float)target[i]);
-	mbt_put_f32(&p[13], 60.0f);
-	mbt_put_f32(&p[15], 200.0f);
+		mbt_put_f32(&p[2 + 2 * i], (float)target[i]);
+	mbt_put_f32(&p[14], 60.0f);
+	mbt_put_f32(&p[16], 200.0f);
 	seq = mbt_submit_code(f->mb, &f->seq, mbt_cmd("joint_move")->code, p,
 	    31);
 	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_ACK_SEQ), seq);
