@@ -4,8 +4,15 @@
 
 #include <stdio.h>
 
-/* fmt: md, csv or json; -1 for another fmt. */
+/* fmt: md, csv, json or st; -1 for another fmt. */
 int print_map(const char *fmt, FILE *f);
+
+/* print_st.c */
+struct reg_def;
+/* IEC 61131-3 structured text: address constants, a STRUCT per block. */
+void print_map_st(FILE *f);
+/* What a write to row d may carry and the exception otherwise. */
+void print_write_rule(const struct reg_def *d, char *buf, size_t len);
 /* fmt: md or json; -1 for another fmt. */
 int print_commands(const char *fmt, FILE *f);
 

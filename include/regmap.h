@@ -133,6 +133,20 @@ struct bridge_status {
 #define REGMAP_INPUT	 12000
 #define REGMAP_HOLDING	 4200
 
+/*
+ * A block a PLC reads (or writes) in one request every cycle: contiguous,
+ * within one request's limit, whole rows only. --print-map lists them and
+ * declares a STRUCT for each (st).
+ */
+struct reg_block {
+	const char *name;	/* IEC identifier part: JB_<name> */
+	enum mb_table table;
+	uint16_t addr, count;	/* registers or bits */
+	const char *desc;
+};
+extern const struct reg_block regmap_blocks[];
+extern const size_t regmap_blocks_len;
+
 extern const struct reg_def regmap_rows[];
 extern const size_t regmap_rows_len;
 /* Size of each table (addresses 0..size-1 answer; holes read 0). */

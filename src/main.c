@@ -37,7 +37,7 @@ usage(FILE *f)
 {
 	fprintf(f,
 	    "usage: jakabridged [-c FILE] [-v ...] [--check-config]\n"
-	    "                   [--print-map md|csv|json] "
+	    "                   [--print-map md|csv|json|st] "
 	    "[--print-commands md|json]\n"
 	    "                   [--version] [--help]\n"
 	    "  -c, --config FILE   configuration (default %s)\n"

@@ -52,13 +52,36 @@ md_escape(FILE *f, const char *s)
 	}
 }
 
+/* The blocks a cyclic PLC program reads and writes, one request each. */
+static void
+print_map_md_blocks(FILE *f)
+{
+	static const char *const fc[] = {"1 / 15", "2", "4", "3 / 16"};
+	size_t i;
+
+	fputs("## Blocks for a cyclic PLC program\n\n"
+	    "Each is one request (FC in the table), contiguous, of whole "
+	    "values; `--print-map st` declares a STRUCT for each "
+	    "(docs/register-map.st). Holes inside a block read 0.\n\n"
+	    "| Block | Table | Addresses | Count | FC | What |\n"
+	    "|---|---|---|---:|---|---|\n", f);
+	for (i = 0; i < regmap_blocks_len; i++) {
+		const struct reg_block *k = &regmap_blocks[i];
+
+		fprintf(f, "| `%s` | %s | %u..%u | %u | %s | %s |\n", k->name,
+		    regmap_table_name(k->table), k->addr,
+		    k->addr + k->count - 1u, k->count, fc[k->table], k->desc);
+	}
+	fputc('\n', f);
+}
+
 static void
 print_map_md(FILE *f)
 {
 	static const char *const titles[] = {"Coils (FC 1, 5, 15)",
 	    "Discrete inputs (FC 2)", "Input registers (FC 4)",
 	    "Holding registers (FC 3, 6, 16, 22, 23)"};
-	char plc[16];
+	char plc[16], rule[96];
 	size_t i, t, k;
 
 	fprintf(f, "# jakabridge register map\n\n"
@@ -79,16 +102,24 @@ print_map_md(FILE *f)
 	    "validity block (discrete inputs %d.., input registers %d..%d) is "
 	    "1: the bit clears when the field is absent from the feed "
 	    "(switched off, or not sent by this firmware) or the feed is "
-	    "stale. Absent fields read 0; stale ones keep their last value.\n"
+	    "stale. Absent or invalid fields (a value that is no number, or "
+	    "beyond float32's range) read 0. While the feed is stale, every "
+	    "status row (bits, and 16-bit state registers) reads 0, the "
+	    "fail-safe side; measurements (32-bit values) keep their last "
+	    "value.\n"
+	    "- Every 32-bit value starts on an even address (map 2), in "
+	    "registers and in the mailbox's parameters and results.\n"
 	    "- Reads of unused addresses inside a table return 0; writes to "
 	    "them, to read-only rows, or to half of a 32-bit value get "
-	    "exception 02.\n\n",
+	    "exception 02; a value outside a row's range (column Writes) "
+	    "gets 03. Reads never answer an exception inside a table.\n\n",
 	    REGMAP_VERSION, DI_VALID, IR_VALID, IR_VALID + 3);
+	print_map_md_blocks(f);
 	for (t = 0; t < MT__COUNT; t++) {
 		fprintf(f, "## %s\n\nTable size: %u addresses (0..%u).\n\n"
 		    "| Address | PLC | Name | Type | Count | Regs | Unit | "
-		    "Access | Source | Valid bit | Description |\n"
-		    "|---:|---|---|---|---:|---:|---|---|---|---:|---|\n",
+		    "Access | Writes | Source | Valid bit | Description |\n"
+		    "|---:|---|---|---|---:|---:|---|---|---|---|---:|---|\n",
 		    titles[t], regmap_size[t], regmap_size[t] - 1u);
 		for (i = 0; i < regmap_rows_len; i++) {
 			const struct reg_def *d = &regmap_rows[i];
@@ -96,10 +127,11 @@ print_map_md(FILE *f)
 			if (d->table != t)
 				continue;
 			plc_address(d->table, d->addr, plc, sizeof(plc));
+			print_write_rule(d, rule, sizeof(rule));
 			fprintf(f, "| %u | %s | `%s` | %s | %u | %u | %s | %s | "
-			    "%s | ", d->addr, plc, d->name,
+			    "%s | %s | ", d->addr, plc, d->name,
 			    type_names[d->type], d->count, reg_def_regs(d),
-			    d->unit, access_name(d), d->maps_to);
+			    d->unit, access_name(d), rule, d->maps_to);
 			if (valid_bit(d) >= 0)
 				fprintf(f, "%d", valid_bit(d));
 			fputs(" | ", f);
@@ -226,6 +258,8 @@ print_map(const char *fmt, FILE *f)
 		print_map_csv(f);
 	else if (strcmp(fmt, "json") == 0)
 		print_map_json(f);
+	else if (strcmp(fmt, "st") == 0)
+		print_map_st(f);
 	else
 		return -1;
 	return 0;

@@ -616,6 +616,34 @@ const struct reg_def regmap_rows[] = {
 
 const size_t regmap_rows_len = sizeof(regmap_rows) / sizeof(regmap_rows[0]);
 
+/* What a cyclic PLC program reads and writes, one request each. */
+const struct reg_block regmap_blocks[] = {
+	{"STATUS_BITS", MT_DISCRETE, 300, 17, "Links, robot state, safety, "
+	    "bridge.ready and robot.motion_ready (FC 2)"},
+	{"BRIDGE", MT_INPUT, 0, 74, "Bridge status, counters, error text and "
+	    "the validity words (FC 4)"},
+	{"ROBOT_STATE", MT_INPUT, 100, 28, "Robot state scalars, speed "
+	    "override and TCP speed (FC 4)"},
+	{"POSES", MT_INPUT, 200, 60, "Joints and TCP poses, float32 (FC 4)"},
+	{"POSES_MILLI", MT_INPUT, 300, 60, "Joints and TCP poses, int32 "
+	    "thousandths (FC 4)"},
+	{"PROGRAM_STATUS", MT_INPUT, IR_PROGRAM_LOADED, 4, "Program loaded, "
+	    "state and error of the last load or start (FC 4)"},
+	{"CMD_STATUS", MT_INPUT, IR_CMD, 10, "Mailbox handshake: state, seqs, "
+	    "error, code, busy, elapsed (FC 4)"},
+	{"CMD_RESULT", MT_INPUT, IR_CMD_RESULT, 120, "Mailbox results, layout "
+	    "per command in commands.md (FC 4)"},
+	{"INTEGRATOR", MT_HOLDING, HR_SPEED_OVERRIDE, 2, "Speed override and "
+	    "program number, written every cycle (FC 16)"},
+	{"PROGRAM_COILS", MT_COIL, CO_PROGRAM_LOAD, 2, "program.load and "
+	    "program.start, written every cycle (FC 15)"},
+	{"ACTIONS", MT_COIL, CO_ACTION, 9, "Action coils (FC 15; each acts "
+	    "once per write of 1)"},
+};
+
+const size_t regmap_blocks_len =
+    sizeof(regmap_blocks) / sizeof(regmap_blocks[0]);
+
 /* Each table ends after its last block, leaving room to grow. */
 const uint16_t regmap_size[MT__COUNT] = {
 	[MT_COIL] = REGMAP_COILS,

@@ -65,6 +65,85 @@ test_docs_up_to_date(void **state)
 	(void)state;
 	check_doc("--print-map md", "docs/register-map.md");
 	check_doc("--print-commands md", "docs/commands.md");
+	check_doc("--print-map st", "docs/register-map.st");
+}
+
+/*
+ * The blocks a cyclic PLC reads or writes: one request each (within the
+ * FC's limit), starting and ending on whole rows, 32-bit values even.
+ */
+static void
+test_blocks(void **state)
+{
+	size_t i;
+
+	(void)state;
+	assert_true(regmap_blocks_len >= 8);
+	for (i = 0; i < regmap_blocks_len; i++) {
+		const struct reg_block *k = &regmap_blocks[i];
+		bool bits = k->table == MT_COIL || k->table == MT_DISCRETE;
+		unsigned limit = bits ? 1968 : (k->table == MT_HOLDING ? 123 :
+		    125), a;
+		const struct reg_def *first = regmap_at(k->table, k->addr);
+		const struct reg_def *last = regmap_at(k->table,
+		    (uint16_t)(k->addr + k->count - 1));
+
+		if (k->count == 0 || k->count > limit)
+			fail_msg("block %s: %u is not one request", k->name,
+			    k->count);
+		if (first == NULL || first->addr != k->addr)
+			fail_msg("block %s does not start on a row", k->name);
+		if (last == NULL ||
+		    last->addr + reg_def_regs(last) != k->addr + k->count)
+			fail_msg("block %s does not end on a row's end", k->name);
+		if (!bits && k->addr % 2 != 0)
+			fail_msg("block %s starts odd", k->name);
+		for (a = k->addr; a < (unsigned)k->addr + k->count; a++) {
+			const struct reg_def *d = regmap_at(k->table,
+			    (uint16_t)a);
+
+			if (d != NULL && (d->addr < k->addr ||
+			    d->addr + reg_def_regs(d) > k->addr + k->count))
+				fail_msg("block %s cuts %s", k->name, d->name);
+		}
+	}
+}
+
+/* The structured text: every identifier once per scope, no "__". */
+static void
+test_st_identifiers(void **state)
+{
+	char *text = run_daemon("--print-map st"), *line, *save = NULL;
+	char names[4096][80];
+	size_t n = 0, i;
+
+	(void)state;
+	assert_non_null(strstr(text, "TYPE JB_DI_STATUS_BITS :"));
+	assert_non_null(strstr(text, "\tjoint_actual : ARRAY[0..5] OF REAL; "
+	    "(* 200, robot.joint_actual, deg *)"));
+	assert_non_null(strstr(text, "JB_DI_BRIDGE_READY : UINT := 315;"));
+	assert_non_null(strstr(text, "JB_DI_ROBOT_MOTION_READY : UINT := 316;"));
+	assert_non_null(strstr(text, "JB_HR_ROBOT_SPEED_OVERRIDE : UINT := "
+	    "4120;"));
+	assert_null(strstr(text, "__"));
+	for (line = strtok_r(text, "\n", &save); line != NULL;
+	    line = strtok_r(NULL, "\n", &save)) {
+		char id[80];
+
+		if (strncmp(line, "TYPE ", 5) == 0 ||
+		    strncmp(line, "END_STRUCT", 10) == 0) {
+			n = 0;	/* a new scope for members */
+			continue;
+		}
+		if (line[0] != '\t' || sscanf(line + 1, "%79s", id) != 1)
+			continue;
+		for (i = 0; i < n; i++)
+			if (strcmp(names[i], id) == 0)
+				fail_msg("%s declared twice", id);
+		if (n < 4096)
+			snprintf(names[n++], sizeof(names[0]), "%s", id);
+	}
+	free(text);
 }
 
 static void
@@ -127,6 +206,8 @@ main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_docs_up_to_date),
+		cmocka_unit_test(test_blocks),
+		cmocka_unit_test(test_st_identifiers),
 		cmocka_unit_test(test_map_json),
 		cmocka_unit_test(test_commands_json),
 	};
