@@ -15,6 +15,11 @@
 #define MBAP_MAX_ADU	260	/* 7 + 253 */
 
 /* Exception codes (Modbus application protocol, section 7). */
+/* Function 43 (encapsulated interface) and its MEI type 14; libmodbus
+   3.1.6 names neither. */
+#define MBAP_FC_DEVICE_ID	0x2B
+#define MBAP_MEI_DEVICE_ID	0x0E
+
 #define MBX_ILLEGAL_FUNCTION	0x01
 #define MBX_ILLEGAL_ADDRESS	0x02
 #define MBX_ILLEGAL_VALUE	0x03

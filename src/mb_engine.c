@@ -159,8 +159,6 @@ mb_engine_server_id(const uint8_t *adu, int s)
  * exception 02. A stream start id that is no object restarts at the
  * first of the category, as the specification says.
  */
-#define DEVID_MAX_PDU	(MODBUS_MAX_PDU_LENGTH)
-
 static const char *
 mb_engine_devobj(struct mb_engine *e, unsigned id)
 {
@@ -187,7 +185,7 @@ mb_engine_devid_last(struct mb_engine *e, unsigned code)
 static int
 mb_engine_devid(struct mb_engine *e, const uint8_t *adu, int s)
 {
-	uint8_t rsp[MBAP_HEADER_LEN + DEVID_MAX_PDU];
+	uint8_t rsp[MBAP_HEADER_LEN + MODBUS_MAX_PDU_LENGTH];
 	unsigned code = adu[9], id = adu[10], last, n = 0, more_at = 0;
 	size_t p = MBAP_HEADER_LEN + 7, pdu;
 	const char *v;
@@ -201,8 +199,7 @@ mb_engine_devid(struct mb_engine *e, const uint8_t *adu, int s)
 	} else {
 		last = mb_engine_devid_last(e, code);
 		if (id > last || mb_engine_devobj(e, id) == NULL)
-			id = code == 3 && last >= 0x80 && id >= 0x80 ? 0x80 :
-			    0x00;
+			id = 0x00;	/* unknown start: from the first */
 	}
 	for (; id <= last; id++) {
 		size_t len;
@@ -230,8 +227,8 @@ mb_engine_devid(struct mb_engine *e, const uint8_t *adu, int s)
 	rsp[4] = (uint8_t)((pdu + 1) >> 8);
 	rsp[5] = (uint8_t)(pdu + 1);
 	rsp[6] = adu[6];			/* unit */
-	rsp[7] = 0x2B;
-	rsp[8] = 0x0E;
+	rsp[7] = MBAP_FC_DEVICE_ID;
+	rsp[8] = MBAP_MEI_DEVICE_ID;
 	rsp[9] = (uint8_t)code;
 	/* Conformity: basic, regular and extended, stream and individual. */
 	rsp[10] = 0x83;
@@ -352,9 +349,9 @@ mb_engine_answer(struct mb_engine *e, const uint8_t *adu, size_t len,
 		return mb_engine_exception(e, adu, (unsigned)parsed, s);
 	if (r.read && e->h.refresh != NULL)
 		e->h.refresh(e->arg, (enum mb_table)r.table, r.addr, r.qty);
-	if (r.fc == 0x11)
+	if (r.fc == MODBUS_FC_REPORT_SLAVE_ID)
 		return mb_engine_server_id(adu, s);
-	if (r.fc == 0x2B)
+	if (r.fc == MBAP_FC_DEVICE_ID)
 		return mb_engine_devid(e, adu, s);
 
 	waddr = r.fc == 0x17 ? r.waddr : r.addr;

@@ -46,7 +46,7 @@ mbap_fc_supported(uint8_t fc)
 	case 0x11: /* report server id */
 	case 0x16: /* mask write register */
 	case 0x17: /* read/write multiple registers */
-	case 0x2B: /* encapsulated interface: read device identification */
+	case MBAP_FC_DEVICE_ID: /* read device identification (MEI 14) */
 		return true;
 	default:
 		return false;
@@ -74,8 +74,8 @@ mbap_parse(const uint8_t *adu, size_t len, struct mb_request *r)
 		return plen == 1 ? 0 : MBX_ILLEGAL_VALUE;
 	/* FC 43: only MEI 14 (device identification); CANopen (13) and
 	   others are not served. Then code 1..4 and an object id. */
-	if (r->fc == 0x2B) {
-		if (plen < 2 || pdu[1] != 0x0E)
+	if (r->fc == MBAP_FC_DEVICE_ID) {
+		if (plen < 2 || pdu[1] != MBAP_MEI_DEVICE_ID)
 			return MBX_ILLEGAL_FUNCTION;
 		if (plen != 4 || pdu[2] < 1 || pdu[2] > 4)
 			return MBX_ILLEGAL_VALUE;

@@ -19,9 +19,11 @@
 #include <unistd.h>
 
 #include <cmocka.h>
+#include <cjson/cJSON.h>
 #include <modbus.h>
 
 #include "bridge.h"
+#include "cmd_codec.h"
 #include "cmd_table.h"
 #include "config.h"
 #include "feed.h"
@@ -107,6 +109,123 @@ test_alignment(void **state)
 		assert_int_equal(cmd_arg_head(&v), 2);
 		assert_int_equal(cmd_arg_start(&v, 3), 4);
 		assert_int_equal(cmd_arg_start(&v, 4), 4);
+	}
+}
+
+/* --- 1b. the codec: strict results, stepNum and jog defaults ------------- */
+
+static int
+results_of(const char *name, const char *reply_json, uint16_t *regs)
+{
+	struct codec_opts o = {WO_ABCD, false, 0};
+	cJSON *reply = cJSON_Parse(reply_json);
+	int rc;
+
+	assert_non_null(reply);
+	rc = cmd_codec_results(mbt_cmd(name), reply, regs, CMD_RESULT_REGS, &o);
+	cJSON_Delete(reply);
+	return rc;
+}
+
+static void
+test_codec_results_strict(void **state)
+{
+	static const char *bad[] = {
+		"{\"joint_pos\": [1, \"x\", null, true, {}, 1e300]}",
+		"{\"joint_pos\": [1, 2, 3, 4, 5, 1e300]}",
+		"{\"joint_pos\": [1, 2, 3, 4, 5, \"x\"]}",
+		"{\"joint_pos\": [1, 2, 3, 4, 5, null]}",
+		"{\"joint_pos\": [1, 2, 3, 4, 5, {}]}",
+		"{\"joint_pos\": 7}",
+	};
+	uint16_t regs[CMD_RESULT_REGS];
+	size_t i;
+
+	(void)state;
+	for (i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+		memset(regs, 0xee, sizeof(regs));
+		if (results_of("get_joint_pos", bad[i], regs) != -1)
+			fail_msg("%s: taken as a valid result", bad[i]);
+		assert_int_equal(regs[0] | regs[11], 0);	/* all cleared */
+	}
+	assert_int_equal(results_of("get_joint_pos",
+	    "{\"joint_pos\": [1, -2.5, 3, 4, 5, 3.4e38]}", regs), 0);
+	assert_true(fabs(mbt_f32(regs + 2) + 2.5) < 1e-6);
+	/* Absent results read 0 and are no failure. */
+	assert_int_equal(results_of("get_joint_pos", "{}", regs), 0);
+	/* Integers beyond their type fail too; in range they pass. */
+	assert_int_equal(results_of("get_robot_state",
+	    "{\"enable\": true, \"power\": 70000, \"errcode\": 0, "
+	    "\"msg\": \"\"}", regs), -1);
+	assert_int_equal(results_of("get_robot_state",
+	    "{\"enable\": true, \"power\": 1, \"errcode\": 0, "
+	    "\"msg\": \"\"}", regs), 0);
+}
+
+/* The request an arg layout gives for params set at their offsets. */
+static cJSON *
+request_of(const char *name, const char *const *paths, const double *vals,
+    size_t n)
+{
+	const struct cmd_def *c = mbt_cmd(name);
+	struct codec_opts o = {WO_ABCD, false, 42};
+	uint16_t regs[CMD_PARAM_REGS] = {0};
+	char err[128];
+	int32_t lid;
+	size_t i;
+	cJSON *req;
+
+	for (i = 0; i < n; i++) {
+		unsigned off = mbt_param_off(c, paths[i]);
+		const struct cmd_arg *a = NULL;
+		unsigned k;
+
+		for (k = 0; k < c->n_params; k++)
+			if (strcmp(c->params[k].path, paths[i]) == 0)
+				a = &c->params[k];
+		if (a == NULL)
+			fail_msg("%s has no %s", name, paths[i]);
+		else if (a->type == CV_F32)
+			mbt_put_f32(regs + off, vals[i]);
+		else
+			regs[off] = (uint16_t)(int16_t)vals[i];
+	}
+	req = cmd_codec_request(c, regs, CMD_PARAM_REGS, &o, &lid, err,
+	    sizeof(err));
+	if (req == NULL)
+		fail_msg("%s: %s", name, err);
+	return req;
+}
+
+static void
+test_codec_defaults(void **state)
+{
+	static const char *const servo[] = {"relFlag"};
+	static const double one[] = {1};
+	static const char *const jog[] = {"jog_mode", "jnum", "jogvel",
+	    "poscmd"};
+	double v[4] = {1, 2, 30, 20};
+	cJSON *req;
+	int mode;
+
+	(void)state;
+	/* stepNum 0 (a PLC that left it) sends 1, the protocol's default. */
+	req = request_of("servo_j", servo, one, 1);
+	assert_int_equal(cJSON_GetObjectItem(req, "stepNum")->valueint, 1);
+	cJSON_Delete(req);
+	req = request_of("servo_p", servo, one, 1);
+	assert_int_equal(cJSON_GetObjectItem(req, "stepNum")->valueint, 1);
+	cJSON_Delete(req);
+	/* jog: poscmd only in step (2) and absolute (3) mode. */
+	for (mode = 0; mode <= 3; mode++) {
+		v[0] = mode;
+		req = request_of("jog", jog, v, 4);
+		if ((cJSON_GetObjectItem(req, "poscmd") != NULL) !=
+		    (mode == 2 || mode == 3))
+			fail_msg("jog_mode %d: poscmd %s", mode,
+			    cJSON_GetObjectItem(req, "poscmd") != NULL ?
+			    "sent" : "left out");
+		cJSON_Delete(req);
 	}
 }
 
@@ -655,6 +774,8 @@ main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_alignment),
+		cmocka_unit_test(test_codec_results_strict),
+		cmocka_unit_test(test_codec_defaults),
 		cmocka_unit_test_setup_teardown(test_device_id, mbt_setup,
 		    mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_feed_period_refused,
