@@ -110,6 +110,7 @@ struct programs {
 	bool ovr_inflight;
 	uint16_t ovr_want, ovr_sent;	/* percent */
 	bool coil[2];			/* load, start: as last written */
+	bool coil_seen[2];		/* written since the bridge started */
 	bool busy;			/* a load or start in flight */
 	uint16_t loading;		/* number of the last load */
 	struct log_ratelimit rl;

@@ -138,6 +138,9 @@ bridge_refresh_ready(struct bridge *b)
 	    regmap_field_valid(b->rm, FF_ERRCODE) && s != NULL &&
 	    s->errcode == 0;
 	st->ready_word = (uint16_t)(st->ready | st->motion_ready << 1);
+	/* robot.error too reads 0 while errcode is not known (fail-safe). */
+	st->robot_error = regmap_field_valid(b->rm, FF_ERRCODE) && s != NULL &&
+	    s->errcode != 0;
 }
 
 /* Brings the bridge's own registers (uptime, links, counters) up to date. */

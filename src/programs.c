@@ -7,7 +7,8 @@
  * output image every cycle: the speed override sends rapid_rate only when
  * the value written differs from the last one written (one in flight at
  * a time; changes meanwhile are coalesced into the latest), and the load
- * and start coils act on a 0 -> 1 change of the value written only. The
+ * and start coils act on a 0 -> 1 change of the value written only (a 1
+ * before any 0 since the bridge started does nothing). The
  * coils read back what the PLC wrote; the outcome of the last load or
  * start shows in program.state and program.error, the loaded number in
  * program.loaded.
@@ -208,15 +209,25 @@ programs_start(struct bridge *b)
 	bridge_submit(b, req, 0, programs_start_done, b);
 }
 
+/*
+ * A write to program.load or program.start acts when it changes the value
+ * written from 0 to 1. The first write after the bridge started only sets
+ * the baseline when it is 1: a PLC that holds start at 1 across a bridge
+ * restart must not start the program again (write 0, then 1).
+ */
 void
 programs_coil_written(struct bridge *b, const struct reg_def *d)
 {
 	unsigned i = d->arg == PG_START ? 1 : 0;
 	bool v = regmap_get_u16(b->rm, MT_COIL, d->addr) != 0;
-	bool was = b->pg.coil[i];
+	bool was = b->pg.coil[i], seen = b->pg.coil_seen[i];
 
 	b->pg.coil[i] = v;
-	if (!v || was)
+	b->pg.coil_seen[i] = true;
+	if (v && !seen)
+		log_notice("%s: 1 as the first write since the bridge started "
+		    "does nothing; write 0, then 1", d->name);
+	if (!v || was || !seen)
 		return;		/* only a 0 -> 1 change acts */
 	if (i == 0)
 		programs_load(b);
@@ -227,7 +238,8 @@ programs_coil_written(struct bridge *b, const struct reg_def *d)
 void
 programs_link_down(struct bridge *b)
 {
-	/* A new connection may be a restarted controller: load again. */
+	/* A new connection may be a restarted controller: load again, and
+	   send the override again at the next write of it. */
 	regmap_put_u16(b->rm, MT_INPUT, IR_PROGRAM_LOADED, 0);
 	b->pg.ovr_known = false;
 }

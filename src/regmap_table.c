@@ -96,7 +96,8 @@ const struct reg_def regmap_rows[] = {
 	{"program.start", MT_COIL, CO_PROGRAM_START, RT_BOOL, 1, "", RA_RW,
 	    "play_program", "A 0 -> 1 change sends play_program, when "
 	    "program.number is the one loaded and motion is allowed "
-	    "(safety.armed); reads what you wrote",
+	    "(safety.armed); reads what you wrote. A 1 before any 0 since "
+	    "the bridge started does nothing",
 	    RS_NONE, -1, 0, 0, 1, RW_PROGRAM_COIL, 1, "play_program", 0, 1},
 	DOUT("robot.mb_slave_dout", 400, 128, FS(MB_SLAVE_DOUT), "mb_slave_dout",
 	    mb_slave_dout, 4, "Modbus slave IO outputs; set_digital_output "
@@ -149,7 +150,8 @@ const struct reg_def regmap_rows[] = {
 	STAT("safety.armed", MT_DISCRETE, 312, RT_BOOL, 1, "", armed, VK_U16,
 	    "Motion allowed by the arming rules"),
 	STAT("robot.error", MT_DISCRETE, 313, RT_BOOL, 1, "", robot_error,
-	    VK_U16, "The feed reports a controller error (errcode != 0)"),
+	    VK_U16, "The feed reports a controller error (errcode != 0); 0 "
+	    "while errcode is invalid or the feed stale"),
 	BLOCK("cmd.running", MT_DISCRETE, DI_CMD_BUSY, RT_BOOL, 1, "", RA_R, RW_NONE,
 	    "A mailbox command is running (busy or moving)"),
 	STAT("bridge.ready", MT_DISCRETE, DI_BRIDGE_READY, RT_BOOL, 1, "",
