@@ -65,7 +65,7 @@ enum {
 	IR_FEED_LINK = 8,
 	IR_FEED_FRESH = 9,
 	IR_CLIENTS = 56,
-	IR_MB_REQUESTS = 65,
+	IR_MB_REQUESTS = 66,	/* map 2 (map 1: 65) */
 	IR_JOINTS = 200,
 	DI_POWERED = 303,
 	DI_PSTOP = 308,
@@ -1400,19 +1400,21 @@ static void
 mbx_joint_move(bool stop)
 {
 	const double *t = M.pose_b ? pose_b : pose_a;
-	uint16_t p[25], regs[12];
+	uint16_t p[26], regs[12];
 	struct mbx_block b;
 	double j[6], d;
 	int i;
 
 	memset(p, 0, sizeof(p));
+	/* Map 2 layout (commands.md): relFlag, a pad, then the floats on
+	   even addresses. */
 	p[0] = 0;	/* relFlag: absolute */
 	for (i = 0; i < 6; i++)
-		put_f32(&p[1 + 2 * i], t[i]);
-	put_f32(&p[13], 30.0);	/* speed, deg/s */
-	put_f32(&p[15], 200.0);	/* accel */
+		put_f32(&p[2 + 2 * i], t[i]);
+	put_f32(&p[14], 30.0);	/* speed, deg/s */
+	put_f32(&p[16], 200.0);	/* accel */
 	/* tol 0, executing_line_id 0 (the bridge assigns), no end_cond */
-	if (mbx_run(stop ? K_MOVE_STOP : K_MOVE, C_JOINT_MOVE, p, 25, true,
+	if (mbx_run(stop ? K_MOVE_STOP : K_MOVE, C_JOINT_MOVE, p, 26, true,
 	    stop, &b) != END_DONE)
 		return;
 	M.pose_b = !M.pose_b;
@@ -1485,7 +1487,8 @@ mbx_set_dout(void)
 {
 	unsigned index = rng_range(&M.r, MBX_DOUT_BASE + 1,
 	    MBX_DOUT_BASE + MBX_DOUT_N);	/* 1-based */
-	uint16_t p[5] = {0, (uint16_t)index, 0, 0, 0};
+	/* type, index, value, a pad, submod (i32, even): map 2 */
+	uint16_t p[6] = {0, (uint16_t)index, 0, 0, 0, 0};
 	bool clean = atomic_load(&g_healthy) != 0;
 	unsigned epoch = atomic_load(&g_epoch);
 	struct mbx_block b;
@@ -1495,7 +1498,7 @@ mbx_set_dout(void)
 	if (mbc_read(&M.c, OP_RC, (int)index - 1, 1, &bit) == -1)
 		return;
 	p[2] = !bit;
-	if (mbx_run(K_DOUT, C_SET_DOUT, p, 5, false, false, &b) != END_DONE ||
+	if (mbx_run(K_DOUT, C_SET_DOUT, p, 6, false, false, &b) != END_DONE ||
 	    !window_clean(clean, epoch))
 		return;
 	deadline = mono_ms() + O.readback_ms;
