@@ -112,7 +112,11 @@ print_map_md(FILE *f)
 	    "- Reads of unused addresses inside a table return 0; writes to "
 	    "them, to read-only rows, or to half of a 32-bit value get "
 	    "exception 02; a value outside a row's range (column Writes) "
-	    "gets 03. Reads never answer an exception inside a table.\n\n",
+	    "gets 03. Reads never answer an exception inside a table.\n"
+	    "- Besides the tables: FC 17 (Report Server ID) and FC 43 / MEI "
+	    "14 (Read Device Identification: basic, regular and extended "
+	    "objects, the robot's serial number among them; an unknown "
+	    "object in specific access gets 02), see the README.\n\n",
 	    REGMAP_VERSION, DI_VALID, IR_VALID, IR_VALID + 3);
 	print_map_md_blocks(f);
 	for (t = 0; t < MT__COUNT; t++) {
