@@ -204,6 +204,8 @@ void feedctl_link_up(struct bridge *b);
 void feedctl_set_period(struct bridge *b, unsigned ms);
 void feedctl_period_written(struct bridge *b);
 void feedctl_field_written(struct bridge *b, uint16_t addr, uint16_t n);
+/* 0, or exception 03 when a period would make the feed look stale. */
+unsigned feedctl_period_ok(const struct bridge *b, uint16_t ms);
 
 /* programs.c */
 void programs_init(struct bridge *b);
@@ -217,9 +219,6 @@ void programs_link_down(struct bridge *b);
 void devid_link_up(struct bridge *b);
 /* The text of device identification object id, or NULL (mb_engine). */
 const char *devid_object(void *arg, uint8_t id);
-
-/* feedctl.c: 0, or exception 03 when a period would make the feed stale. */
-unsigned feedctl_period_ok(const struct bridge *b, uint16_t ms);
 
 /* safety.c */
 void safety_init(struct bridge *b);
