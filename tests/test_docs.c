@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #include <cmocka.h>
 #include <cjson/cJSON.h>
@@ -114,6 +115,14 @@ static void
 test_st_identifiers(void **state)
 {
 	char *text = run_daemon("--print-map st"), *line, *save = NULL;
+	static const char *const keywords[] = {"TYPE", "STEP", "TIME",
+	    "DATE", "ON", "END", "AT", "BY", "DO", "IF", "OF", "OR", "TO",
+	    "AND", "NOT", "MOD", "XOR", "VAR", "TASK", "RETURN", "REAL",
+	    "WORD", "INT", "BOOL", "STRING", "ARRAY", "STRUCT", "ACTION",
+	    "PROGRAM", "FUNCTION", "CONSTANT", "RETAIN", "EXIT", "CASE",
+	    "FOR", "WHILE", "REPEAT", "THEN", "ELSE", "TRUE", "FALSE",
+	    "BYTE", "DINT", "UINT", "UDINT", "LREAL", "INTERVAL", "PRIORITY",
+	    "TRANSITION", "INITIAL_STEP", "CONFIGURATION", "RESOURCE"};
 	char names[4096][80];
 	size_t n = 0, i;
 
@@ -137,9 +146,13 @@ test_st_identifiers(void **state)
 		}
 		if (line[0] != '\t' || sscanf(line + 1, "%79s", id) != 1)
 			continue;
+		/* IEC names ignore case, and keywords are not names. */
 		for (i = 0; i < n; i++)
-			if (strcmp(names[i], id) == 0)
+			if (strcasecmp(names[i], id) == 0)
 				fail_msg("%s declared twice", id);
+		for (i = 0; i < sizeof(keywords) / sizeof(keywords[0]); i++)
+			if (strcasecmp(keywords[i], id) == 0)
+				fail_msg("%s is an IEC 61131-3 keyword", id);
 		if (n < 4096)
 			snprintf(names[n++], sizeof(names[0]), "%s", id);
 	}
