@@ -5,14 +5,16 @@
  *
  * Both are written as desired state, so that a PLC may write its whole
  * output image every cycle: the speed override sends rapid_rate only when
- * the value written differs from the last one written (one in flight at
- * a time; changes meanwhile are coalesced into the latest), and the load
+ * the value written differs from the last one written, or for the first
+ * write from what the feed shows (one in flight at a time; changes
+ * meanwhile are coalesced into the latest), and the load
  * and start coils act on a 0 -> 1 change of the value written only (a 1
  * before any 0 since the bridge started does nothing). The
  * coils read back what the PLC wrote; the outcome of the last load or
  * start shows in program.state and program.error, the loaded number in
  * program.loaded.
  */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,6 +22,7 @@
 #include <cjson/cJSON.h>
 
 #include "bridge.h"
+#include "feed.h"
 #include "log.h"
 
 enum { PG_LOAD, PG_START };
@@ -80,6 +83,17 @@ programs_send_override(struct bridge *b)
 	bridge_submit(b, req, 0, programs_override_done, b);
 }
 
+/* The feed's rapidrate in percent, or -1 while it is not known. */
+static int
+programs_feed_percent(const struct bridge *b)
+{
+	const struct feed_snapshot *s = robot_feed_snapshot(b->rf);
+
+	if (s == NULL || !regmap_field_valid(b->rm, FF_RAPIDRATE))
+		return -1;
+	return (int)lround(s->rapidrate * 100.0);
+}
+
 void
 programs_override_written(struct bridge *b)
 {
@@ -87,6 +101,13 @@ programs_override_written(struct bridge *b)
 
 	if (b->pg.ovr_known && v == b->pg.ovr_want)
 		return;		/* the same desired value: nothing to send */
+	if (!b->pg.ovr_known && !b->pg.ovr_inflight &&
+	    programs_feed_percent(b) == v) {
+		/* The first write asks for what the robot has already. */
+		b->pg.ovr_known = true;
+		b->pg.ovr_want = b->pg.ovr_sent = v;
+		return;
+	}
 	b->pg.ovr_known = true;
 	b->pg.ovr_want = v;
 	if (!b->pg.ovr_inflight)

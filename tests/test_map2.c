@@ -770,10 +770,10 @@ test_cyclic_master(void **state)
 	assert_true(wait_rapidrate(f, 0.70, 2000));
 	cmd_log_sample(f, &l);
 	assert_false(l.lost);
-	/* 100 -> 30 -> 70: two; the first write of 100 is one more. */
-	assert_int_equal(cmd_log_count(&l, "rapid_rate"), 3);
+	/* 100 (what the robot has: nothing) -> 30 -> 70: two. */
+	assert_int_equal(cmd_log_count(&l, "rapid_rate"), 2);
 	assert_int_equal(cmd_log_count(&l, "load_program"), 1);
-	assert_int_equal(l.n, 4);
+	assert_int_equal(l.n, 3);
 	assert_int_equal(mbt_read_hr(f->mb, HR_SPEED_OVERRIDE), 70);
 }
 
