@@ -595,12 +595,23 @@ test_speed_override(void **state)
 	assert_false(l.lost);
 	assert_int_equal(cmd_log_count(&l, "rapid_rate"), 2);
 	assert_int_equal(l.n, 2);
+	/* Changes while one is in flight: coalesced into the latest. */
+	mbt_set_reply_delay(f->tb, 300);
+	cmd_log_start(f, &l);
+	for (i = 10; i <= 40; i += 10)
+		assert_int_equal(modbus_write_register(f->mb, HR_SPEED_OVERRIDE,
+		    (uint16_t)i), 1);
+	assert_true(wait_rapidrate(f, 0.40, 3000));
+	mbt_set_reply_delay(f->tb, 0);
+	assert_true(mbt_wait_hr(f->mb, HR_SPEED_OVERRIDE, 40, 2000));
+	cmd_log_sample(f, &l);
+	assert_int_equal(cmd_log_count(&l, "rapid_rate"), 2);	/* 10, 40 */
 	/* Out of 0..100: exception 03, nothing sent. */
 	errno = 0;
 	assert_int_equal(modbus_write_register(f->mb, HR_SPEED_OVERRIDE, 101),
 	    -1);
 	assert_int_equal(errno, EMBXILVAL);
-	assert_true(mbt_wait_hr(f->mb, HR_SPEED_OVERRIDE, 80, 2000));
+	assert_true(mbt_wait_hr(f->mb, HR_SPEED_OVERRIDE, 40, 2000));
 }
 
 /* --- 5. programs by number ------------------------------------------------------ */
