@@ -101,13 +101,36 @@ md_escape(FILE *f, const char *s)
 	}
 }
 
+/* The blocks a cyclic PLC program reads and writes, one request each. */
+static void
+print_map_md_blocks(FILE *f)
+{
+	static const char *const fc[] = {"1 / 15", "2", "4", "3 / 16"};
+	size_t i;
+
+	fputs("## Blocks for a cyclic PLC program\n\n"
+	    "Each is one request (FC in the table), contiguous, of whole "
+	    "values; `--print-map st` declares a STRUCT for each "
+	    "(docs/register-map.st). Holes inside a block read 0.\n\n"
+	    "| Block | Table | Addresses | Count | FC | What |\n"
+	    "|---|---|---|---:|---|---|\n", f);
+	for (i = 0; i < regmap_blocks_len; i++) {
+		const struct reg_block *k = &regmap_blocks[i];
+
+		fprintf(f, "| `%s` | %s | %u..%u | %u | %s | %s |\n", k->name,
+		    regmap_table_name(k->table), k->addr,
+		    k->addr + k->count - 1u, k->count, fc[k->table], k->desc);
+	}
+	fputc('\n', f);
+}
+
 static void
 print_map_md(FILE *f)
 {
 	static const char *const titles[] = {"Coils (FC 1, 5, 15)",
 	    "Discrete inputs (FC 2)", "Input registers (FC 4)",
 	    "Holding registers (FC 3, 6, 16, 22, 23)"};
-	char plc[16];
+	char plc[16], rule[96];
 	size_t i, t, k;
 
 	fprintf(f, "# jakabridge register map\n\n"
@@ -128,17 +151,29 @@ print_map_md(FILE *f)
 	    "validity block (discrete inputs %d.., input registers %d..%d) is "
 	    "1: the bit clears when the field is absent from the feed "
 	    "(switched off, or not sent by this firmware) or the feed is "
-	    "stale. Absent fields read 0; stale ones keep their last value.\n"
+	    "stale. Absent or invalid fields (a value that is no number, or "
+	    "beyond float32's range) read 0. While the feed is stale, every "
+	    "status row (bits, and 16-bit state registers) reads 0, the "
+	    "fail-safe side; measurements (32-bit values) keep their last "
+	    "value.\n"
+	    "- Every 32-bit value starts on an even address (map 2), in "
+	    "registers and in the mailbox's parameters and results.\n"
 	    "- Reads of unused addresses inside a table return 0; writes to "
 	    "them, to read-only rows, or to half of a 32-bit value get "
-	    "exception 02.\n\n", REGMAP_VERSION, DI_VALID, IR_VALID,
-	    IR_VALID + 3);
+	    "exception 02; a value outside a row's range (column Writes) "
+	    "gets 03. Reads never answer an exception inside a table.\n"
+	    "- Besides the tables: FC 17 (Report Server ID) and FC 43 / MEI "
+	    "14 (Read Device Identification: basic, regular and extended "
+	    "objects, the robot's serial number among them; an unknown "
+	    "object in specific access gets 02), see the README.\n\n",
+	    REGMAP_VERSION, DI_VALID, IR_VALID, IR_VALID + 3);
 	print_map_handshake(f);
+	print_map_md_blocks(f);
 	for (t = 0; t < MT__COUNT; t++) {
 		fprintf(f, "## %s\n\nTable size: %u addresses (0..%u).\n\n"
 		    "| Address | PLC | Name | Type | Count | Regs | Unit | "
-		    "Access | Source | Valid bit | Description |\n"
-		    "|---:|---|---|---|---:|---:|---|---|---|---:|---|\n",
+		    "Access | Writes | Source | Valid bit | Description |\n"
+		    "|---:|---|---|---|---:|---:|---|---|---|---|---:|---|\n",
 		    titles[t], regmap_size[t], regmap_size[t] - 1u);
 		for (i = 0; i < regmap_rows_len; i++) {
 			const struct reg_def *d = &regmap_rows[i];
@@ -146,10 +181,11 @@ print_map_md(FILE *f)
 			if (d->table != t)
 				continue;
 			plc_address(d->table, d->addr, plc, sizeof(plc));
+			print_write_rule(d, rule, sizeof(rule));
 			fprintf(f, "| %u | %s | `%s` | %s | %u | %u | %s | %s | "
-			    "%s | ", d->addr, plc, d->name,
+			    "%s | %s | ", d->addr, plc, d->name,
 			    type_names[d->type], d->count, reg_def_regs(d),
-			    d->unit, access_name(d), d->maps_to);
+			    d->unit, access_name(d), rule, d->maps_to);
 			if (valid_bit(d) >= 0)
 				fprintf(f, "%d", valid_bit(d));
 			fputs(" | ", f);
@@ -276,6 +312,8 @@ print_map(const char *fmt, FILE *f)
 		print_map_csv(f);
 	else if (strcmp(fmt, "json") == 0)
 		print_map_json(f);
+	else if (strcmp(fmt, "st") == 0)
+		print_map_st(f);
 	else
 		return -1;
 	return 0;
@@ -306,18 +344,23 @@ flags_text(const struct cmd_def *c, char *buf, size_t len)
 static void
 arg_flags_text(const struct cmd_arg *a, char *buf, size_t len)
 {
-	snprintf(buf, len, "%s%s%s%s",
+	snprintf(buf, len, "%s%s%s%s%s%s",
 	    (a->flags & ARG_OMIT_ZERO) ? "omitted when 0; " : "",
 	    (a->flags & ARG_LINE_ID) ? "0 = bridge assigns; " : "",
-	    (a->flags & ARG_VARLEN) ? "first register = length; " : "",
-	    (a->flags & ARG_TEXT) ? "reply text only; " : "");
+	    (a->flags & ARG_VARLEN) ? (cmd_arg_wide(a) ?
+	    "first register = length, then a pad; " :
+	    "first register = length; ") : "",
+	    (a->flags & ARG_TEXT) ? "reply text only; " : "",
+	    (a->flags & ARG_ZERO_ONE) ? "0 sends 1; " : "",
+	    (a->flags & ARG_STEP_ONLY) ? "sent in jog_mode 2 and 3 only; " :
+	    "");
 }
 
 static void
 print_args_md(FILE *f, const struct cmd_arg *args, unsigned n, unsigned base,
     const char *title)
 {
-	char flags[96];
+	char flags[160];
 	unsigned i, off = 0;
 
 	if (n == 0)
@@ -328,6 +371,7 @@ print_args_md(FILE *f, const struct cmd_arg *args, unsigned n, unsigned base,
 		const struct cmd_arg *a = &args[i];
 		unsigned regs = cmd_arg_regs(a);
 
+		off = cmd_arg_start(a, off);	/* 32-bit on even offsets */
 		arg_flags_text(a, flags, sizeof(flags));
 		if (regs == 0)
 			fprintf(f, "| text | `%s` | %s | %u | 0 | %s | ",
@@ -361,6 +405,12 @@ print_commands_md(FILE *f)
 	    "layout below); the whole reply as JSON text from input %u.\n\n"
 	    "- f32 parameters and results are float32, or int32 "
 	    "thousandths when holding %u (`cmd.num_format`) is 1.\n"
+	    "- Map 2: every i32 and f32 value starts on an even address; "
+	    "after a 1-register value that would leave it odd, one pad "
+	    "register (write 0, ignored) follows. The Address column gives "
+	    "the padded layout; a results reply whose value is no number of "
+	    "its type (a string, null, beyond float32) ends in error 10012 "
+	    "(bad reply), not done.\n"
 	    "- `present` registers: 1 sends the group that follows, 0 "
 	    "leaves it out of the request.\n"
 	    "- Commands marked motion are refused while the heartbeat "
@@ -400,6 +450,7 @@ args_json(const struct cmd_arg *args, unsigned n, unsigned base)
 		const struct cmd_arg *a = &args[i];
 		unsigned regs = cmd_arg_regs(a);
 
+		off = cmd_arg_start(a, off);
 		o = cJSON_CreateObject();
 		cJSON_AddStringToObject(o, "name", a->path);
 		cJSON_AddStringToObject(o, "type", cv_names[a->type]);

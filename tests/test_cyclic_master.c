@@ -37,7 +37,7 @@
 
 struct counts {
 	pthread_mutex_t lock;
-	unsigned get_version, get_joint_pos, clear_error, set_dout, total;
+	unsigned get_tcp_pos, get_joint_pos, clear_error, set_dout, total;
 };
 
 static void
@@ -47,8 +47,8 @@ count_hook(const char *name, void *arg)
 
 	pthread_mutex_lock(&c->lock);
 	c->total++;
-	if (strcmp(name, "get_version") == 0)
-		c->get_version++;
+	if (strcmp(name, "get_tcp_pos") == 0)
+		c->get_tcp_pos++;
 	else if (strcmp(name, "get_joint_pos") == 0)
 		c->get_joint_pos++;
 	else if (strcmp(name, "clear_error") == 0)
@@ -134,7 +134,7 @@ static void
 snapshot(struct counts *c, struct counts *out)
 {
 	pthread_mutex_lock(&c->lock);
-	out->get_version = c->get_version;
+	out->get_tcp_pos = c->get_tcp_pos;
 	out->get_joint_pos = c->get_joint_pos;
 	out->clear_error = c->clear_error;
 	out->set_dout = c->set_dout;
@@ -149,11 +149,11 @@ expect(struct counts *c, unsigned gv, unsigned gj, unsigned ce, unsigned sd,
 	struct counts s;
 
 	snapshot(c, &s);
-	if (s.get_version != gv || s.get_joint_pos != gj ||
+	if (s.get_tcp_pos != gv || s.get_joint_pos != gj ||
 	    s.clear_error != ce || s.set_dout != sd)
-		fail_msg("%s: the mock got get_version %u (want %u), "
+		fail_msg("%s: the mock got get_tcp_pos %u (want %u), "
 		    "get_joint_pos %u (%u), clear_error %u (%u), "
-		    "set_digital_output %u (%u)", when, s.get_version, gv,
+		    "set_digital_output %u (%u)", when, s.get_tcp_pos, gv,
 		    s.get_joint_pos, gj, s.clear_error, ce, s.set_dout, sd);
 }
 
@@ -162,7 +162,7 @@ test_cyclic_master_with_restart(void **state)
 {
 	struct counts c;
 	struct master m;
-	uint16_t gv = mbt_cmd("get_version")->code;
+	uint16_t gv = mbt_cmd("get_tcp_pos")->code;
 	uint16_t gj = mbt_cmd("get_joint_pos")->code;
 
 	(void)state;
