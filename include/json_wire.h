@@ -27,11 +27,23 @@ void sbuf_printf(struct sbuf *b, const char *fmt, ...)
 /* Hands the NUL-terminated text to the caller; the buffer is reset. */
 char *sbuf_take(struct sbuf *b, size_t *len);
 
-/* A double as Python prints a float: shortest round trip, with ".0". */
+/* A double as the controller (and Python) prints a float: shortest round
+   trip, ".0" when whole, an exponent only below 1e-4 or from 1e16. */
 void json_wire_float(struct sbuf *b, double v);
+/*
+ * Number items that json_wire_print writes as floats even when whole
+ * (90.0, not 90): the controller keeps ints and floats apart, cJSON not.
+ */
+struct cJSON *json_wire_float_item(double v);
+struct cJSON *json_wire_float_array(const double *v, int n);
+bool json_wire_is_float(const struct cJSON *item);
+/* cJSON_ParseWithLength, with the numbers written as floats (with a point
+   or an exponent) marked as such, so that they print back the same way. */
+struct cJSON *json_wire_parse(const char *text, size_t len);
 /* A JSON string literal with escapes. */
 void json_wire_string(struct sbuf *b, const char *s);
-/* Any cJSON value; integral numbers print as integers. */
+/* Any cJSON value; integral numbers print as integers unless marked as
+   floats (json_wire_float_item, json_wire_parse). */
 void json_wire_print(struct sbuf *b, const struct cJSON *item);
 
 /*

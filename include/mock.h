@@ -14,12 +14,26 @@
 struct event_base;
 struct mock;
 
+/*
+ * Firmware profiles: which controller the mock speaks like (docs/MOCK.md
+ * says which fact comes from which capture or document section).
+ */
+enum mock_firmware {
+	MOCK_FW_DOC,	/* the protocol document (controller V3, 1.7.x) */
+	MOCK_FW_1_5,	/* 1.5.14_13_X64, as feed-frame-v1.5-len3208 shows */
+	MOCK_FW__COUNT
+};
+/* "doc" or "1.5"; parse takes those and "1.7", "default". -1: unknown. */
+const char *mock_firmware_name(enum mock_firmware fw);
+int mock_firmware_parse(const char *s, enum mock_firmware *out);
+
 struct mock_opts {
 	const char *host;	/* listen address, default 127.0.0.1 */
 	uint16_t command_port;	/* 0 picks a free port */
 	uint16_t feed_port;	/* 0 picks a free port */
 	unsigned feed_period_ms; /* initial port10000_delay_ms, default 100 */
 	unsigned tick_ms;	/* motion simulation step, default 8 */
+	enum mock_firmware firmware; /* default MOCK_FW_DOC */
 };
 
 struct mock *mock_new(struct event_base *base, const struct mock_opts *o);
@@ -52,6 +66,8 @@ void mock_drop_feed(struct mock *m);	/* close every feed client */
 void mock_inject_protective_stop(struct mock *m);
 void mock_set_estop(struct mock *m, bool pressed);
 void mock_set_din(struct mock *m, unsigned index, bool on);
+void mock_set_firmware(struct mock *m, enum mock_firmware fw);
+enum mock_firmware mock_get_firmware(const struct mock *m);
 
 /* Observation, for tests. */
 struct mock_stats {
@@ -61,12 +77,16 @@ struct mock_stats {
 	uint64_t command_clients; /* command connections accepted */
 	uint64_t replaced;	/* command clients replaced by a newer one */
 	uint64_t bad_requests;	/* messages that were not a JSON object */
+	uint64_t tolerated;	/* requests taken despite an odd key */
 };
 const struct mock_stats *mock_get_stats(const struct mock *m);
 /* The cmdName of the n-th last command received (0 = last), or NULL. */
 const char *mock_last_command(const struct mock *m, unsigned n);
 /* The raw text of the last command received, or "". */
 const char *mock_last_request(const struct mock *m);
+/* What the mock last tolerated ("servo_p: catPosition for cartPosition",
+   "moveL: unknown key foo"), or "". */
+const char *mock_last_tolerated(const struct mock *m);
 /* A copy of the joints, powered/enabled state etc. for assertions. */
 struct mock_view {
 	bool powered, enabled, moving, protective_stop, estop;

@@ -11,6 +11,8 @@
 #include <netinet/tcp.h>
 
 #include <errno.h>
+#include <stdarg.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -39,6 +41,60 @@ mock_log_command(struct mock *m, const char *name)
 	snprintf(m->history[0], sizeof(m->history[0]), "%s", name);
 	if (m->history_n < MOCK_HISTORY)
 		m->history_n++;
+}
+
+static const char *const mock_fw_names[MOCK_FW__COUNT] = {"doc", "1.5"};
+
+const char *
+mock_firmware_name(enum mock_firmware fw)
+{
+	return (unsigned)fw < MOCK_FW__COUNT ? mock_fw_names[fw] : "?";
+}
+
+int
+mock_firmware_parse(const char *s, enum mock_firmware *out)
+{
+	if (strcmp(s, "doc") == 0 || strcmp(s, "default") == 0 ||
+	    strcmp(s, "1.7") == 0)
+		*out = MOCK_FW_DOC;
+	else if (strcmp(s, "1.5") == 0 || strcmp(s, "1.5.14") == 0)
+		*out = MOCK_FW_1_5;
+	else
+		return -1;
+	return 0;
+}
+
+void
+mock_set_firmware(struct mock *m, enum mock_firmware fw)
+{
+	if ((unsigned)fw >= MOCK_FW__COUNT || fw == m->fw)
+		return;
+	log_info("mock: firmware profile %s", mock_firmware_name(fw));
+	m->fw = fw;
+}
+
+enum mock_firmware
+mock_get_firmware(const struct mock *m)
+{
+	return m->fw;
+}
+
+void
+mock_tolerated(struct mock *m, const char *fmt, ...)
+{
+	va_list ap;
+
+	va_start(ap, fmt);
+	vsnprintf(m->last_tolerated, sizeof(m->last_tolerated), fmt, ap);
+	va_end(ap);
+	m->stats.tolerated++;
+	log_notice("mock: tolerated %s", m->last_tolerated);
+}
+
+const char *
+mock_last_tolerated(const struct mock *m)
+{
+	return m->last_tolerated;
 }
 
 /* Applies the split fault's rate limit to one connection. */
@@ -168,7 +224,8 @@ mock_cmd_frame(const char *frame, size_t len, void *arg)
 	m->stats.commands++;
 	free(m->last_request);
 	m->last_request = strndup(frame, len);
-	req = cJSON_ParseWithLength(frame, len);
+	/* Floats keep their form: a stored setting comes back as sent. */
+	req = json_wire_parse(frame, len);
 	reply = cJSON_CreateObject();
 	if (req == NULL || !cJSON_IsObject(req)) {
 		/* Real controllers answer this way, without a cmdName. */
@@ -197,7 +254,26 @@ mock_cmd_frame(const char *frame, size_t len, void *arg)
 		goto done;
 	}
 	mc = mock_cmd_find(name->valuestring);
-	if (mc == NULL)
+	if (strcmp(name->valuestring, "get_data") == 0) {
+		/* Not in the document's table, answered by real controllers
+		   (get_data-reply-len6838). Rendered as text for its exact
+		   "len", parsed back so that the faults apply as to any. */
+		size_t n;
+		char *text = mock_get_data_render(m, &n);
+		cJSON *snap = text != NULL ? json_wire_parse(text, n) : NULL;
+
+		free(text);
+		if (snap != NULL) {
+			cJSON_Delete(reply);
+			reply = snap;
+		} else
+			mock_reply_error(reply, 2, "get_data: out of memory");
+	} else if (mc == NULL && m->fw == MOCK_FW_1_5) {
+		/* 1.5.14 answers what it does not know without a cmdName
+		   (port10001-replies.txt). */
+		cJSON_DeleteItemFromObjectCaseSensitive(reply, "cmdName");
+		mock_reply_error(reply, 1, "Exception:function call failed");
+	} else if (mc == NULL)
 		mock_reply_error(reply, 1, "unknown cmdName");
 	else
 		mc->fn(m, req, reply);
@@ -496,6 +572,8 @@ mock_new(struct event_base *base, const struct mock_opts *o)
 	m->opts = *o;
 	host = o->host != NULL ? o->host : "127.0.0.1";
 	mock_state_init(&m->st, o->feed_period_ms > 0 ? o->feed_period_ms : 100);
+	m->fw = (unsigned)o->firmware < MOCK_FW__COUNT ? o->firmware
+						       : MOCK_FW_DOC;
 	m->faults.split_gap_ms = 1;
 	m->cmd_lst = mock_listen(m, host, o->command_port, mock_cmd_accept_cb,
 	    &m->cmd_port);

@@ -11,6 +11,7 @@
 
 #include <math.h>
 
+#include "json_wire.h"
 #include "mock_int.h"
 
 #define nitems(a) (sizeof(a) / sizeof((a)[0]))
@@ -61,6 +62,7 @@ struct field {
 const char *mc_rname(const cJSON *reply);
 void mc_put(cJSON *o, const char *k, cJSON *v);
 void mc_put_num(cJSON *o, const char *k, double v);
+void mc_put_float(cJSON *o, const char *k, double v);
 void mc_put_vec(cJSON *o, const char *k, const double *v, int n);
 void mc_fail(cJSON *reply, int code, const char *fmt, ...)
     __attribute__((__format__(__printf__, 3, 4)));

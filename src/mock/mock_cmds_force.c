@@ -127,7 +127,7 @@ HANDLER(start_torq_sensor_payload_identify)
 	    (g = mc_group(m, reply, "payload_identify", IDENT_DEF)) == NULL)
 		return;
 	mc_put_num(g, "identify_status", 0);
-	mc_put_num(g, "mass", m->st.payload_mass);
+	mc_put_float(g, "mass", m->st.payload_mass);
 	mc_put_vec(g, "centroid", m->st.payload_centroid, 3);
 }
 
@@ -208,7 +208,7 @@ set_axis_row(struct mock *m, const cJSON *req, cJSON *reply,
     const char *const *keys, int n)
 {
 	double v[8], d;
-	cJSON *g, *rows, *row;
+	cJSON *g, *rows, *row, *nrow, *e;
 	int axis, i;
 
 	if (mc_req_int(req, reply, "axis", REQ, 0, 5, &axis) == -1 ||
@@ -227,7 +227,23 @@ set_axis_row(struct mock *m, const cJSON *req, cJSON *reply,
 		    mc_rname(reply));
 		return;
 	}
-	cJSON_ReplaceItemInArray(rows, axis, cJSON_CreateDoubleArray(v, n));
+	/* Each column keeps its form: admitConfig rows mix ints and floats. */
+	if ((nrow = cJSON_CreateArray()) == NULL) {
+		mc_oom(reply);
+		return;
+	}
+	for (i = 0; i < n && i < 8; i++) {
+		e = json_wire_is_float(cJSON_GetArrayItem(row, i)) ?
+		    json_wire_float_item(v[i]) : cJSON_CreateNumber(v[i]);
+		if (e == NULL || !cJSON_AddItemToArray(nrow, e)) {
+			cJSON_Delete(e);
+			cJSON_Delete(nrow);
+			mc_oom(reply);
+			return;
+		}
+	}
+	if (!cJSON_ReplaceItemInArray(rows, axis, nrow))
+		cJSON_Delete(nrow);
 }
 
 HANDLER(set_admit_ctrl_config)
@@ -397,7 +413,7 @@ HANDLER(set_torque_sensor_soft_limit)
 		    &v[i]) == -1)
 			return;
 	for (i = 0; i < 6; i++)
-		mc_put_num(stored, keys[i], v[i]);
+		mc_put_float(stored, keys[i], v[i]);
 }
 
 HANDLER(get_torque_sensor_soft_limit)

@@ -114,7 +114,7 @@ HANDLER(get_analog_output)
 	if (mock_get_aout(m, type, idx, &v, &msg) == -1)
 		mc_model_fail(reply, msg);
 	else
-		cJSON_AddNumberToObject(reply, "value", v);
+		mc_put_float(reply, "value", v);
 }
 
 /* Appends "[v, v, ...]" of n values to a text buffer. */
@@ -258,7 +258,7 @@ HANDLER(add_tio_rs_signal)
 	mc_put_num(s, "sigType", type);
 	mc_put_num(s, "sigAddr", addr);
 	mc_put_num(s, "chnId", chn);
-	mc_put_num(s, "frequency", freq);
+	mc_put_float(s, "frequency", freq);
 	mc_put_num(s, "value", 0);
 	mc_put(g, name, s);
 }
@@ -456,7 +456,9 @@ HANDLER(get_tio_signals)
 		for (i = 0; i < nitems(cols); i++) {
 			if (mc_json_num(mc_member(s, cols[i]), &d) == -1)
 				d = 0.0;
-			cJSON_AddItemToArray(e, cJSON_CreateNumber(d));
+			cJSON_AddItemToArray(e, strcmp(cols[i],
+			    "frequency") == 0 ? json_wire_float_item(d) :
+			    cJSON_CreateNumber(d));
 		}
 		cJSON_AddItemToArray(a, e);
 	}

@@ -321,7 +321,7 @@ HANDLER(set_servo_move_filter)
 		cJSON_DeleteItemFromArray(g, 0);
 	mc_put_num(g, "filter_type", type);
 	for (i = 0; params[type][i] != NULL; i++)
-		mc_put_num(g, params[type][i], v[i]);
+		mc_put_float(g, params[type][i], v[i]);
 }
 
 /* --- drag mode ---------------------------------------------------------- */

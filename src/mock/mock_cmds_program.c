@@ -143,7 +143,7 @@ HANDLER(modify_user_defined_variable)
 			    mc_rname(reply));
 			return;
 		}
-		mc_put_num(v, "value", d);
+		mc_put_float(v, "value", d);
 	} else
 		mc_put(v, "value", cJSON_Duplicate(val, 1));
 }

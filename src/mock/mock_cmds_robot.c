@@ -157,8 +157,18 @@ HANDLER(get_robot_state)
 {
 	const struct mock_state *st = &m->st;
 
-	cJSON_AddBoolToObject(reply, "enable", st->enabled);
-	cJSON_AddNumberToObject(reply, "power", st->powered ? 1 : 0);
+	if (m->fw == MOCK_FW_1_5) {
+		/* 1.5.x clients compare with these strings (nkawa/
+		   JAKA_Zu5s_MQTT_Control, jkrc.py); the "off" forms are
+		   inferred from them. */
+		cJSON_AddStringToObject(reply, "enable", st->enabled ?
+		    "robot_enabled" : "robot_disabled");
+		cJSON_AddStringToObject(reply, "power", st->powered ?
+		    "powered_on" : "powered_off");
+	} else {
+		cJSON_AddBoolToObject(reply, "enable", st->enabled);
+		cJSON_AddNumberToObject(reply, "power", st->powered ? 1 : 0);
+	}
 	cJSON_AddNumberToObject(reply, "errcode", st->errcode);
 	cJSON_AddStringToObject(reply, "msg", st->errmsg);
 }
@@ -191,8 +201,8 @@ HANDLER(get_installation_angle)
 		mc_oom(reply);
 		return;
 	}
-	cJSON_AddItemToArray(a, cJSON_CreateDoubleArray(q, 4));
-	cJSON_AddItemToArray(a, cJSON_CreateDoubleArray(e, 3));
+	cJSON_AddItemToArray(a, json_wire_float_array(q, 4));
+	cJSON_AddItemToArray(a, json_wire_float_array(e, 3));
 	mc_put(reply, "installation_angle", a);
 }
 
@@ -277,7 +287,7 @@ vec6_list(const double (*v)[6], int n)
 	int i;
 
 	for (i = 0; a != NULL && i < n; i++)
-		cJSON_AddItemToArray(a, cJSON_CreateDoubleArray(v[i], 6));
+		cJSON_AddItemToArray(a, json_wire_float_array(v[i], 6));
 	return a;
 }
 
@@ -380,7 +390,7 @@ HANDLER(set_payload)
 HANDLER(get_payload)
 {
 	mc_put_vec(reply, "centroid", m->st.payload_centroid, 3);
-	cJSON_AddNumberToObject(reply, "mass", m->st.payload_mass);
+	mc_put_float(reply, "mass", m->st.payload_mass);
 }
 
 /* --- positions ---------------------------------------------------------- */
@@ -421,7 +431,7 @@ HANDLER(rapid_rate)
 
 HANDLER(get_rapid_rate)
 {
-	cJSON_AddNumberToObject(reply, "value", m->st.rapidrate);
+	mc_put_float(reply, "value", m->st.rapidrate);
 }
 
 /* The mock's soft limit is +-360 degrees on every joint (see jogging). */

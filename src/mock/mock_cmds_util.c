@@ -47,10 +47,18 @@ mc_put_num(cJSON *o, const char *k, double v)
 	mc_put(o, k, cJSON_CreateNumber(v));
 }
 
+/* A value the controller keeps as a float: 90.0 on the wire, never 90. */
+void
+mc_put_float(cJSON *o, const char *k, double v)
+{
+	mc_put(o, k, json_wire_float_item(v));
+}
+
+/* Vectors (poses, joints, offsets, centroids) are floats throughout. */
 void
 mc_put_vec(cJSON *o, const char *k, const double *v, int n)
 {
-	mc_put(o, k, cJSON_CreateDoubleArray(v, n));
+	mc_put(o, k, json_wire_float_array(v, n));
 }
 
 void
@@ -246,7 +254,7 @@ mc_group(struct mock *m, cJSON *reply, const char *name, const char *defs)
 	g = cJSON_GetObjectItemCaseSensitive(m->st.settings, name);
 	if (g != NULL)
 		return g;
-	if ((g = cJSON_Parse(defs)) == NULL)
+	if ((g = json_wire_parse(defs, strlen(defs))) == NULL)
 		goto bad;
 	if (!cJSON_AddItemToObject(m->st.settings, name, g)) {
 		cJSON_Delete(g);
@@ -301,7 +309,7 @@ mc_field_value(const cJSON *req, cJSON *reply, const struct field *f,
 		if (mc_req_num(req, reply, f->name, REQ, f->min, f->max,
 		    &d) == -1)
 			return -1;
-		*out = cJSON_CreateNumber(d);
+		*out = json_wire_float_item(d);
 		break;
 	case F_INT:
 		if (mc_req_int(req, reply, f->name, REQ, (int)f->min,
@@ -326,7 +334,7 @@ mc_field_value(const cJSON *req, cJSON *reply, const struct field *f,
 				    f->name, i);
 				return -1;
 			}
-		*out = cJSON_CreateDoubleArray(vec, f->len);
+		*out = json_wire_float_array(vec, f->len);
 		break;
 	case F_OBJ:
 		if (!cJSON_IsObject(v)) {

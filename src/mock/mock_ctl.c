@@ -9,6 +9,7 @@
  *                                   feed_stopped, bad_len, refuse_commands
  *   reset                           all faults off
  *   pstop | estop 0|1 | din N 0|1   robot events
+ *   firmware doc|1.5                switch the firmware profile
  *   state | stats                   one line of JSON
  *
  * Every command is answered with one line: "ok", "error ..." or JSON.
@@ -120,17 +121,27 @@ ctl_command(struct mock *m, const char *line, struct evbuffer *out)
 		mock_inject_protective_stop(m);
 	else if (n >= 2 && strcmp(w1, "estop") == 0)
 		mock_set_estop(m, atoi(w2) != 0);
-	else if (n == 3 && strcmp(w1, "din") == 0)
+	else if (n >= 2 && strcmp(w1, "firmware") == 0) {
+		enum mock_firmware fw;
+
+		if (mock_firmware_parse(w2, &fw) == -1) {
+			evbuffer_add_printf(out, "error: firmware doc|1.5\n");
+			return;
+		}
+		mock_set_firmware(m, fw);
+	} else if (n == 3 && strcmp(w1, "din") == 0)
 		mock_set_din(m, (unsigned)atoi(w2), v != 0);
 	else if (n >= 1 && strcmp(w1, "state") == 0) {
 		mock_get_view(m, &mv);
 		evbuffer_add_printf(out, "{\"powered\": %d, \"enabled\": %d, "
 		    "\"moving\": %d, \"protective_stop\": %d, \"estop\": %d, "
 		    "\"motion_line\": %d, \"interp_state\": %d, "
-		    "\"feed_period_ms\": %u, \"joint\": [%.6f, %.6f, %.6f, "
+		    "\"feed_period_ms\": %u, \"firmware\": \"%s\", "
+		    "\"joint\": [%.6f, %.6f, %.6f, "
 		    "%.6f, %.6f, %.6f]}\n", mv.powered, mv.enabled, mv.moving,
 		    mv.protective_stop, mv.estop, mv.motion_line,
-		    mv.interp_state, mv.feed_period_ms, mv.joint[0],
+		    mv.interp_state, mv.feed_period_ms,
+		    mock_firmware_name(mock_get_firmware(m)), mv.joint[0],
 		    mv.joint[1], mv.joint[2], mv.joint[3], mv.joint[4],
 		    mv.joint[5]);
 		return;
@@ -138,13 +149,15 @@ ctl_command(struct mock *m, const char *line, struct evbuffer *out)
 		st = mock_get_stats(m);
 		evbuffer_add_printf(out, "{\"commands\": %llu, \"replies\": %llu, "
 		    "\"feed_frames\": %llu, \"command_clients\": %llu, "
-		    "\"replaced\": %llu, \"bad_requests\": %llu}\n",
+		    "\"replaced\": %llu, \"bad_requests\": %llu, "
+		    "\"tolerated\": %llu}\n",
 		    (unsigned long long)st->commands,
 		    (unsigned long long)st->replies,
 		    (unsigned long long)st->feed_frames,
 		    (unsigned long long)st->command_clients,
 		    (unsigned long long)st->replaced,
-		    (unsigned long long)st->bad_requests);
+		    (unsigned long long)st->bad_requests,
+		    (unsigned long long)st->tolerated);
 		return;
 	} else {
 		evbuffer_add_printf(out, "error: unknown command\n");

@@ -19,6 +19,8 @@ struct ev_token_bucket_cfg;
 
 #define MOCK_DIO	    199	/* din/dout entries, as on a real 1.7 cabinet */
 #define MOCK_AIO	    128
+#define MOCK_V15_DIO	    135	/* din/dout of the 1.5.14 capture */
+#define MOCK_V15_AIO	    64
 #define MOCK_TIO	    8
 #define MOCK_FIELDBUS_DIO   128	/* mb_slave_* digital */
 #define MOCK_FIELDBUS_AIO   64
@@ -139,11 +141,13 @@ struct mock {
 	struct ev_token_bucket_cfg *split_cfg;	/* the split fault's rate */
 	uint64_t last_tick_ms;
 	struct mock_state st;
+	enum mock_firmware fw;
 	struct mock_faults faults;
 	struct mock_stats stats;
 	char history[MOCK_HISTORY][48];
 	unsigned history_n;
 	char *last_request;
+	char last_tolerated[96];
 };
 
 /*
@@ -206,11 +210,19 @@ int mock_get_aout(const struct mock *m, int type, int index, double *value,
 /* Index of an optionalInfoConfig key in feed_opt_keys[], or -1. */
 int mock_opt_index(const char *key);
 
-/* mock_feed.c: renders one port-10000 frame in wire form, "len" exact. */
+/* mock_feed.c: renders one port-10000 frame in wire form, "len" exact,
+   with the fields of the firmware profile. */
 char *mock_feed_render(const struct mock *m, size_t *len);
+/* The reply to get_data: a feed-like snapshot of the same state, in the
+   key set and order of get_data-reply-len6838, "len" exact. */
+char *mock_get_data_render(const struct mock *m, size_t *len);
 void mock_feed_schedule(struct mock *m);
 
 /* mock.c */
 void mock_log_command(struct mock *m, const char *name);
+/* Counts and logs a request taken despite an odd key (a misspelling the
+   controller is not known to accept, an unknown key). */
+void mock_tolerated(struct mock *m, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
 
 #endif

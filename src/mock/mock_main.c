@@ -24,6 +24,8 @@ usage(FILE *f)
 	    "listening\n"
 	    "  --control-port N      line-based control port on 127.0.0.1 "
 	    "(0 picks one)\n"
+	    "  --firmware doc|1.5    speak like the protocol document "
+	    "(default) or 1.5.14\n"
 	    "faults:\n"
 	    "  --reply-delay MS      delay every reply\n"
 	    "  --withhold N          withhold the next N replies (-1: all)\n"
@@ -70,6 +72,7 @@ main(int argc, char **argv)
 		{"feed-period", required_argument, NULL, 'p'},
 		{"ports-file", required_argument, NULL, 'P'},
 		{"control-port", required_argument, NULL, 'C'},
+		{"firmware", required_argument, NULL, 'F'},
 		{"reply-delay", required_argument, NULL, 'd'},
 		{"withhold", required_argument, NULL, 'w'},
 		{"split", required_argument, NULL, 's'},
@@ -83,7 +86,7 @@ main(int argc, char **argv)
 		{"help", no_argument, NULL, 'h'},
 		{NULL, 0, NULL, 0},
 	};
-	struct mock_opts o = {"127.0.0.1", 10001, 10000, 100, 8};
+	struct mock_opts o = {"127.0.0.1", 10001, 10000, 100, 8, MOCK_FW_DOC};
 	struct mock_faults f;
 	const char *ports_file = NULL;
 	struct mock_ctl *ctl = NULL;
@@ -114,6 +117,13 @@ main(int argc, char **argv)
 			break;
 		case 'P':
 			ports_file = optarg;
+			break;
+		case 'F':
+			if (mock_firmware_parse(optarg, &o.firmware) == -1) {
+				fprintf(stderr, "jaka-mock: --firmware: expected "
+				    "doc or 1.5, got \"%s\"\n", optarg);
+				return 64;
+			}
 			break;
 		case 'C':
 			ctl_port = num_arg("--control-port", optarg, 0, 65535);
