@@ -22,6 +22,7 @@
 
 struct event;
 struct event_base;
+struct status_poll;
 struct evdns_base;
 struct mb_engine;
 struct mb_server;
@@ -115,6 +116,7 @@ struct bridge {
 	struct config cfg;
 	struct robot_cmd *rc;
 	struct robot_feed *rf;
+	struct status_poll *sp;		/* status from get_data (status_poll.c) */
 	struct regmap *rm;
 	struct mb_engine *eng;
 	struct mb_server *srv;
@@ -157,6 +159,8 @@ uint64_t bridge_submit(struct bridge *b, struct cJSON *req, unsigned flags,
     robot_cmd_done_fn *done, void *arg);
 int32_t bridge_next_line_id(struct bridge *b);
 void bridge_notify(struct bridge *b);
+/* A status snapshot (feed frame or get_data reply) into the registers. */
+void bridge_apply_status(struct bridge *b, const struct feed_snapshot *s);
 
 /* mailbox.c */
 void mailbox_init(struct bridge *b, struct mailbox *m, bool raw);

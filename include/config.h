@@ -24,6 +24,13 @@ enum word_order {
 	WO_DCBA,	/* fully little-endian */
 };
 
+/* Where the robot's status comes from (robot.status_source). */
+enum status_source_cfg {
+	SSRC_AUTO,	/* the feed; get_data polls while it is away */
+	SSRC_FEED,	/* port 10000 only */
+	SSRC_GET_DATA,	/* get_data polls on port 10001 only */
+};
+
 /* What the bridge sends when the PLC heartbeat stops. */
 enum hb_action {
 	HB_STOP_PROGRAM,
@@ -45,6 +52,7 @@ struct config {
 		unsigned backoff_max_ms;
 		unsigned feed_period_ms;	/* 0: leave the controller's */
 		unsigned feed_stale_ms;
+		enum status_source_cfg status_source;
 		unsigned max_frame_bytes;
 		unsigned queue_length;
 	} robot;

@@ -119,6 +119,7 @@ struct bridge_status {
 	uint16_t hb_fault, armed;
 	uint16_t word_order;		/* enum word_order */
 	uint32_t modbus_requests, modbus_exceptions;
+	uint16_t status_source;		/* enum status_src (status_poll.h) */
 };
 
 /* Table sizes: addresses 0..size-1 answer. Room is left to grow. */

@@ -24,4 +24,13 @@ struct robot_reply {
  */
 int reply_decode(const struct cJSON *root, struct robot_reply *r);
 
+/*
+ * Value `key` (a result path) of cmdname's reply as a number, whatever
+ * form the firmware gave it: a number, a bool, a numeric string, or one
+ * of the words older firmware writes (get_robot_state's "robot_enabled",
+ * "powered_on" ...). False, *out untouched, for anything else.
+ */
+bool reply_number(const char *cmdname, const char *key,
+    const struct cJSON *v, double *out);
+
 #endif

@@ -15,6 +15,7 @@
 #include <cjson/cJSON.h>
 
 #include "bridge.h"
+#include "status_poll.h"
 #include "log.h"
 
 struct action_ctx {
@@ -178,7 +179,7 @@ void
 outputs_dout_written(struct bridge *b, const struct reg_def *d, uint16_t addr,
     uint16_t n)
 {
-	const struct feed_snapshot *s = robot_feed_snapshot(b->rf);
+	const struct feed_snapshot *s = status_poll_snapshot(b->sp);
 	bool known = s != NULL && regmap_field_valid(b->rm, d->field);
 	const uint8_t *now = known ? (const uint8_t *)s + d->off : NULL;
 	unsigned a, type = (unsigned)d->arg;
@@ -206,7 +207,7 @@ void
 outputs_aout_written(struct bridge *b, const struct reg_def *d, uint16_t addr,
     uint16_t n)
 {
-	const struct feed_snapshot *s = robot_feed_snapshot(b->rf);
+	const struct feed_snapshot *s = status_poll_snapshot(b->sp);
 	bool known = s != NULL && regmap_field_valid(b->rm, d->field);
 	const double *now = known ? (const double *)(const void *)((const
 	    char *)s + d->off) : NULL;

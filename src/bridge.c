@@ -15,6 +15,7 @@
 #include "log.h"
 #include "mb_engine.h"
 #include "mb_server.h"
+#include "status_poll.h"
 
 #define BRIDGE_TICK_MS 50
 
@@ -145,6 +146,7 @@ bridge_refresh_status(struct bridge *b)
 	st->modbus_exceptions = 0;
 	for (i = 0; i < 16; i++)
 		st->modbus_exceptions += (uint32_t)es->exceptions[i];
+	status_poll_refresh(b->sp, st);
 	regmap_apply_status(b->rm, st);
 }
 
@@ -219,12 +221,20 @@ bridge_unit_allowed(void *arg, uint8_t unit)
 	return config_unit_allowed(&b->cfg, unit);
 }
 
-/* A feed frame: the registers, then the motion the mailbox waits for. */
+/* A feed frame, unless get_data is the status source. */
 static void
 bridge_feed_frame(const struct feed_snapshot *s, void *arg)
 {
 	struct bridge *b = arg;
 
+	if (status_poll_feed_frame(b->sp))
+		bridge_apply_status(b, s);
+}
+
+/* A snapshot: the registers, then the motion the mailbox waits for. */
+void
+bridge_apply_status(struct bridge *b, const struct feed_snapshot *s)
+{
 	regmap_apply_feed(b->rm, s);
 	regmap_set_fresh(b->rm, true);
 	if (feed_has(s, FF_ERRCODE)) {
@@ -246,8 +256,9 @@ bridge_feed_state(void *arg)
 {
 	struct bridge *b = arg;
 
-	regmap_set_fresh(b->rm, robot_feed_fresh(b->rf));
-	if (robot_feed_state(b->rf) != LINK_UP)
+	status_poll_changed(b->sp);
+	regmap_set_fresh(b->rm, status_poll_fresh(b->sp));
+	if (!status_poll_live(b->sp))
 		mailbox_feed_lost(b);
 	bridge_notify(b);
 }
@@ -259,6 +270,7 @@ bridge_cmd_state(enum link_state s, void *arg)
 
 	if (s == LINK_UP && !b->stopping)
 		feedctl_link_up(b);
+	status_poll_changed(b->sp);
 	bridge_notify(b);
 }
 
@@ -336,8 +348,9 @@ bridge_new(struct event_base *base, const struct config *cfg)
 	b->rf = robot_feed_new(base, b->dns, &fo, bridge_feed_frame,
 	    bridge_feed_state, b);
 	b->tick_ev = event_new(base, -1, EV_PERSIST, bridge_tick_cb, b);
+	b->sp = status_poll_new(b);
 	if (b->rm == NULL || b->rc == NULL || b->rf == NULL ||
-	    b->tick_ev == NULL)
+	    b->tick_ev == NULL || b->sp == NULL)
 		goto fail;
 	b->eng = mb_engine_new(b->rm, &hooks, b);
 	if (b->eng == NULL)
@@ -372,8 +385,9 @@ bridge_free(struct bridge *b)
 		return;
 	mb_server_free(b->srv);
 	mb_engine_free(b->eng);
-	robot_cmd_free(b->rc);
+	robot_cmd_free(b->rc);		/* cancels a poll in flight first */
 	robot_feed_free(b->rf);
+	status_poll_free(b->sp);
 	if (b->tick_ev != NULL)
 		event_free(b->tick_ev);
 	regmap_free(b->rm);
@@ -389,7 +403,9 @@ bridge_start(struct bridge *b)
 	    b->cfg.robot.host, b->cfg.robot.command_port,
 	    b->cfg.robot.feed_port, mb_server_port(b->srv));
 	robot_cmd_start(b->rc);
-	robot_feed_start(b->rf);
+	if (status_poll_wants_feed(b->sp))
+		robot_feed_start(b->rf);
+	status_poll_start(b->sp);
 	return 0;
 }
 
@@ -417,12 +433,12 @@ bridge_reload(struct bridge *b, const struct config *cfg)
 	    b->cfg.robot.backoff_min_ms, b->cfg.robot.backoff_max_ms,
 	    b->cfg.robot.feed_stale_ms);
 	if (b->cfg.modbus.float_word_order != old.modbus.float_word_order) {
-		const struct feed_snapshot *s = robot_feed_snapshot(b->rf);
+		const struct feed_snapshot *s = status_poll_snapshot(b->sp);
 
 		regmap_set_word_order(b->rm, b->cfg.modbus.float_word_order);
 		if (s != NULL)
 			regmap_apply_feed(b->rm, s);
-		regmap_set_fresh(b->rm, robot_feed_fresh(b->rf));
+		regmap_set_fresh(b->rm, status_poll_fresh(b->sp));
 	}
 	bridge_server_opts(&b->cfg, &so);
 	mb_server_reconfigure(b->srv, &so);

@@ -14,6 +14,7 @@
 #include "cmd_codec.h"
 #include "json_wire.h"
 #include "regmap.h"
+#include "reply.h"
 
 /* A float32 as the shortest decimal that reads back as it (0.1f -> 0.1). */
 static double
@@ -293,13 +294,15 @@ bad:
 	return NULL;
 }
 
-/* A reply value as a number (see json_number); 0 when it is none. */
+/* A reply value as a number, in any firmware's form (reply_number); 0
+   when it is none. */
 static double
-codec_reply_num(const cJSON *v)
+codec_reply_num(const struct cmd_def *c, const struct cmd_arg *a,
+    const cJSON *v)
 {
 	double d = 0.0;
 
-	return json_number(v, &d) ? d : 0.0;
+	return reply_number(c->name, a->path, v, &d) ? d : 0.0;
 }
 
 /* Writes value v of arg a at value slot i of its registers. */
@@ -386,7 +389,7 @@ cmd_codec_results(const struct cmd_def *c, const cJSON *reply, uint16_t *regs,
 			continue;
 		}
 		if (a->count == 0) {
-			codec_put(a, r, 0, codec_reply_num(v), o);
+			codec_put(a, r, 0, codec_reply_num(c, a, v), o);
 			continue;
 		}
 		if (!cJSON_IsArray(v))
@@ -399,8 +402,8 @@ cmd_codec_results(const struct cmd_def *c, const cJSON *reply, uint16_t *regs,
 			r++;
 		}
 		for (k = 0; k < n; k++)
-			codec_put(a, r, k, codec_reply_num(cJSON_GetArrayItem(v,
-			    (int)k)), o);
+			codec_put(a, r, k, codec_reply_num(c, a,
+			    cJSON_GetArrayItem(v, (int)k)), o);
 	}
 }
 

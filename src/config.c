@@ -37,6 +37,7 @@ enum ck_type {
 };
 
 static const char *const wo_names[] = {"ABCD", "CDAB", "BADC", "DCBA", NULL};
+static const char *const ssrc_names[] = {"auto", "feed", "get_data", NULL};
 static const char *const hb_names[] = {"stop_program", "pause_program",
     "disable_robot", "none", NULL};
 
@@ -85,6 +86,12 @@ static const struct ck config_keys[] = {
 	    600000, NULL, {"robot.feed_stale_ms", "integer", "1000",
 	    "20..600000", true, "No feed frame for this long: the feed is "
 	    "stale and every status validity bit clears."}},
+	{CK_ENUM, OFF(robot.status_source), 0, 0, 0, ssrc_names,
+	    {"robot.status_source", "string", "\"auto\"",
+	    "auto, feed, get_data", false, "Where the status registers come "
+	    "from: the port-10000 feed, get_data polled on port 10001 at "
+	    "robot.feed_period_ms, or auto (the feed, and get_data while the "
+	    "feed cannot connect or stays silent)."}},
 	{CK_UINT, OFF(robot.max_frame_bytes), 0, 1024,
 	    1048576, NULL, {"robot.max_frame_bytes", "integer", "65536",
 	    "1024..1048576", false, "Largest JSON frame accepted from the "

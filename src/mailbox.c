@@ -14,6 +14,7 @@
 #include <cjson/cJSON.h>
 
 #include "bridge.h"
+#include "status_poll.h"
 #include "cmd_codec.h"
 #include "log.h"
 
@@ -342,7 +343,7 @@ mailbox_tick(struct bridge *b)
 
 	if (m->state != MBX_MOVING)
 		return;
-	if (robot_feed_state(b->rf) != LINK_UP) {
+	if (!status_poll_live(b->sp)) {	/* feed, or get_data polls */
 		mailbox_feed_lost(b);
 		return;
 	}

@@ -222,6 +222,10 @@ const struct reg_def regmap_rows[] = {
 	{"valid.words", MT_INPUT, IR_VALID, RT_U16, 4, "", RA_R, "bridge",
 	    "Feed field validity as 4 words: bit (n % 16) of word n / 16",
 	    RS_VALID, -1, 0, 0, 1, RW_NONE, 0, NULL, 0, 0},
+	STAT("bridge.status_source", MT_INPUT, 86, RT_U16, 1, "",
+	    status_source, VK_U16, "Source of the status registers now: 0 "
+	    "none fresh, 1 the port-10000 feed, 2 get_data polled on port "
+	    "10001 (robot.status_source)"),
 
 	/* Input registers: robot state scalars. */
 	FEED("robot.task_state", MT_INPUT, 100, RT_I16, 1, "", FS(TASK_STATE),

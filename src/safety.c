@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "bridge.h"
+#include "status_poll.h"
 #include "log.h"
 
 static const char *
@@ -125,7 +126,7 @@ safety_arm_written(struct bridge *b)
 	bridge_notify(b);
 	if (arm || !b->cfg.safety.require_arm)
 		return;
-	s = robot_feed_snapshot(b->rf);
+	s = status_poll_snapshot(b->sp);
 	if (mailbox_motion_running(b) ||
 	    (s != NULL && feed_has(s, FF_INTERP_STATE) &&
 	    s->interp_state == 3) ||

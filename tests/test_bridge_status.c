@@ -39,6 +39,22 @@ set_feed_stopped(struct mbt_fx *f, bool on)
 	mbt_set_faults(f->tb, &mf);
 }
 
+/* The feed alone: get_data never fills in (test_status_source.c tests
+   robot.status_source "auto"). */
+static void
+edit_feed_only(struct config *c, void *arg)
+{
+	(void)arg;
+	c->robot.status_source = SSRC_FEED;
+}
+
+static int
+setup_feed_only(void **state)
+{
+	*state = mbt_fx_new(edit_feed_only, NULL);
+	return 0;
+}
+
 struct opt_q {
 	const char *key;
 	bool on;
@@ -770,8 +786,8 @@ main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test_setup_teardown(test_status_follows_mock,
 		    mbt_setup, mbt_teardown),
-		cmocka_unit_test_setup_teardown(test_stale_and_back, mbt_setup,
-		    mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_stale_and_back,
+		    setup_feed_only, mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_field_switches, mbt_setup,
 		    mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_every_field_switch,

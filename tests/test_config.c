@@ -107,8 +107,8 @@ static const struct bad_case bad_cases[] = {
 	    "}\n",
 	    ":3: robot.ip: unknown key (known in robot: host, command_port, "
 	    "feed_port, connect_timeout_ms, command_timeout_ms, backoff_min_ms, "
-	    "backoff_max_ms, feed_period_ms, feed_stale_ms, max_frame_bytes, "
-	    "queue_length)", false},
+	    "backoff_max_ms, feed_period_ms, feed_stale_ms, status_source, "
+	    "max_frame_bytes, queue_length)", false},
 	{"duplicate_key",
 	    "{\n"
 	    "  \"robot\": {\n"
@@ -249,6 +249,14 @@ static const struct bad_case bad_cases[] = {
 	    "}\n",
 	    ":3: modbus.float_word_order: \"ABDC\" is not one of ABCD, CDAB, "
 	    "BADC, DCBA", false},
+	{"bad_status_source",
+	    "{\n"
+	    "  \"robot\": {\n"
+	    "    \"status_source\": \"port10000\"\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: robot.status_source: \"port10000\" is not one of auto, feed, "
+	    "get_data", false},
 	{"bad_heartbeat_action",
 	    "{\n"
 	    "  \"safety\": {\n"
@@ -657,6 +665,7 @@ static const char *const full_config =
     "    \"backoff_max_ms\": 5000,\n"
     "    \"feed_period_ms\": 0,\n"
     "    \"feed_stale_ms\": 700,\n"
+    "    \"status_source\": \"get_data\",\n"
     "    \"max_frame_bytes\": 131072,\n"
     "    \"queue_length\": 8\n"
     "  },\n"
@@ -696,6 +705,7 @@ test_round_trip(void **state)
 		fail_msg("%s", err);
 	assert_string_equal(a.robot.host, "192.168.10.20");
 	assert_int_equal(a.robot.feed_period_ms, 0);
+	assert_int_equal(a.robot.status_source, SSRC_GET_DATA);
 	assert_false(a.modbus.any_unit);
 	assert_true(config_unit_allowed(&a, 247));
 	assert_false(config_unit_allowed(&a, 3));

@@ -13,6 +13,13 @@
  * tested on its own mock: the controller sends no reply and closes the
  * command connection, and the mock does the same (it keeps listening, so
  * a new client may connect; the robot is powered off by then).
+ *
+ * The sequence runs against both firmware profiles. The rest compares
+ * the mock's output with the real captures (tests/fixtures/): the feed
+ * frame and the get_data reply have the capture's shape (keys, order,
+ * value types, ints and floats as written), every float of the captures
+ * prints back byte for byte, and the profiles differ where the captures
+ * and clients show the firmware differs.
  */
 #include <stdarg.h>
 #include <stddef.h>
@@ -27,10 +34,13 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <cjson/cJSON.h>
 
+#include "../src/mock/mock_ctl.h"
 #include "../src/mock/mock_int.h"
+#include "json_wire.h"
 #include "mock.h"
 #include "util.h"
 
@@ -119,13 +129,38 @@ num_field(const cJSON *r, const char *k)
 }
 
 static struct tmock *
-start(int *fd)
+start_fw(int *fd, enum mock_firmware fw)
 {
-	struct tmock *tm = tm_start(NULL);
+	struct mock_opts o = {0};
+	struct tmock *tm;
 
+	o.firmware = fw;
+	tm = tm_start(&o);
 	*fd = tu_connect(tm->cmd_port, WAIT_MS);
 	assert_true(*fd >= 0);
 	return tm;
+}
+
+static struct tmock *
+start(int *fd)
+{
+	return start_fw(fd, MOCK_FW_DOC);
+}
+
+/* In the mock's thread: its counters. */
+static void
+stats_cb(struct mock *m, void *arg)
+{
+	*(struct mock_stats *)arg = *mock_get_stats(m);
+}
+
+static uint64_t
+tolerated(struct tmock *tm)
+{
+	struct mock_stats st;
+
+	tm_call(tm, stats_cb, &st);
+	return st.tolerated;
 }
 
 static void
@@ -148,9 +183,13 @@ load_fixture(void)
 	return fix;
 }
 
-/* (a) Every fixture request succeeds and its reply has its fields. */
+/*
+ * (a) Every fixture request succeeds and its reply has its fields, in
+ * either firmware profile; no request needs a key the mock only
+ * tolerates (the fixture spells every key as the document does).
+ */
 static void
-test_fixture_sequence(void **state)
+fixture_sequence(enum mock_firmware fw)
 {
 	cJSON *fix = load_fixture(), *r;
 	const cJSON *e, *req, *f, *name, *rn;
@@ -158,8 +197,7 @@ test_fixture_sequence(void **state)
 	char *json, *text;
 	int fd, n = 0;
 
-	(void)state;
-	tm = start(&fd);
+	tm = start_fw(&fd, fw);
 	cJSON_ArrayForEach(e, fix) {
 		name = cJSON_GetObjectItemCaseSensitive(e, "cmdName");
 		req = cJSON_GetObjectItemCaseSensitive(e, "request");
@@ -197,8 +235,23 @@ test_fixture_sequence(void **state)
 	}
 	/* 155 cmdNames, less shutdown, plus the setup repeats. */
 	assert_true(n >= 154);
+	assert_int_equal(tolerated(tm), 0);
 	cJSON_Delete(fix);
 	stop(tm, fd);
+}
+
+static void
+test_fixture_sequence(void **state)
+{
+	(void)state;
+	fixture_sequence(MOCK_FW_DOC);
+}
+
+static void
+test_fixture_sequence_v15(void **state)
+{
+	(void)state;
+	fixture_sequence(MOCK_FW_1_5);
 }
 
 /* (b) Every cmdName has a handler and a fixture entry; no extras. */
@@ -469,11 +522,644 @@ test_shutdown(void **state)
 	stop(tm, fd);
 }
 
+/* --- the mock's output against the captures ---------------------------- */
+
+static void
+shape_ws(const char **p)
+{
+	while (**p == ' ' || **p == '\n' || **p == '\r' || **p == '\t')
+		(*p)++;
+}
+
+/* Skips a JSON string at *p; false when it does not end. */
+static bool
+shape_skip_string(const char **p)
+{
+	for ((*p)++; **p != '"'; (*p)++) {
+		if (**p == '\0')
+			return false;
+		if (**p == '\\' && (*p)[1] != '\0')
+			(*p)++;
+	}
+	(*p)++;
+	return true;
+}
+
+/*
+ * The shape of one JSON value: keys as written, "s" a string, "b" a bool,
+ * "n" null, "i" a number written as an integer, "f" one written with a
+ * point or an exponent; runs of equal elements of an array written once
+ * with a "*", so that a din of 135 and one of 199 have the same shape.
+ */
+static void
+shape_value(const char **p, struct sbuf *o)
+{
+	const char *start;
+	char *prev = NULL, *cur;
+	bool rep = false;
+	struct sbuf e;
+
+	shape_ws(p);
+	switch (**p) {
+	case '{':
+		(*p)++;
+		sbuf_add(o, "{", 1);
+		for (shape_ws(p); **p == '"';) {
+			start = *p;
+			if (!shape_skip_string(p))
+				fail_msg("unterminated key");
+			sbuf_add(o, start, (size_t)(*p - start));
+			shape_ws(p);
+			assert_int_equal(**p, ':');
+			(*p)++;
+			sbuf_add(o, ":", 1);
+			shape_value(p, o);
+			shape_ws(p);
+			if (**p != ',')
+				break;
+			(*p)++;
+			sbuf_add(o, ",", 1);
+			shape_ws(p);
+		}
+		assert_int_equal(**p, '}');
+		(*p)++;
+		sbuf_add(o, "}", 1);
+		return;
+	case '[':
+		(*p)++;
+		sbuf_add(o, "[", 1);
+		for (shape_ws(p); **p != ']';) {
+			sbuf_init(&e);
+			shape_value(p, &e);
+			cur = sbuf_take(&e, NULL);
+			assert_non_null(cur);
+			if (prev != NULL && strcmp(prev, cur) == 0) {
+				if (!rep)
+					sbuf_add(o, "*", 1);
+				rep = true;
+				free(cur);
+			} else {
+				if (prev != NULL)
+					sbuf_add(o, ",", 1);
+				sbuf_adds(o, cur);
+				free(prev);
+				prev = cur;
+				rep = false;
+			}
+			shape_ws(p);
+			if (**p == ',') {
+				(*p)++;
+				shape_ws(p);
+			}
+		}
+		free(prev);
+		(*p)++;
+		sbuf_add(o, "]", 1);
+		return;
+	case '"':
+		if (!shape_skip_string(p))
+			fail_msg("unterminated string");
+		sbuf_add(o, "s", 1);
+		return;
+	case 't':
+	case 'f':
+		*p += **p == 't' ? 4 : 5;
+		sbuf_add(o, "b", 1);
+		return;
+	case 'n':
+		*p += 4;
+		sbuf_add(o, "n", 1);
+		return;
+	default:
+		start = *p;
+		while (**p != '\0' && strchr("+-.0123456789eE", **p) != NULL)
+			(*p)++;
+		if (*p == start)
+			fail_msg("not JSON at \"%.20s\"", start);
+		sbuf_add(o, memchr(start, '.', (size_t)(*p - start)) != NULL ||
+		    memchr(start, 'e', (size_t)(*p - start)) != NULL ||
+		    memchr(start, 'E', (size_t)(*p - start)) != NULL ? "f" : "i",
+		    1);
+	}
+}
+
+static char *
+shape_of(const char *text)
+{
+	struct sbuf o;
+	const char *p = text;
+	char *s;
+
+	sbuf_init(&o);
+	shape_value(&p, &o);
+	s = sbuf_take(&o, NULL);
+	assert_non_null(s);
+	return s;
+}
+
+/* Fails naming the first key whose shape differs. */
+static void
+assert_same_shape(const char *what, const char *mock, const char *capture)
+{
+	char *a = shape_of(mock), *b = shape_of(capture);
+	size_t i;
+
+	if (strcmp(a, b) != 0) {
+		for (i = 0; a[i] == b[i]; i++)
+			;
+		while (i > 0 && a[i] != '"')
+			i--;
+		fail_msg("%s: the mock's shape differs from the capture's "
+		    "from %.120s\n  capture: %.120s", what, a + i, b + i);
+	}
+	free(a);
+	free(b);
+}
+
+/* The top-level arrays of both frames have the same lengths. */
+static void
+assert_same_lengths(const char *what, const char *mock, const char *capture)
+{
+	cJSON *a = cJSON_Parse(mock), *b = cJSON_Parse(capture);
+	const cJSON *e, *o;
+
+	assert_non_null(a);
+	assert_non_null(b);
+	cJSON_ArrayForEach(e, b) {
+		o = cJSON_GetObjectItemCaseSensitive(a, e->string);
+		if (cJSON_IsArray(e) &&
+		    cJSON_GetArraySize(o) != cJSON_GetArraySize(e))
+			fail_msg("%s: %s has %d entries, the capture %d", what,
+			    e->string, cJSON_GetArraySize(o),
+			    cJSON_GetArraySize(e));
+	}
+	cJSON_Delete(a);
+	cJSON_Delete(b);
+}
+
+struct render_q {
+	char *text;
+	size_t len;
+};
+
+static void
+render_cb(struct mock *m, void *arg)
+{
+	struct render_q *q = arg;
+
+	q->text = mock_feed_render(m, &q->len);
+}
+
+/* "len" is the frame's whole length in bytes (captures README). */
+static void
+assert_len_exact(const char *what, const char *text)
+{
+	cJSON *r = cJSON_Parse(text);
+
+	assert_non_null(r);
+	if (num_field(r, "len") != (double)strlen(text))
+		fail_msg("%s: len %g, %zu bytes", what, num_field(r, "len"),
+		    strlen(text));
+	assert_int_equal(strncmp(text, "{\"len\": ", 8), 0);
+	cJSON_Delete(r);
+}
+
+/* The feed frame of each profile has its capture's shape and sizes. */
+static void
+feed_shape(enum mock_firmware fw, const char *fixture)
+{
+	char *capture = tu_fixture(fixture, NULL);
+	struct render_q q = {NULL, 0};
+	struct tmock *tm;
+	int fd;
+
+	tm = start_fw(&fd, fw);
+	tm_call(tm, render_cb, &q);
+	assert_non_null(q.text);
+	assert_int_equal(strlen(q.text), q.len);
+	assert_len_exact(fixture, q.text);
+	assert_same_shape(fixture, q.text, capture);
+	assert_same_lengths(fixture, q.text, capture);
+	free(q.text);
+	free(capture);
+	stop(tm, fd);
+}
+
+static void
+test_feed_shape(void **state)
+{
+	(void)state;
+	feed_shape(MOCK_FW_DOC, "feed-frame-full-len8979.json");
+}
+
+static void
+test_feed_shape_v15(void **state)
+{
+	(void)state;
+	feed_shape(MOCK_FW_1_5, "feed-frame-v1.5-len3208.json");
+}
+
+static void
+din_cb(struct mock *m, void *arg)
+{
+	(void)arg;
+	mock_set_din(m, 5, true);
+}
+
+/*
+ * get_data: the capture's keys, order and forms, an exact len, and the
+ * state the other commands report.
+ */
+static void
+get_data(enum mock_firmware fw)
+{
+	char *capture = tu_fixture("get_data-reply-len6838.json", NULL);
+	const cJSON *jp, *pos, *din;
+	cJSON *r, *act;
+	struct tmock *tm;
+	char *text;
+	int fd, i;
+
+	tm = start_fw(&fd, fw);
+	cJSON_Delete(must(fd, "{\"cmdName\": \"power_on\"}"));
+	cJSON_Delete(must(fd, "{\"cmdName\": \"enable_robot\"}"));
+	tm_call(tm, din_cb, NULL);
+	text = tu_request(fd, "{\"cmdName\": \"get_data\"}", WAIT_MS);
+	assert_non_null(text);
+	assert_len_exact("get_data", text);
+	assert_same_shape("get_data", text, capture);
+	if (fw == MOCK_FW_DOC)
+		assert_same_lengths("get_data", text, capture);
+	r = cJSON_Parse(text);
+	assert_true(succeeded(r));
+	assert_string_equal(cJSON_GetObjectItemCaseSensitive(r,
+	    "cmdName")->valuestring, "get_data");
+	assert_true(num_field(r, "powered_on") == 1.0);
+	assert_true(cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(r,
+	    "enabled")));
+	assert_true(num_field(r, "task_state") == 4.0);
+	din = cJSON_GetObjectItemCaseSensitive(r, "din");
+	assert_int_equal(cJSON_GetArraySize(din),
+	    fw == MOCK_FW_1_5 ? MOCK_V15_DIO : MOCK_DIO);
+	assert_true(cJSON_GetArrayItem(din, 5)->valuedouble == 1.0);
+	assert_true(cJSON_GetArrayItem(din, 4)->valuedouble == 0.0);
+	act = must(fd, "{\"cmdName\": \"get_actual_joint_pos\"}");
+	jp = cJSON_GetObjectItemCaseSensitive(r, "joint_actual_position");
+	pos = cJSON_GetObjectItemCaseSensitive(act, "position");
+	for (i = 0; i < 6; i++)
+		assert_true(cJSON_GetArrayItem(jp, i)->valuedouble ==
+		    cJSON_GetArrayItem(pos, i)->valuedouble);
+	cJSON_Delete(act);
+	cJSON_Delete(r);
+	free(text);
+	free(capture);
+	stop(tm, fd);
+}
+
+static void
+test_get_data(void **state)
+{
+	(void)state;
+	get_data(MOCK_FW_DOC);
+}
+
+static void
+test_get_data_v15(void **state)
+{
+	(void)state;
+	get_data(MOCK_FW_1_5);
+}
+
+/* Every float of a capture, read and printed again, as the capture has
+   it; returns how many there were. */
+static int
+floats_round_trip(const char *fixture)
+{
+	char *text = tu_fixture(fixture, NULL), *p, *end, *got;
+	struct sbuf b;
+	int n = 0;
+
+	for (p = text; *p != '\0'; p++) {
+		if (*p == '"') {
+			const char *q = p;
+
+			assert_true(shape_skip_string(&q));
+			p = (char *)(uintptr_t)q - 1;
+			continue;
+		}
+		if (*p != '-' && (*p < '0' || *p > '9'))
+			continue;
+		end = p + strspn(p, "+-.0123456789eE");
+		if (memchr(p, '.', (size_t)(end - p)) != NULL ||
+		    memchr(p, 'e', (size_t)(end - p)) != NULL) {
+			sbuf_init(&b);
+			json_wire_float(&b, strtod(p, NULL));
+			got = sbuf_take(&b, NULL);
+			assert_non_null(got);
+			if (strlen(got) != (size_t)(end - p) ||
+			    strncmp(got, p, (size_t)(end - p)) != 0)
+				fail_msg("%s: %.*s printed as %s", fixture,
+				    (int)(end - p), p, got);
+			free(got);
+			n++;
+		}
+		p = end - 1;
+	}
+	free(text);
+	return n;
+}
+
+static void
+expect_float(double v, const char *want)
+{
+	struct sbuf b;
+	char *got;
+
+	sbuf_init(&b);
+	json_wire_float(&b, v);
+	got = sbuf_take(&b, NULL);
+	assert_non_null(got);
+	assert_string_equal(got, want);
+	free(got);
+}
+
+/*
+ * Wire floats: what the captures hold prints back byte for byte; whole
+ * floats keep ".0" in replies; exponents only where Python writes them.
+ */
+static void
+test_wire_floats(void **state)
+{
+	struct tmock *tm;
+	char *text;
+	int fd, n;
+
+	(void)state;
+	n = floats_round_trip("feed-frame-full-len8979.json");
+	n += floats_round_trip("feed-frame-v1.5-len3208.json");
+	n += floats_round_trip("get_data-reply-len6838.json");
+	assert_true(n > 1000);
+	expect_float(90.0, "90.0");
+	expect_float(2888860.0, "2888860.0");
+	expect_float(1.0720000267028809, "1.0720000267028809");
+	expect_float(-0.0, "-0.0");
+	expect_float(0.0001, "0.0001");
+	expect_float(0.00001, "1e-05");
+	expect_float(1e16, "1e+16");
+	expect_float(1.5e16, "1.5e+16");
+	expect_float(123456789012345.0, "123456789012345.0");
+	tm = start(&fd);
+	text = tu_request(fd, "{\"cmdName\": \"get_joint_pos\"}", WAIT_MS);
+	assert_non_null(text);
+	if (strstr(text, "\"joint_pos\": [0.0, 90.0, 90.0, 0.0, 90.0, 0.0]")
+	    == NULL)
+		fail_msg("joint_pos not in wire form: %s", text);
+	free(text);
+	text = tu_request(fd, "{\"cmdName\": \"get_payload\"}", WAIT_MS);
+	assert_non_null(text);
+	if (strstr(text, "\"centroid\": [0.0, 0.0, 0.0], \"mass\": 0.0") ==
+	    NULL)
+		fail_msg("get_payload not in wire form: %s", text);
+	free(text);
+	/* A float sent is stored and returned as a float, an int as an
+	   int: set_tool_payload's mass, get_rapid_rate's value. */
+	cJSON_Delete(must(fd, "{\"cmdName\": \"set_payload\", \"mass\": 2, "
+	    "\"centroid\": [0, 0, 10]}"));
+	text = tu_request(fd, "{\"cmdName\": \"get_payload\"}", WAIT_MS);
+	assert_non_null(text);
+	if (strstr(text, "\"centroid\": [0.0, 0.0, 10.0], \"mass\": 2.0") ==
+	    NULL)
+		fail_msg("get_payload not in wire form: %s", text);
+	free(text);
+	text = tu_request(fd, "{\"cmdName\": \"get_rapid_rate\"}", WAIT_MS);
+	assert_non_null(text);
+	if (strstr(text, "\"value\": 1.0") == NULL)
+		fail_msg("get_rapid_rate not in wire form: %s", text);
+	free(text);
+	stop(tm, fd);
+}
+
+/* The capture's line that answers an unknown command, byte for byte. */
+static char *
+capture_line(const char *needle)
+{
+	char *text = tu_fixture("port10001-replies.txt", NULL), *line, *save;
+	char *found = NULL;
+
+	for (line = strtok_r(text, "\r\n", &save); line != NULL;
+	    line = strtok_r(NULL, "\r\n", &save))
+		if (strstr(line, needle) != NULL)
+			found = strdup(line);
+	free(text);
+	assert_non_null(found);
+	return found;
+}
+
+/* 1.5.14 answers an unknown command as the capture shows; the document
+   profile keeps the document's envelope (with cmdName). */
+static void
+test_unknown_command_v15(void **state)
+{
+	char *want = capture_line("Exception:function call failed"), *text;
+	struct tmock *tm;
+	cJSON *r;
+	int fd;
+
+	(void)state;
+	tm = start_fw(&fd, MOCK_FW_1_5);
+	text = tu_request(fd, "{\"cmdName\": \"no_such_command\"}", WAIT_MS);
+	assert_non_null(text);
+	assert_string_equal(text, want);
+	free(text);
+	stop(tm, fd);
+	tm = start(&fd);
+	r = request(fd, "{\"cmdName\": \"no_such_command\"}");
+	assert_string_equal(cJSON_GetObjectItemCaseSensitive(r,
+	    "cmdName")->valuestring, "no_such_command");
+	assert_string_equal(cJSON_GetObjectItemCaseSensitive(r,
+	    "errorCode")->valuestring, "1");
+	cJSON_Delete(r);
+	free(want);
+	stop(tm, fd);
+}
+
+static const char *
+str_field(const cJSON *r, const char *k)
+{
+	const cJSON *v = cJSON_GetObjectItemCaseSensitive(r, k);
+
+	if (!cJSON_IsString(v))
+		fail_msg("reply member %s is not a string", k);
+	return v->valuestring;
+}
+
+/* get_robot_state in the 1.5 form: words where the document has a bool
+   and an int. */
+static void
+test_robot_state_v15(void **state)
+{
+	struct tmock *tm;
+	cJSON *r;
+	int fd;
+
+	(void)state;
+	tm = start_fw(&fd, MOCK_FW_1_5);
+	r = must(fd, "{\"cmdName\": \"get_robot_state\"}");
+	assert_string_equal(str_field(r, "enable"), "robot_disabled");
+	assert_string_equal(str_field(r, "power"), "powered_off");
+	cJSON_Delete(r);
+	cJSON_Delete(must(fd, "{\"cmdName\": \"power_on\"}"));
+	cJSON_Delete(must(fd, "{\"cmdName\": \"enable_robot\"}"));
+	r = must(fd, "{\"cmdName\": \"get_robot_state\"}");
+	assert_string_equal(str_field(r, "enable"), "robot_enabled");
+	assert_string_equal(str_field(r, "power"), "powered_on");
+	cJSON_Delete(r);
+	stop(tm, fd);
+}
+
+struct ctl_q {
+	struct mock_ctl *ctl;
+	uint16_t port;
+};
+
+static void
+ctl_new_cb(struct mock *m, void *arg)
+{
+	struct ctl_q *q = arg;
+
+	q->ctl = mock_ctl_new(m, 0);
+	q->port = q->ctl != NULL ? mock_ctl_port(q->ctl) : 0;
+}
+
+static void
+ctl_free_cb(struct mock *m, void *arg)
+{
+	(void)m;
+	mock_ctl_free(((struct ctl_q *)arg)->ctl);
+}
+
+/* One control-port line and its one-line answer. */
+static char *
+ctl_line(int cfd, const char *line)
+{
+	char buf[512];
+	size_t n = 0;
+	struct pollfd pfd = {cfd, POLLIN, 0};
+	ssize_t k;
+
+	assert_int_equal(tu_send_all(cfd, line, strlen(line)), 0);
+	while (n + 1 < sizeof(buf) && (n == 0 || buf[n - 1] != '\n')) {
+		assert_int_equal(poll(&pfd, 1, WAIT_MS), 1);
+		k = recv(cfd, buf + n, sizeof(buf) - 1 - n, 0);
+		assert_true(k > 0);
+		n += (size_t)k;
+	}
+	buf[n] = '\0';
+	return strdup(buf);
+}
+
+/* The profile switches from the control port, as --firmware sets it. */
+static void
+test_firmware_control_port(void **state)
+{
+	struct ctl_q q = {NULL, 0};
+	struct tmock *tm;
+	char *ans;
+	cJSON *r;
+	int fd, cfd;
+
+	(void)state;
+	tm = start(&fd);
+	tm_call(tm, ctl_new_cb, &q);
+	assert_non_null(q.ctl);
+	cfd = tu_connect(q.port, WAIT_MS);
+	assert_true(cfd >= 0);
+	ans = ctl_line(cfd, "firmware 1.5\n");
+	assert_string_equal(ans, "ok\n");
+	free(ans);
+	r = must(fd, "{\"cmdName\": \"get_robot_state\"}");
+	assert_string_equal(str_field(r, "power"), "powered_off");
+	cJSON_Delete(r);
+	ans = ctl_line(cfd, "state\n");
+	assert_non_null(strstr(ans, "\"firmware\": \"1.5\""));
+	free(ans);
+	ans = ctl_line(cfd, "firmware 2.0\n");
+	assert_int_equal(strncmp(ans, "error", 5), 0);
+	free(ans);
+	ans = ctl_line(cfd, "firmware doc\n");
+	assert_string_equal(ans, "ok\n");
+	free(ans);
+	r = must(fd, "{\"cmdName\": \"get_robot_state\"}");
+	assert_true(num_field(r, "power") == 0.0);
+	cJSON_Delete(r);
+	close(cfd);
+	tm_call(tm, ctl_free_cb, &q);
+	stop(tm, fd);
+}
+
+static void
+last_tolerated_cb(struct mock *m, void *arg)
+{
+	snprintf(arg, 96, "%s", mock_last_tolerated(m));
+}
+
+/* The mock's last tolerated oddity contains what. */
+static void
+assert_tolerated(struct tmock *tm, uint64_t n, const char *what)
+{
+	char last[96];
+
+	assert_int_equal(tolerated(tm), n);
+	tm_call(tm, last_tolerated_cb, last);
+	if (strstr(last, what) == NULL)
+		fail_msg("last tolerated is \"%s\", not about %s", last, what);
+}
+
+/*
+ * Spellings: the document's (userffset, servo_p's catPosition) are taken
+ * silently; the other spelling, and unknown keys, are taken and counted
+ * as tolerated, since no capture shows what the controller does.
+ */
+static void
+test_tolerated_spellings(void **state)
+{
+	struct tmock *tm;
+	int fd;
+
+	(void)state;
+	tm = start(&fd);
+	cJSON_Delete(must(fd, "{\"cmdName\": \"set_user_offsets\", \"id\": 2, "
+	    "\"userffset\": [1, 2, 3, 0, 0, 0], \"name\": \"u2\"}"));
+	assert_int_equal(tolerated(tm), 0);
+	cJSON_Delete(must(fd, "{\"cmdName\": \"set_user_offsets\", \"id\": 3, "
+	    "\"useroffset\": [1, 2, 3, 0, 0, 0]}"));
+	assert_tolerated(tm, 1, "useroffset");
+	cJSON_Delete(must(fd, "{\"cmdName\": \"power_on\"}"));
+	cJSON_Delete(must(fd, "{\"cmdName\": \"enable_robot\"}"));
+	cJSON_Delete(must(fd, "{\"cmdName\": \"servo_move\", \"relFlag\": 1}"));
+	cJSON_Delete(must(fd, "{\"cmdName\": \"servo_p\", \"relFlag\": 1, "
+	    "\"catPosition\": [0, 0, 0, 0, 0, 0], \"stepNum\": 1}"));
+	assert_int_equal(tolerated(tm), 1);
+	cJSON_Delete(must(fd, "{\"cmdName\": \"servo_p\", \"relFlag\": 1, "
+	    "\"cartPosition\": [0, 0, 0, 0, 0, 0], \"stepNum\": 1}"));
+	assert_tolerated(tm, 2, "cartPosition");
+	cJSON_Delete(must(fd, "{\"cmdName\": \"servo_move\", \"relFlag\": 0}"));
+	cJSON_Delete(must(fd, "{\"cmdName\": \"get_robot_state\", "
+	    "\"verbose\": 1}"));
+	assert_tolerated(tm, 3, "verbose");
+	/* A refused request is not reported for the keys it never read. */
+	must_fail(fd, "{\"cmdName\": \"set_user_offsets\", \"id\": 99, "
+	    "\"userffset\": [1, 2, 3, 0, 0, 0], \"extra\": 1}");
+	assert_int_equal(tolerated(tm), 3);
+	stop(tm, fd);
+}
+
 int
 main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_fixture_sequence),
+		cmocka_unit_test(test_fixture_sequence_v15),
 		cmocka_unit_test(test_every_name_covered),
 		cmocka_unit_test(test_unknown_command),
 		cmocka_unit_test(test_enable_needs_power),
@@ -481,6 +1167,15 @@ main(void)
 		cmocka_unit_test(test_digital_output),
 		cmocka_unit_test(test_optional_info),
 		cmocka_unit_test(test_shutdown),
+		cmocka_unit_test(test_feed_shape),
+		cmocka_unit_test(test_feed_shape_v15),
+		cmocka_unit_test(test_get_data),
+		cmocka_unit_test(test_get_data_v15),
+		cmocka_unit_test(test_wire_floats),
+		cmocka_unit_test(test_unknown_command_v15),
+		cmocka_unit_test(test_robot_state_v15),
+		cmocka_unit_test(test_firmware_control_port),
+		cmocka_unit_test(test_tolerated_spellings),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);

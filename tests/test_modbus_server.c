@@ -1711,18 +1711,22 @@ test_holes_read_zero(void **state)
 	int i;
 
 	/* Input 178..199 (after robot.funcdi, before robot.joint_actual)
-	   and 74..99. */
+	   and 74..99 but 86. */
 	for (i = 178; i < 200; i++)
 		assert_null(regmap_at(MT_INPUT, (uint16_t)i));
 	memset(r, 0xee, sizeof(r));
 	assert_int_equal(modbus_read_input_registers(f->mb, 178, 22, r), 22);
 	for (i = 0; i < 22; i++)
 		assert_int_equal(r[i], 0);
-	for (i = 74; i < 100; i++)
-		assert_null(regmap_at(MT_INPUT, (uint16_t)i));
+	for (i = 74; i < 100; i++)	/* 86 is bridge.status_source */
+		if (i != 86)
+			assert_null(regmap_at(MT_INPUT, (uint16_t)i));
 	memset(r, 0xee, sizeof(r));
-	assert_int_equal(modbus_read_input_registers(f->mb, 74, 26, r), 26);
-	for (i = 0; i < 26; i++)
+	assert_int_equal(modbus_read_input_registers(f->mb, 74, 12, r), 12);
+	for (i = 0; i < 12; i++)
+		assert_int_equal(r[i], 0);
+	assert_int_equal(modbus_read_input_registers(f->mb, 87, 13, r), 13);
+	for (i = 0; i < 13; i++)
 		assert_int_equal(r[i], 0);
 	/* A read that spans rows and a hole: the hole part reads 0, the
 	   rows around it their values (J1 at 200 is 0.0, so look at 202). */

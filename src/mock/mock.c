@@ -200,6 +200,32 @@ mock_send_reply(struct mock *m, cJSON *reply)
 	}
 }
 
+/*
+ * Names the members of an accepted request that its handler never read:
+ * what a real controller does with unknown keys is not documented (the
+ * document's own moveL example repeats "tol"), so the mock takes them
+ * and says so.
+ */
+static void
+mock_note_ignored(struct mock *m, const cJSON *req, const cJSON *reply,
+    uint64_t seen)
+{
+	const cJSON *ec = cJSON_GetObjectItemCaseSensitive(reply, "errorCode");
+	const cJSON *c;
+	unsigned i = 0;
+
+	if (!cJSON_IsString(ec) || strcmp(ec->valuestring, "0") != 0)
+		return;	/* a refused request need not have read them all */
+	for (c = req->child; c != NULL; c = c->next, i++) {
+		if (c->string == NULL || strcmp(c->string, "cmdName") == 0 ||
+		    (i < 64 && (seen >> i) & 1u))
+			continue;
+		mock_tolerated(m, "%s: unknown key %s ignored",
+		    cJSON_GetObjectItemCaseSensitive(req,
+		    "cmdName")->valuestring, c->string);
+	}
+}
+
 /* The controller shuts down: no reply, every connection closes. */
 static void
 mock_shutdown(struct mock *m)
@@ -275,8 +301,11 @@ mock_cmd_frame(const char *frame, size_t len, void *arg)
 		mock_reply_error(reply, 1, "Exception:function call failed");
 	} else if (mc == NULL)
 		mock_reply_error(reply, 1, "unknown cmdName");
-	else
+	else {
+		mc_track_begin(req);
 		mc->fn(m, req, reply);
+		mock_note_ignored(m, req, reply, mc_track_end());
+	}
 	mock_send_reply(m, reply);
 done:
 	cJSON_Delete(req);

@@ -72,6 +72,8 @@ void mc_oom(cJSON *reply);
 
 /* request members */
 const cJSON *mc_member(const cJSON *req, const char *k);
+const char *mc_alias(struct mock *m, const cJSON *req, const cJSON *reply,
+    const char *doc_key, const char *alt_key);
 int mc_json_num(const cJSON *v, double *out);
 int mc_req_num(const cJSON *req, cJSON *reply, const char *k, double def,
     double min, double max, double *out);

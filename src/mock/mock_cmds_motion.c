@@ -265,16 +265,16 @@ HANDLER(servo_j)
 	servo_apply(m, reply, target, steps);
 }
 
-/* The pose comes as "catPosition" (sic); "cartPosition" is taken too. */
+/* The pose comes as "catPosition" (sic, the document's servo_p section);
+   "cartPosition" is taken too, and logged as tolerated. */
 HANDLER(servo_p)
 {
 	double cp[6], pose[6], target[6];
 	int rel, steps, i;
 
 	if (mc_req_int(req, reply, "relFlag", 0.0, 0, 1, &rel) == -1 ||
-	    mc_req_vec6(req, reply, mc_member(req, "catPosition") == NULL &&
-	    mc_member(req, "cartPosition") != NULL ? "cartPosition" :
-	    "catPosition", cp) == -1 ||
+	    mc_req_vec6(req, reply, mc_alias(m, req, reply, "catPosition",
+	    "cartPosition"), cp) == -1 ||
 	    mc_req_int(req, reply, "stepNum", 1.0, 1, 10000, &steps) == -1 ||
 	    servo_gate(m, reply) == -1)
 		return;

@@ -316,11 +316,12 @@ HANDLER(get_user_offsets)
 	    vec6_list((const double (*)[6])m->st.user_offsets, MOCK_USERS));
 }
 
-/* The offset comes as "userffset" (sic); "useroffset" is taken too. */
+/* The offset comes as "userffset" (sic, the document's set_user_offsets
+   section); "useroffset" is taken too, and logged as tolerated. */
 HANDLER(set_user_offsets)
 {
-	set_frame(reply, req, mc_member(req, "userffset") == NULL &&
-	    mc_member(req, "useroffset") != NULL ? "useroffset" : "userffset",
+	set_frame(reply, req, mc_alias(m, req, reply, "userffset",
+	    "useroffset"),
 	    m->st.user_offsets, m->st.user_names);
 }
 

@@ -110,10 +110,59 @@ mc_oom(cJSON *reply)
 
 /* --- request members ---------------------------------------------------- */
 
+/*
+ * The members of the request being handled that a handler looked at, one
+ * bit per member in order, so that the core can name those it ignored.
+ * The mock handles one request at a time on one thread.
+ */
+static const cJSON *mc_track_req;
+static uint64_t mc_track_seen;
+
+void
+mc_track_begin(const cJSON *req)
+{
+	mc_track_req = req;
+	mc_track_seen = 0;
+}
+
+uint64_t
+mc_track_end(void)
+{
+	mc_track_req = NULL;
+	return mc_track_seen;
+}
+
 const cJSON *
 mc_member(const cJSON *req, const char *k)
 {
-	return cJSON_GetObjectItemCaseSensitive(req, k);
+	const cJSON *c;
+	unsigned i = 0;
+
+	if (req == NULL || req != mc_track_req)
+		return cJSON_GetObjectItemCaseSensitive(req, k);
+	for (c = req->child; c != NULL; c = c->next, i++)
+		if (c->string != NULL && strcmp(c->string, k) == 0) {
+			if (i < 64)
+				mc_track_seen |= 1ull << i;
+			return c;
+		}
+	return NULL;
+}
+
+/*
+ * The key to read a member under: doc_key, the spelling the document
+ * gives; alt_key when only that is there, which the controller is not
+ * known to take, so the mock says that it tolerated it.
+ */
+const char *
+mc_alias(struct mock *m, const cJSON *req, const cJSON *reply,
+    const char *doc_key, const char *alt_key)
+{
+	if (mc_member(req, doc_key) != NULL || mc_member(req, alt_key) == NULL)
+		return doc_key;
+	mock_tolerated(m, "%s: %s taken for %s (the document spells it %s)",
+	    mc_rname(reply), alt_key, doc_key, doc_key);
+	return alt_key;
 }
 
 /* A JSON value as a number: numbers, bools and numeric strings count. */

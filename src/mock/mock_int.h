@@ -218,6 +218,10 @@ char *mock_feed_render(const struct mock *m, size_t *len);
 char *mock_get_data_render(const struct mock *m, size_t *len);
 void mock_feed_schedule(struct mock *m);
 
+/* mock_cmds_util.c: which request members the handler read. */
+void mc_track_begin(const cJSON *req);
+uint64_t mc_track_end(void);
+
 /* mock.c */
 void mock_log_command(struct mock *m, const char *name);
 /* Counts and logs a request taken despite an odd key (a misspelling the

@@ -1,0 +1,56 @@
+/*
+ * status_poll.h: where the status registers come from (robot.status_source).
+ * The port-10000 feed, or get_data polled on the command link when the feed
+ * is blocked or silent: the same decoder, the same registers, the same
+ * validity and freshness rules. bridge.c calls in at link-state changes,
+ * feed frames and reads of the bridge's own registers.
+ */
+#ifndef JB_STATUS_POLL_H
+#define JB_STATUS_POLL_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+struct bridge;
+struct bridge_status;
+struct feed_snapshot;
+struct status_poll;
+
+/* bridge.status_source (IR 86): the source filling the registers now. */
+enum status_src {
+	STATUS_SRC_NONE = 0,	/* neither is fresh */
+	STATUS_SRC_FEED = 1,
+	STATUS_SRC_GET_DATA = 2,
+};
+
+struct status_poll_stats {
+	uint64_t polls;		/* get_data requests sent */
+	uint64_t ok;		/* replies decoded into the registers */
+	uint64_t failed;	/* error replies, timeouts, link down */
+	uint64_t switches;	/* changes between feed and get_data */
+	unsigned last_rtt_ms;	/* round trip of the last poll */
+};
+
+struct status_poll *status_poll_new(struct bridge *b);
+/* After robot_cmd_free: a poll in flight has been cancelled by then. */
+void status_poll_free(struct status_poll *sp);
+void status_poll_start(struct status_poll *sp);
+/* Whether the feed link is to run at all (not with "get_data"). */
+bool status_poll_wants_feed(const struct status_poll *sp);
+/* A feed frame arrived: true when it is to fill the registers. */
+bool status_poll_feed_frame(struct status_poll *sp);
+/* A link's state or the feed's freshness changed. */
+void status_poll_changed(struct status_poll *sp);
+/* Whether the registers hold fresh status, from the source in use. */
+bool status_poll_fresh(const struct status_poll *sp);
+/* Whether a source that can follow a motion is connected. */
+bool status_poll_live(const struct status_poll *sp);
+enum status_src status_poll_source(const struct status_poll *sp);
+/* The last snapshot of the source in use, or NULL. */
+const struct feed_snapshot *status_poll_snapshot(const struct status_poll *sp);
+/* Freshness, age and source rows of the bridge's own registers. */
+void status_poll_refresh(const struct status_poll *sp,
+    struct bridge_status *st);
+const struct status_poll_stats *status_poll_stats(const struct status_poll *sp);
+
+#endif
