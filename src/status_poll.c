@@ -26,7 +26,7 @@
 #include "log.h"
 #include "status_poll.h"
 
-#define SP_DEFAULT_PERIOD_MS 100	/* robot.feed_period_ms 0 */
+#define SP_DEFAULT_PERIOD_MS 100	/* robot.feed_period_ms 0, at most */
 #define SP_RETRY_MS	     5		/* the link was busy: try again soon */
 #define SP_ERROR_PERIODS     10		/* after an error reply, wait longer */
 
@@ -48,12 +48,18 @@ struct status_poll {
 	struct log_ratelimit rl;
 };
 
+/* The feed's period; with none configured, one that keeps well inside
+   the stale time. */
 static unsigned
 sp_period(const struct status_poll *sp)
 {
 	unsigned p = sp->b->cfg.robot.feed_period_ms;
+	unsigned half = sp->b->cfg.robot.feed_stale_ms / 2;
 
-	return p > 0 ? p : SP_DEFAULT_PERIOD_MS;
+	if (p > 0)
+		return p;
+	return half > 0 && half < SP_DEFAULT_PERIOD_MS ? half
+						       : SP_DEFAULT_PERIOD_MS;
 }
 
 static void
@@ -272,10 +278,12 @@ status_poll_changed(struct status_poll *sp)
 		sp_arm(sp, sp_poll(sp));
 }
 
+/* Polling: the freshness the register map was last told, so that the
+   source row and the validity bits never disagree. */
 bool
 status_poll_fresh(const struct status_poll *sp)
 {
-	return sp->polling ? sp_poll_fresh(sp) : robot_feed_fresh(sp->b->rf);
+	return sp->polling ? sp->fresh : robot_feed_fresh(sp->b->rf);
 }
 
 bool
@@ -289,7 +297,7 @@ enum status_src
 status_poll_source(const struct status_poll *sp)
 {
 	if (sp->polling)
-		return sp_poll_fresh(sp) ? STATUS_SRC_GET_DATA : STATUS_SRC_NONE;
+		return sp->fresh ? STATUS_SRC_GET_DATA : STATUS_SRC_NONE;
 	return robot_feed_fresh(sp->b->rf) ? STATUS_SRC_FEED : STATUS_SRC_NONE;
 }
 
@@ -312,7 +320,7 @@ status_poll_refresh(const struct status_poll *sp, struct bridge_status *st)
 		return;
 	/* The freshness rows follow the source in use, so that a PLC that
 	   trusts bridge.feed_fresh keeps working without port 10000. */
-	st->feed_fresh = sp_poll_fresh(sp);
+	st->feed_fresh = sp->fresh;
 	age = sp->last_ok_ms != 0 ? now_ms() - sp->last_ok_ms : UINT64_MAX;
 	st->feed_age_ms = age > UINT32_MAX ? UINT32_MAX : (uint32_t)age;
 }

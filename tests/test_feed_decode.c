@@ -1,4 +1,10 @@
-/* test_feed_decode.c: real controller frames decode to the values they hold. */
+/*
+ * test_feed_decode.c: real controller frames decode to the values they
+ * hold; the mock's frames and get_data replies, in either firmware
+ * profile, decode to the field set of the matching capture and light the
+ * same validity bits in the register map; reply values in every
+ * firmware's form read as the document's numbers.
+ */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -10,7 +16,11 @@
 #include <cmocka.h>
 #include <cjson/cJSON.h>
 
+#include "../src/mock/mock_int.h"
+#include "config.h"
 #include "feed.h"
+#include "mock.h"
+#include "regmap.h"
 #include "reply.h"
 #include "util.h"
 
@@ -237,6 +247,169 @@ test_replies(void **state)
 	}
 }
 
+/* get_robot_state in the document's form and the 1.5 words. */
+static void
+test_reply_number(void **state)
+{
+	static const struct {
+		const char *cmd, *key, *json;
+		bool ok;
+		double want;
+	} cases[] = {
+		{"get_robot_state", "enable", "true", true, 1},
+		{"get_robot_state", "enable", "false", true, 0},
+		{"get_robot_state", "enable", "\"robot_enabled\"", true, 1},
+		{"get_robot_state", "enable", "\"robot_disabled\"", true, 0},
+		{"get_robot_state", "power", "1", true, 1},
+		{"get_robot_state", "power", "\"powered_on\"", true, 1},
+		{"get_robot_state", "power", "\"powered_off\"", true, 0},
+		{"get_robot_state", "power", "\"on\"", false, 0},
+		{"get_robot_state", "enable", "\"powered_on\"", false, 0},
+		{"get_motion_state", "enable", "\"robot_enabled\"", false, 0},
+		{"protective_stop_status", "protective_stop", "\"0\"", true, 0},
+		{"protective_stop_status", "protective_stop", "\"1\"", true, 1},
+		{"get_robot_state", "power", "null", false, 0},
+	};
+	size_t i;
+	double d;
+
+	(void)state;
+	for (i = 0; i < sizeof(cases) / sizeof(cases[0]); i++) {
+		cJSON *v = cJSON_Parse(cases[i].json);
+		bool ok;
+
+		assert_non_null(v);
+		d = -7.0;
+		ok = reply_number(cases[i].cmd, cases[i].key, v, &d);
+		if (ok != cases[i].ok || (ok && d != cases[i].want) ||
+		    (!ok && d != -7.0))
+			fail_msg("%s %s %s: %d %g", cases[i].cmd, cases[i].key,
+			    cases[i].json, ok, d);
+		cJSON_Delete(v);
+	}
+}
+
+struct render_q {
+	enum mock_firmware fw;
+	char *feed, *get_data;
+	size_t feed_len, get_data_len;
+};
+
+static void
+render_cb(struct mock *m, void *arg)
+{
+	struct render_q *q = arg;
+
+	mock_set_firmware(m, q->fw);
+	q->feed = mock_feed_render(m, &q->feed_len);
+	q->get_data = mock_get_data_render(m, &q->get_data_len);
+}
+
+/* a and b carry the same fields, with arrays of the same lengths. */
+static void
+assert_same_fields(const char *what, const struct feed_snapshot *a,
+    const struct feed_snapshot *b)
+{
+	int f;
+
+	for (f = 0; f < FF_COUNT; f++) {
+		if (feed_has(a, (enum feed_field)f) !=
+		    feed_has(b, (enum feed_field)f))
+			fail_msg("%s: %s %s in the mock's, %s in the capture",
+			    what, feed_fields[f].name,
+			    feed_has(a, (enum feed_field)f) ? "present" :
+			    "absent", feed_has(b, (enum feed_field)f) ?
+			    "present" : "absent");
+		if (a->n[f] != b->n[f])
+			fail_msg("%s: %s has %u entries, the capture %u", what,
+			    feed_fields[f].name, a->n[f], b->n[f]);
+	}
+}
+
+/* The register map lights the same validity bits for both. */
+static void
+assert_same_validity(const char *what, const struct feed_snapshot *a,
+    const struct feed_snapshot *b)
+{
+	struct regmap *ra = regmap_new(WO_ABCD), *rb = regmap_new(WO_ABCD);
+	int f;
+
+	assert_non_null(ra);
+	assert_non_null(rb);
+	regmap_apply_feed(ra, a);
+	regmap_set_fresh(ra, true);
+	regmap_apply_feed(rb, b);
+	regmap_set_fresh(rb, true);
+	for (f = 0; f < FF_COUNT; f++)
+		if (regmap_field_valid(ra, f) != regmap_field_valid(rb, f) ||
+		    regmap_get_u16(ra, MT_DISCRETE, (uint16_t)(DI_VALID + f)) !=
+		    regmap_get_u16(rb, MT_DISCRETE, (uint16_t)(DI_VALID + f)))
+			fail_msg("%s: validity of %s differs", what,
+			    feed_fields[f].name);
+	regmap_free(ra);
+	regmap_free(rb);
+}
+
+static void
+decode_text(struct feed_snapshot *s, const char *text, size_t len)
+{
+	struct feed_decode_stats st;
+
+	memset(&st, 0, sizeof(st));
+	assert_int_equal(feed_decode(s, text, len, &st), 0);
+	assert_int_equal(s->claimed_len, len);
+	assert_int_equal(st.type_errors, 0);
+	assert_int_equal(st.truncated, 0);
+}
+
+/* The mock's output in one profile against the captures it follows. */
+static void
+mock_profile(enum mock_firmware fw, const char *feed_fixture)
+{
+	static struct feed_snapshot mine, theirs;
+	struct render_q q = {fw, NULL, NULL, 0, 0};
+	struct tmock *tm = tm_start(NULL);
+	size_t len;
+	char *text;
+
+	tm_call(tm, render_cb, &q);
+	assert_non_null(q.feed);
+	assert_non_null(q.get_data);
+	decode_text(&mine, q.feed, q.feed_len);
+	text = tu_fixture(feed_fixture, &len);
+	decode_text(&theirs, text, len);
+	free(text);
+	assert_same_fields(feed_fixture, &mine, &theirs);
+	assert_same_validity(feed_fixture, &mine, &theirs);
+
+	decode_text(&mine, q.get_data, q.get_data_len);
+	text = tu_fixture("get_data-reply-len6838.json", &len);
+	decode_text(&theirs, text, len);
+	free(text);
+	if (fw == MOCK_FW_DOC)
+		assert_same_fields("get_data", &mine, &theirs);
+	else	/* the same fields; din and ain as the 1.5 feed has them */
+		assert_int_equal(mine.present, theirs.present);
+	assert_same_validity("get_data", &mine, &theirs);
+	free(q.feed);
+	free(q.get_data);
+	tm_stop(tm);
+}
+
+static void
+test_mock_doc_profile(void **state)
+{
+	(void)state;
+	mock_profile(MOCK_FW_DOC, "feed-frame-full-len8979.json");
+}
+
+static void
+test_mock_v15_profile(void **state)
+{
+	(void)state;
+	mock_profile(MOCK_FW_1_5, "feed-frame-v1.5-len3208.json");
+}
+
 int
 main(void)
 {
@@ -246,6 +419,9 @@ main(void)
 		cmocka_unit_test(test_get_data_reply),
 		cmocka_unit_test(test_tolerance),
 		cmocka_unit_test(test_replies),
+		cmocka_unit_test(test_reply_number),
+		cmocka_unit_test(test_mock_doc_profile),
+		cmocka_unit_test(test_mock_v15_profile),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);

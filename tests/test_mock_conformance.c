@@ -955,6 +955,64 @@ capture_line(const char *needle)
 	return found;
 }
 
+/* Sends json; the reply must be the capture's line for cmdName, byte for
+   byte. */
+static void
+expect_capture_reply(int fd, const char *json, const char *needle)
+{
+	char *want = capture_line(needle), *text;
+
+	text = tu_request(fd, json, WAIT_MS);
+	assert_non_null(text);
+	if (strcmp(text, want) != 0)
+		fail_msg("%s: the mock answers\n  %s\nthe capture has\n  %s",
+		    json, text, want);
+	free(text);
+	free(want);
+}
+
+/* The replies of port10001-replies.txt that a request can provoke. */
+static void
+capture_replies(enum mock_firmware fw)
+{
+	struct tmock *tm;
+	int fd;
+
+	tm = start_fw(&fd, fw);
+	/* Motion refused while the robot is off. */
+	expect_capture_reply(fd, "{\"cmdName\": \"joint_move\", \"relFlag\": "
+	    "0, \"jointPosition\": [0, 90, 90, 0, 90, 0], \"speed\": 10, "
+	    "\"accel\": 10}", "\"joint_move\"");
+	expect_capture_reply(fd, "{\"cmdName\": \"end_move\", "
+	    "\"endPosition\": [300, 180, 380, 0, 90, 0], \"speed\": 10, "
+	    "\"accel\": 10}", "\"end_move\"");
+	expect_capture_reply(fd, "{\"cmdName\": \"moveL\", \"relFlag\": 1, "
+	    "\"cartPosition\": [0, 0, 10, 0, 0, 0], \"speed\": 10, "
+	    "\"accel\": 10, \"tol\": 0.5}", "\"moveL\"");
+	expect_capture_reply(fd, "{\"cmdName\": \"power_on\"}",
+	    "\"power_on\"");
+	expect_capture_reply(fd, "{\"cmdName\": \"enable_robot\"}",
+	    "\"enable_robot\"");
+	expect_capture_reply(fd, "{\"cmdName\": \"servo_j\", \"relFlag\": 1, "
+	    "\"jointPosition\": [0, 0, 0, 0, 0, 0], \"stepNum\": 1}",
+	    "\"servo_j\"");
+	expect_capture_reply(fd, "{\"cmdName\": \"servo_move\", "
+	    "\"relFlag\": 1}", "\"servo_move\"");
+	expect_capture_reply(fd, "{\"cmdName\": \"servo_p\", \"relFlag\": 1, "
+	    "\"catPosition\": [0, 0, 0, 0, 0, 0], \"stepNum\": 1}",
+	    "\"servo_p\"");
+	assert_int_equal(tolerated(tm), 0);
+	stop(tm, fd);
+}
+
+static void
+test_capture_replies(void **state)
+{
+	(void)state;
+	capture_replies(MOCK_FW_DOC);
+	capture_replies(MOCK_FW_1_5);
+}
+
 /* 1.5.14 answers an unknown command as the capture shows; the document
    profile keeps the document's envelope (with cmdName). */
 static void
@@ -1173,6 +1231,7 @@ main(void)
 		cmocka_unit_test(test_get_data_v15),
 		cmocka_unit_test(test_wire_floats),
 		cmocka_unit_test(test_unknown_command_v15),
+		cmocka_unit_test(test_capture_replies),
 		cmocka_unit_test(test_robot_state_v15),
 		cmocka_unit_test(test_firmware_control_port),
 		cmocka_unit_test(test_tolerated_spellings),

@@ -239,8 +239,11 @@ servo_gate(struct mock *m, cJSON *reply)
 	const char *why;
 
 	if (!m->st.servo_mode) {
-		mc_fail(reply, ERR_SERVO,
-		    "%s is only accepted in servo move mode", mc_rname(reply));
+		/* The controller's words (port10001-replies.txt, servo_j;
+		   servo_p's by analogy), its spelling included. */
+		mc_fail(reply, ERR_SERVO, "%s command can only be excuted in "
+		    "servo move mode", strcmp(mc_rname(reply), "servo_p") == 0 ?
+		    "servop" : "servoj");
 		return -1;
 	}
 	if ((why = mc_cannot_move(&m->st)) != NULL) {

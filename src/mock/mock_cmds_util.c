@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "json_wire.h"
+#include "log.h"
 #include "mock_cmds.h"
 
 /* --- replies ------------------------------------------------------------ */
@@ -83,11 +84,16 @@ mc_fail(cJSON *reply, int code, const char *fmt, ...)
 	mock_reply_error(reply, code, msg);
 }
 
-/* Refuses the command in the robot's current state. */
+/*
+ * Refuses the command in the robot's current state, in the controller's
+ * words ("call moveL failed", port10001-replies.txt): it gives no reason,
+ * the mock's log does.
+ */
 void
 mc_refuse(cJSON *reply, const char *why)
 {
-	mc_fail(reply, ERR_STATE, "call %s failed: %s", mc_rname(reply), why);
+	log_info("mock: %s refused: %s", mc_rname(reply), why);
+	mc_fail(reply, ERR_STATE, "call %s failed", mc_rname(reply));
 }
 
 /* Reports a model function's failure; its msg may be a whole message. */
