@@ -15,8 +15,8 @@
 #include <cjson/cJSON.h>
 
 #include "bridge.h"
-#include "status_poll.h"
 #include "log.h"
+#include "status_poll.h"
 
 struct action_ctx {
 	struct bridge *b;

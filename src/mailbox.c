@@ -14,9 +14,9 @@
 #include <cjson/cJSON.h>
 
 #include "bridge.h"
-#include "status_poll.h"
 #include "cmd_codec.h"
 #include "log.h"
+#include "status_poll.h"
 
 /* Without motion_line in the feed, an acknowledged motion that never
    showed as moving counts as finished after this long in position. */

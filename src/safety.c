@@ -11,8 +11,8 @@
 #include <string.h>
 
 #include "bridge.h"
-#include "status_poll.h"
 #include "log.h"
+#include "status_poll.h"
 
 static const char *
 safety_action_cmd(enum hb_action a)

@@ -39,15 +39,18 @@
 	    const cJSON *req __attribute__((unused)),			\
 	    cJSON *reply __attribute__((unused)))
 
-/* The kinds of request member a set_* command stores. */
-enum fkind { F_NUM, F_INT, F_STR, F_VEC, F_OBJ };
+/* The kinds of request member a set_* command stores. Numbers and
+   vectors are stored as floats (90.0 on the wire), F_INT and F_IVEC
+   (flags, levels) as integers. */
+enum fkind { F_NUM, F_INT, F_STR, F_VEC, F_IVEC, F_OBJ };
 
 /* One request member a set_* command stores, and what it may hold. */
 struct field {
 	const char *name;
 	enum fkind kind;
-	int len;		/* F_VEC: elements (<= 16); F_STR: longest */
-	double min, max;	/* F_NUM, F_INT, and F_VEC elements */
+	int len;		/* F_VEC, F_IVEC: elements (<= 16); F_STR:
+				   longest */
+	double min, max;	/* F_NUM, F_INT, and vector elements */
 	bool optional;		/* may be left out: the old value stays */
 };
 

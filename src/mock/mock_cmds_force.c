@@ -503,10 +503,10 @@ HANDLER(zero_end_sensor)
 HANDLER(set_force_stop_condition)
 {
 	static const struct field f[] = {
-		{"opt", F_VEC, 6, -BIG, BIG, true},
-		{"lowerlimiton", F_VEC, 6, -BIG, BIG, true},
+		{"opt", F_IVEC, 6, 0.0, 1.0, true},
+		{"lowerlimiton", F_IVEC, 6, 0.0, 1.0, true},
 		{"lowerlimit", F_VEC, 6, -BIG, BIG, true},
-		{"upperlimiton", F_VEC, 6, -BIG, BIG, true},
+		{"upperlimiton", F_IVEC, 6, 0.0, 1.0, true},
 		{"upperlimit", F_VEC, 6, -BIG, BIG, true},
 	};
 

@@ -379,6 +379,7 @@ mc_field_value(const cJSON *req, cJSON *reply, const struct field *f,
 		*out = cJSON_CreateString(s);
 		break;
 	case F_VEC:
+	case F_IVEC:
 		if (f->len > 16 || mc_req_vec(req, reply, f->name, f->len,
 		    vec) == -1)
 			return -1;
@@ -389,7 +390,12 @@ mc_field_value(const cJSON *req, cJSON *reply, const struct field *f,
 				    f->name, i);
 				return -1;
 			}
-		*out = json_wire_float_array(vec, f->len);
+		if (f->kind == F_IVEC) {
+			for (i = 0; i < f->len; i++)
+				vec[i] = floor(vec[i] + 0.5);
+			*out = cJSON_CreateDoubleArray(vec, f->len);
+		} else
+			*out = json_wire_float_array(vec, f->len);
 		break;
 	case F_OBJ:
 		if (!cJSON_IsObject(v)) {
