@@ -22,6 +22,7 @@
 #include <netinet/in.h>
 
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -565,6 +566,178 @@ test_robot_state_v15(void **state)
 	robot_state(MOCK_FW_1_5);
 }
 
+/* --- 6. the bridge on a 1.5 controller's feed and replies ---------------- */
+
+static uint16_t
+raw_submit(struct mbt_fx *f, const char *json)
+{
+	uint16_t r[64];
+	size_t len = strlen(json);
+	int n;
+
+	assert_true(len < 2 * sizeof(r) / sizeof(r[0]) - 2);
+	memset(r, 0, sizeof(r));
+	n = mbt_put_str(r, json, len) + 1;
+	assert_int_equal(modbus_write_registers(f->mb, HR_RAW_TEXT, n, r), n);
+	assert_int_equal(modbus_write_register(f->mb, HR_RAW_LEN,
+	    (uint16_t)len), 1);
+	f->raw_seq++;
+	assert_int_equal(modbus_write_register(f->mb, HR_RAW_SEQ, f->raw_seq),
+	    1);
+	return f->raw_seq;
+}
+
+static uint16_t
+wait_raw_end(struct mbt_fx *f, unsigned ms)
+{
+	uint64_t end = tu_now_ms() + ms;
+	uint16_t st;
+
+	for (;;) {
+		st = mbt_read_ir(f->mb, IR_RAW + MB_STATE);
+		if (st == MBX_DONE || st == MBX_ERROR || st == MBX_REJECTED ||
+		    tu_now_ms() > end)
+			return st;
+		tu_sleep_ms(5);
+	}
+}
+
+/*
+ * A 1.5 controller: its smaller feed leaves the fields it lacks invalid
+ * and the others valid, a motion is followed without motion_line, and
+ * its nameless answer to an unknown command ends that command alone.
+ */
+static void
+test_v15_controller(void **state)
+{
+	struct mbt_fx *f = mbt_fx_new(NULL, NULL);
+	const struct cmd_def *c = mbt_cmd("joint_move");
+	double target[6] = {-10, 95, 85, -5, 95, -15};
+	uint16_t p[CMD_PARAM_REGS], r[6];
+	unsigned jp = mbt_param_off(c, "jointPosition"), i;
+	struct mock_view v;
+	char *t;
+
+	(void)state;
+	set_firmware(f, MOCK_FW_1_5);
+	assert_true(mbt_wait_di(f->mb, DI_VALID + FF_JOINT_POSITION, false,
+	    1000));
+	assert_false(mbt_read_di(f->mb, DI_VALID + FF_MOTION_LINE));
+	assert_false(mbt_read_di(f->mb, DI_VALID + FF_EXTIO));
+	assert_false(mbt_read_di(f->mb, DI_VALID + FF_MB_SLAVE_DIN));
+	assert_true(mbt_read_di(f->mb, DI_VALID + FF_JOINT_ACTUAL_POSITION));
+	assert_true(mbt_read_di(f->mb, DI_VALID + FF_DIN));
+	assert_true(mbt_read_di(f->mb, DI_VALID + FF_MONITOR_DATA));
+	assert_int_equal(mbt_read_ir(f->mb, IR_STATUS_SOURCE), STATUS_SRC_FEED);
+
+	mbt_power_on_enable(f->mb);
+	memset(p, 0, sizeof(p));
+	for (i = 0; i < 6; i++)
+		mbt_put_f32(&p[jp + 2 * i], target[i]);
+	mbt_put_f32(&p[mbt_param_off(c, "speed")], 60.0);
+	mbt_put_f32(&p[mbt_param_off(c, "accel")], 200.0);
+	mbt_submit(f->mb, &f->seq, "joint_move", p);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 5000), MBX_DONE);
+	mbt_view(f->tb, &v);
+	assert_false(v.moving);
+	for (i = 0; i < 6; i++)
+		assert_true(fabs(v.joint[i] - target[i]) < 1e-6);
+
+	raw_submit(f, "{\"cmdName\": \"no_such_command\"}");
+	assert_int_equal(wait_raw_end(f, 2000), MBX_ERROR);
+	mbt_read_irs(f->mb, IR_RAW, 6, r);
+	assert_int_equal(r[MB_ERROR_SOURCE], ES_ROBOT);
+	assert_int_equal(mbt_i32(&r[MB_ERROR]), 1);
+	t = mbt_reply_text(f->mb, IR_RAW_REPLY_LEN, IR_RAW_REPLY, NULL);
+	assert_string_equal(t, "{\"errorCode\": \"1\", \"errorMsg\": "
+	    "\"Exception:function call failed\"}");
+	free(t);
+	/* The link stays in step: the next command gets its own reply. */
+	raw_submit(f, "{\"cmdName\": \"get_robot_state\"}");
+	assert_int_equal(wait_raw_end(f, 2000), MBX_DONE);
+	t = mbt_reply_text(f->mb, IR_RAW_REPLY_LEN, IR_RAW_REPLY, NULL);
+	assert_non_null(strstr(t, "\"enable\": \"robot_enabled\""));
+	free(t);
+	mbt_fx_free(f);
+}
+
+/* --- 7. build/jaka-mock --firmware ------------------------------------- */
+
+/* The program takes --firmware 1.5 and speaks so; a bad value is a usage
+   error (64). */
+static void
+test_mock_program_firmware(void **state)
+{
+	char mock[512], ports[600], out[600], *text;
+	char *argv[12];
+	unsigned cmd = 0, feed = 0, ctl = 0;
+	uint64_t end = tu_now_ms() + WAIT_MS;
+	pid_t pid;
+	int fd;
+
+	(void)state;
+	snprintf(mock, sizeof(mock), "%s/jaka-mock", pt_build_dir());
+	snprintf(ports, sizeof(ports), "%s/ports", pt_tmpdir());
+	snprintf(out, sizeof(out), "%s/mock.log", pt_tmpdir());
+	argv[0] = mock;
+	argv[1] = (char *)(uintptr_t)"--firmware";
+	argv[2] = (char *)(uintptr_t)"2.0";
+	argv[3] = NULL;
+	assert_int_equal(pt_run(argv, out, NULL, NULL, WAIT_MS), 64);
+	text = pt_read_file(out);
+	assert_non_null(strstr(text, "--firmware"));
+	free(text);
+
+	argv[1] = (char *)(uintptr_t)"--command-port";
+	argv[2] = (char *)(uintptr_t)"0";
+	argv[3] = (char *)(uintptr_t)"--feed-port";
+	argv[4] = (char *)(uintptr_t)"0";
+	argv[5] = (char *)(uintptr_t)"--ports-file";
+	argv[6] = ports;
+	argv[7] = (char *)(uintptr_t)"--firmware";
+	argv[8] = (char *)(uintptr_t)"1.5";
+	argv[9] = NULL;
+	pid = pt_spawn(argv, out, NULL, false, NULL);
+	for (;;) {
+		text = pt_read_file(ports);
+		/* Whole once it ends in a newline (one fprintf, then fclose). */
+		if (text != NULL && strchr(text, '\n') != NULL &&
+		    sscanf(text, "%u %u %u", &cmd, &feed, &ctl) >= 2)
+			break;
+		free(text);
+		text = NULL;
+		if (tu_now_ms() >= end)
+			fail_msg("jaka-mock did not listen within %d ms",
+			    WAIT_MS);
+		tu_sleep_ms(10);
+	}
+	free(text);
+	fd = tu_connect((uint16_t)cmd, WAIT_MS);
+	assert_true(fd >= 0);
+	text = tu_request(fd, "{\"cmdName\": \"get_robot_state\"}", WAIT_MS);
+	assert_non_null(text);
+	assert_non_null(strstr(text, "\"power\": \"powered_off\""));
+	free(text);
+	tu_close(fd);
+	fd = tu_connect((uint16_t)feed, WAIT_MS);
+	assert_true(fd >= 0);
+	text = tu_read_frame(fd, WAIT_MS);
+	assert_non_null(text);
+	assert_null(strstr(text, "\"extio\""));
+	assert_non_null(strstr(text, "\"netState\": 1}"));
+	free(text);
+	tu_close(fd);
+	assert_int_equal(kill(pid, SIGTERM), 0);
+	assert_int_equal(pt_wait(pid, "jaka-mock", WAIT_MS), 0);
+}
+
+static int
+group_setup(void **state)
+{
+	(void)state;
+	return pt_tmpdir_make("status-source");
+}
+
 int
 main(void)
 {
@@ -579,7 +752,9 @@ main(void)
 		cmocka_unit_test(test_polls_do_not_delay_commands),
 		cmocka_unit_test(test_robot_state_doc),
 		cmocka_unit_test(test_robot_state_v15),
+		cmocka_unit_test(test_v15_controller),
+		cmocka_unit_test(test_mock_program_firmware),
 	};
 
-	return cmocka_run_group_tests(tests, NULL, NULL);
+	return cmocka_run_group_tests(tests, group_setup, pt_tmpdir_teardown);
 }
