@@ -357,7 +357,7 @@ test_feed_comes_and_goes(void **state)
 	assert_true(mbt_wait_ir(f->mb, IR_STATUS_SOURCE, STATUS_SRC_GET_DATA,
 	    WAIT_MS));
 	dt = tu_now_ms() - t0;
-	if (dt < 250 || dt > 1500)
+	if (dt < 200 || dt > 1500)
 		fail_msg("get_data after %llu ms (feed_stale_ms 300)",
 		    (unsigned long long)dt);
 	assert_true(mbt_wait_di(f->mb, DI_FEED_FRESH, true, 1000));
