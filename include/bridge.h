@@ -22,6 +22,7 @@
 
 struct event;
 struct event_base;
+struct status_poll;
 struct evdns_base;
 struct mb_engine;
 struct mb_server;
@@ -176,6 +177,7 @@ struct bridge {
 	struct config cfg;
 	struct robot_cmd *rc;
 	struct robot_feed *rf;
+	struct status_poll *sp;		/* status from get_data (status_poll.c) */
 	struct regmap *rm;
 	struct mb_engine *eng;
 	struct mb_server *srv;
@@ -230,10 +232,14 @@ uint64_t bridge_submit(struct bridge *b, struct cJSON *req, unsigned flags,
    queued; done (may be NULL) gets its result. */
 void bridge_send_stop(struct bridge *b, const char *cmdname, const char *why,
     robot_cmd_done_fn *done, void *arg);
+/* The status source changed state or freshness (bridge.c, status_poll.c). */
+void bridge_status_changed(struct bridge *b);
 /* The Modbus connection whose request is being handled (0: none). */
 uint64_t bridge_current_client(const struct bridge *b);
 int32_t bridge_next_line_id(struct bridge *b);
 void bridge_notify(struct bridge *b);
+/* A status snapshot (feed frame or get_data reply) into the registers. */
+void bridge_apply_status(struct bridge *b, const struct feed_snapshot *s);
 
 /* mailbox.c */
 void mailbox_init(struct bridge *b, struct mailbox *m, bool raw);

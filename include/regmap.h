@@ -126,6 +126,7 @@ struct bridge_status {
 	uint16_t ready;			/* links up, feed fresh */
 	uint16_t motion_ready;		/* ready and the robot may move */
 	uint16_t ready_word;		/* bit 0 ready, bit 1 motion_ready */
+	uint16_t status_source;		/* enum status_src (status_poll.h) */
 };
 
 /* Table sizes: addresses 0..size-1 answer. Room is left to grow. */

@@ -17,6 +17,7 @@
 
 #include "bridge.h"
 #include "log.h"
+#include "status_poll.h"
 
 struct action_ctx {
 	struct bridge *b;

@@ -16,6 +16,7 @@
 #include "log.h"
 #include "mb_engine.h"
 #include "mb_server.h"
+#include "status_poll.h"
 
 #define BRIDGE_TICK_MS 50
 
@@ -158,7 +159,7 @@ bridge_next_line_id(struct bridge *b)
 static bool
 bridge_feed_is(const struct bridge *b, enum feed_field f, bool v)
 {
-	const struct feed_snapshot *s = robot_feed_snapshot(b->rf);
+	const struct feed_snapshot *s = status_poll_snapshot(b->sp);
 	const struct feed_field_def *d = &feed_fields[f];
 	const char *p;
 	bool on;
@@ -176,7 +177,7 @@ static void
 bridge_refresh_ready(struct bridge *b)
 {
 	struct bridge_status *st = &b->st;
-	const struct feed_snapshot *s = robot_feed_snapshot(b->rf);
+	const struct feed_snapshot *s = status_poll_snapshot(b->sp);
 
 	st->ready = st->cmd_link_up && st->feed_link_up && st->feed_fresh;
 	/* armed and the motion gate (tracking not lost, no stop shown). */
@@ -235,6 +236,7 @@ bridge_refresh_status(struct bridge *b)
 	st->modbus_exceptions = 0;
 	for (i = 0; i < 16; i++)
 		st->modbus_exceptions += (uint32_t)es->exceptions[i];
+	status_poll_refresh(b->sp, st);
 	bridge_refresh_ready(b);
 	regmap_apply_status(b->rm, st);
 }
@@ -358,12 +360,20 @@ bridge_unit_allowed(void *arg, uint8_t unit)
 	return config_unit_allowed(&b->cfg, unit);
 }
 
-/* A feed frame: the registers, then the motion the mailbox waits for. */
+/* A feed frame, unless get_data is the status source. */
 static void
 bridge_feed_frame(const struct feed_snapshot *s, void *arg)
 {
 	struct bridge *b = arg;
 
+	if (status_poll_feed_frame(b->sp))
+		bridge_apply_status(b, s);
+}
+
+/* A snapshot: the registers, then the motion the mailbox waits for. */
+void
+bridge_apply_status(struct bridge *b, const struct feed_snapshot *s)
+{
 	regmap_apply_feed(b->rm, s);
 	regmap_set_fresh(b->rm, true);
 	if (feed_has(s, FF_ERRCODE)) {
@@ -382,18 +392,32 @@ bridge_feed_frame(const struct feed_snapshot *s, void *arg)
 	outputs_on_feed(b, s);
 }
 
-/* The feed link changed state or freshness: a motion that can no longer
-   be followed is stopped (motion.c). */
+/*
+ * The status source changed state or freshness: the validity rows follow,
+ * and a motion that can no longer be followed is stopped (motion.c).
+ */
+void
+bridge_status_changed(struct bridge *b)
+{
+	bool fresh = status_poll_fresh(b->sp);
+
+	regmap_set_fresh(b->rm, fresh);
+	if (!status_poll_live(b->sp))
+		motion_feed_lost(b, BE_LINK_DOWN, "no status source can follow "
+		    "the motion (the feed link is down)");
+	else if (!fresh)
+		motion_feed_lost(b, BE_TRACKING_LOST, "the robot's status went "
+		    "stale");
+}
+
+/* The feed link changed state or freshness. */
 static void
 bridge_feed_state(void *arg)
 {
 	struct bridge *b = arg;
 
-	regmap_set_fresh(b->rm, robot_feed_fresh(b->rf));
-	if (robot_feed_state(b->rf) != LINK_UP)
-		motion_feed_lost(b, BE_LINK_DOWN, "the feed link is down");
-	else if (!robot_feed_fresh(b->rf))
-		motion_feed_lost(b, BE_TRACKING_LOST, "the feed went stale");
+	status_poll_changed(b->sp);
+	bridge_status_changed(b);
 	bridge_notify(b);
 }
 
@@ -408,6 +432,7 @@ bridge_cmd_state(enum link_state s, void *arg)
 	}
 	if (s != LINK_UP)
 		programs_link_down(b);
+	status_poll_changed(b->sp);
 	bridge_notify(b);
 }
 
@@ -492,8 +517,9 @@ bridge_new(struct event_base *base, const struct config *cfg)
 	b->rf = robot_feed_new(base, b->dns, &fo, bridge_feed_frame,
 	    bridge_feed_state, b);
 	b->tick_ev = event_new(base, -1, EV_PERSIST, bridge_tick_cb, b);
+	b->sp = status_poll_new(b);
 	if (b->rm == NULL || b->rc == NULL || b->rf == NULL ||
-	    b->tick_ev == NULL)
+	    b->tick_ev == NULL || b->sp == NULL)
 		goto fail;
 	b->eng = mb_engine_new(b->rm, &hooks, b);
 	if (b->eng == NULL)
@@ -533,8 +559,9 @@ bridge_free(struct bridge *b)
 		return;
 	mb_server_free(b->srv);
 	mb_engine_free(b->eng);
-	robot_cmd_free(b->rc);
+	robot_cmd_free(b->rc);		/* cancels a poll in flight first */
 	robot_feed_free(b->rf);
+	status_poll_free(b->sp);
 	if (b->tick_ev != NULL)
 		event_free(b->tick_ev);
 	regmap_free(b->rm);
@@ -550,7 +577,9 @@ bridge_start(struct bridge *b)
 	    b->cfg.robot.host, b->cfg.robot.command_port,
 	    b->cfg.robot.feed_port, mb_server_port(b->srv));
 	robot_cmd_start(b->rc);
-	robot_feed_start(b->rf);
+	if (status_poll_wants_feed(b->sp))
+		robot_feed_start(b->rf);
+	status_poll_start(b->sp);
 	return 0;
 }
 
@@ -578,12 +607,12 @@ bridge_reload(struct bridge *b, const struct config *cfg)
 	    b->cfg.robot.backoff_min_ms, b->cfg.robot.backoff_max_ms,
 	    b->cfg.robot.feed_stale_ms);
 	if (b->cfg.modbus.float_word_order != old.modbus.float_word_order) {
-		const struct feed_snapshot *s = robot_feed_snapshot(b->rf);
+		const struct feed_snapshot *s = status_poll_snapshot(b->sp);
 
 		regmap_set_word_order(b->rm, b->cfg.modbus.float_word_order);
 		if (s != NULL)
 			regmap_apply_feed(b->rm, s);
-		regmap_set_fresh(b->rm, robot_feed_fresh(b->rf));
+		regmap_set_fresh(b->rm, status_poll_fresh(b->sp));
 	}
 	bridge_server_opts(&b->cfg, &so);
 	so.closed_arg = b;

@@ -16,6 +16,7 @@
 #include "cmd_codec.h"
 #include "json_wire.h"
 #include "regmap.h"
+#include "reply.h"
 
 /* A float32 as the shortest decimal that reads back as it (0.1f -> 0.1). */
 static double
@@ -315,17 +316,18 @@ bad:
 
 /*
  * A reply value as a number that arg a's registers can hold: a JSON number
- * (or what json_number takes), finite and in range of the type (float32's
- * for F32, int32's for its milli-units). False for anything else: such a
- * reply never shows as a valid number.
+ * (or what json_number takes), or a word an older firmware writes instead
+ * (reply_number), finite and in range of the type (float32's for F32,
+ * int32's for its milli-units). False for anything else: such a reply
+ * never shows as a valid number.
  */
 static bool
-codec_reply_num(const struct cmd_arg *a, const cJSON *v,
-    const struct codec_opts *o, double *out)
+codec_reply_num(const struct cmd_def *c, const struct cmd_arg *a,
+    const cJSON *v, const struct codec_opts *o, double *out)
 {
 	double d;
 
-	if (!json_number(v, &d))
+	if (!reply_number(c->name, a->path, v, &d))
 		return false;
 	switch (a->type) {
 	case CV_I16:
@@ -442,7 +444,7 @@ cmd_codec_results(const struct cmd_def *c, const cJSON *reply, uint16_t *regs,
 			continue;
 		}
 		if (a->count == 0) {
-			if (!codec_reply_num(a, v, o, &d))
+			if (!codec_reply_num(c, a, v, o, &d))
 				goto bad;
 			codec_put(a, r, 0, d, o);
 			continue;
@@ -457,8 +459,8 @@ cmd_codec_results(const struct cmd_def *c, const cJSON *reply, uint16_t *regs,
 			r += cmd_arg_head(a);
 		}
 		for (k = 0; k < n; k++) {
-			if (!codec_reply_num(a, cJSON_GetArrayItem(v, (int)k), o,
-			    &d))
+			if (!codec_reply_num(c, a, cJSON_GetArrayItem(v, (int)k),
+			    o, &d))
 				goto bad;
 			codec_put(a, r, k, d, o);
 		}

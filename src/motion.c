@@ -17,6 +17,7 @@
 
 #include "bridge.h"
 #include "log.h"
+#include "status_poll.h"
 
 /* A continuous jog counts as over once the feed shows the arm at rest
    this long after the jog was acknowledged. */
@@ -57,7 +58,7 @@ motion_snapshot_at_rest(const struct feed_snapshot *s)
 int32_t
 motion_check(struct bridge *b, const char *cmdname)
 {
-	const struct feed_snapshot *s = robot_feed_snapshot(b->rf);
+	const struct feed_snapshot *s = status_poll_snapshot(b->sp);
 	int check;
 
 	if (b->stopping)
@@ -66,7 +67,7 @@ motion_check(struct bridge *b, const char *cmdname)
 		return BE_DENIED;
 	if ((check = safety_motion_check(b)) != 0)
 		return check;
-	if (!robot_feed_fresh(b->rf) || s == NULL)
+	if (!status_poll_fresh(b->sp) || s == NULL)
 		return BE_STATE_UNKNOWN;
 	if (b->mo.tracking_lost)
 		return BE_TRACKING_LOST;
@@ -81,7 +82,7 @@ motion_active(struct bridge *b)
 	if (mailbox_motion_running(b) || actions_motion_running(b) ||
 	    b->mo.jog_active)
 		return true;
-	if (!robot_feed_fresh(b->rf))
+	if (!status_poll_fresh(b->sp))
 		return true;	/* not known: in doubt, it moves */
 	return b->mo.moving;
 }
@@ -119,7 +120,7 @@ motion_on_feed(struct bridge *b, const struct feed_snapshot *s)
 	} else if (!stopped)
 		b->mo.robot_stopped = false;
 	if (b->mo.tracking_lost && at_rest && !b->mo.stop_in_flight &&
-	    robot_feed_fresh(b->rf)) {
+	    status_poll_fresh(b->sp)) {
 		b->mo.tracking_lost = false;
 		log_notice("motion: the feed is fresh and shows the arm at "
 		    "rest: motion may be commanded again");

@@ -18,6 +18,7 @@
 #include "feed.h"
 #include "log.h"
 #include "mbap.h"
+#include "status_poll.h"
 
 struct out_ctx {
 	struct bridge *b;
@@ -199,7 +200,7 @@ void
 outputs_dout_written(struct bridge *b, const struct reg_def *d, uint16_t addr,
     uint16_t n)
 {
-	const struct feed_snapshot *s = robot_feed_snapshot(b->rf);
+	const struct feed_snapshot *s = status_poll_snapshot(b->sp);
 	unsigned a;
 
 	for (a = addr; a < (unsigned)addr + n; a++) {
@@ -216,7 +217,7 @@ void
 outputs_aout_written(struct bridge *b, const struct reg_def *d, uint16_t addr,
     uint16_t n)
 {
-	const struct feed_snapshot *s = robot_feed_snapshot(b->rf);
+	const struct feed_snapshot *s = status_poll_snapshot(b->sp);
 	unsigned a, i;
 	double v;
 
@@ -241,7 +242,7 @@ unsigned
 outputs_write_check(struct bridge *b, const struct reg_def *d, uint16_t addr,
     uint16_t n)
 {
-	const struct feed_snapshot *s = robot_feed_snapshot(b->rf);
+	const struct feed_snapshot *s = status_poll_snapshot(b->sp);
 	unsigned per = d->wr == RW_AOUT ? 2 : 1, end, last;
 
 	if (d->wr != RW_DOUT && d->wr != RW_AOUT)

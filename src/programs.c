@@ -22,6 +22,7 @@
 #include <cjson/cJSON.h>
 
 #include "bridge.h"
+#include "status_poll.h"
 #include "feed.h"
 #include "log.h"
 
@@ -87,7 +88,7 @@ programs_send_override(struct bridge *b)
 static int
 programs_feed_percent(const struct bridge *b)
 {
-	const struct feed_snapshot *s = robot_feed_snapshot(b->rf);
+	const struct feed_snapshot *s = status_poll_snapshot(b->sp);
 
 	if (s == NULL || !regmap_field_valid(b->rm, FF_RAPIDRATE))
 		return -1;

@@ -279,6 +279,10 @@ const struct reg_def regmap_rows[] = {
 	STAT("bridge.boot_id", MT_INPUT, IR_BOOT_ID, RT_U32, 1, "", boot_id,
 	    VK_U32, "New at every start of the bridge (random, never 0): copy "
 	    "it into cmd.boot_id / raw.boot_id with each submission"),
+	STAT("bridge.status_source", MT_INPUT, 86, RT_U16, 1, "",
+	    status_source, VK_U16, "Source of the status registers now: 0 "
+	    "none fresh, 1 the port-10000 feed, 2 get_data polled on port "
+	    "10001 (robot.status_source)"),
 
 	/* Input registers: robot state scalars. */
 	FEED("robot.task_state", MT_INPUT, 100, RT_I16, 1, "", FS(TASK_STATE),

@@ -12,6 +12,7 @@
 
 #include "bridge.h"
 #include "log.h"
+#include "status_poll.h"
 
 static const char *
 safety_action_cmd(enum hb_action a)

@@ -11,6 +11,7 @@
 
 #include <math.h>
 
+#include "json_wire.h"
 #include "mock_int.h"
 
 #define nitems(a) (sizeof(a) / sizeof((a)[0]))
@@ -38,15 +39,18 @@
 	    const cJSON *req __attribute__((unused)),			\
 	    cJSON *reply __attribute__((unused)))
 
-/* The kinds of request member a set_* command stores. */
-enum fkind { F_NUM, F_INT, F_STR, F_VEC, F_OBJ };
+/* The kinds of request member a set_* command stores. Numbers and
+   vectors are stored as floats (90.0 on the wire), F_INT and F_IVEC
+   (flags, levels) as integers. */
+enum fkind { F_NUM, F_INT, F_STR, F_VEC, F_IVEC, F_OBJ };
 
 /* One request member a set_* command stores, and what it may hold. */
 struct field {
 	const char *name;
 	enum fkind kind;
-	int len;		/* F_VEC: elements (<= 16); F_STR: longest */
-	double min, max;	/* F_NUM, F_INT, and F_VEC elements */
+	int len;		/* F_VEC, F_IVEC: elements (<= 16); F_STR:
+				   longest */
+	double min, max;	/* F_NUM, F_INT, and vector elements */
 	bool optional;		/* may be left out: the old value stays */
 };
 
@@ -61,6 +65,7 @@ struct field {
 const char *mc_rname(const cJSON *reply);
 void mc_put(cJSON *o, const char *k, cJSON *v);
 void mc_put_num(cJSON *o, const char *k, double v);
+void mc_put_float(cJSON *o, const char *k, double v);
 void mc_put_vec(cJSON *o, const char *k, const double *v, int n);
 void mc_fail(cJSON *reply, int code, const char *fmt, ...)
     __attribute__((__format__(__printf__, 3, 4)));
@@ -70,6 +75,8 @@ void mc_oom(cJSON *reply);
 
 /* request members */
 const cJSON *mc_member(const cJSON *req, const char *k);
+const char *mc_alias(struct mock *m, const cJSON *req, const cJSON *reply,
+    const char *doc_key, const char *alt_key);
 int mc_json_num(const cJSON *v, double *out);
 int mc_req_num(const cJSON *req, cJSON *reply, const char *k, double def,
     double min, double max, double *out);

@@ -239,8 +239,11 @@ servo_gate(struct mock *m, cJSON *reply)
 	const char *why;
 
 	if (!m->st.servo_mode) {
-		mc_fail(reply, ERR_SERVO,
-		    "%s is only accepted in servo move mode", mc_rname(reply));
+		/* The controller's words (port10001-replies.txt, servo_j;
+		   servo_p's by analogy), its spelling included. */
+		mc_fail(reply, ERR_SERVO, "%s command can only be excuted in "
+		    "servo move mode", strcmp(mc_rname(reply), "servo_p") == 0 ?
+		    "servop" : "servoj");
 		return -1;
 	}
 	if ((why = mc_cannot_move(&m->st)) != NULL) {
@@ -265,16 +268,16 @@ HANDLER(servo_j)
 	servo_apply(m, reply, target, steps);
 }
 
-/* The pose comes as "catPosition" (sic); "cartPosition" is taken too. */
+/* The pose comes as "catPosition" (sic, the document's servo_p section);
+   "cartPosition" is taken too, and logged as tolerated. */
 HANDLER(servo_p)
 {
 	double cp[6], pose[6], target[6];
 	int rel, steps, i;
 
 	if (mc_req_int(req, reply, "relFlag", 0.0, 0, 1, &rel) == -1 ||
-	    mc_req_vec6(req, reply, mc_member(req, "catPosition") == NULL &&
-	    mc_member(req, "cartPosition") != NULL ? "cartPosition" :
-	    "catPosition", cp) == -1 ||
+	    mc_req_vec6(req, reply, mc_alias(m, req, reply, "catPosition",
+	    "cartPosition"), cp) == -1 ||
 	    mc_req_int(req, reply, "stepNum", 1.0, 1, 10000, &steps) == -1 ||
 	    servo_gate(m, reply) == -1)
 		return;
@@ -321,7 +324,7 @@ HANDLER(set_servo_move_filter)
 		cJSON_DeleteItemFromArray(g, 0);
 	mc_put_num(g, "filter_type", type);
 	for (i = 0; params[type][i] != NULL; i++)
-		mc_put_num(g, params[type][i], v[i]);
+		mc_put_float(g, params[type][i], v[i]);
 }
 
 /* --- drag mode ---------------------------------------------------------- */

@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "json_wire.h"
+#include "log.h"
 #include "mock_cmds.h"
 
 /* --- replies ------------------------------------------------------------ */
@@ -47,10 +48,18 @@ mc_put_num(cJSON *o, const char *k, double v)
 	mc_put(o, k, cJSON_CreateNumber(v));
 }
 
+/* A value the controller keeps as a float: 90.0 on the wire, never 90. */
+void
+mc_put_float(cJSON *o, const char *k, double v)
+{
+	mc_put(o, k, json_wire_float_item(v));
+}
+
+/* Vectors (poses, joints, offsets, centroids) are floats throughout. */
 void
 mc_put_vec(cJSON *o, const char *k, const double *v, int n)
 {
-	mc_put(o, k, cJSON_CreateDoubleArray(v, n));
+	mc_put(o, k, json_wire_float_array(v, n));
 }
 
 void
@@ -75,11 +84,16 @@ mc_fail(cJSON *reply, int code, const char *fmt, ...)
 	mock_reply_error(reply, code, msg);
 }
 
-/* Refuses the command in the robot's current state. */
+/*
+ * Refuses the command in the robot's current state, in the controller's
+ * words ("call moveL failed", port10001-replies.txt): it gives no reason,
+ * the mock's log does.
+ */
 void
 mc_refuse(cJSON *reply, const char *why)
 {
-	mc_fail(reply, ERR_STATE, "call %s failed: %s", mc_rname(reply), why);
+	log_info("mock: %s refused: %s", mc_rname(reply), why);
+	mc_fail(reply, ERR_STATE, "call %s failed", mc_rname(reply));
 }
 
 /* Reports a model function's failure; its msg may be a whole message. */
@@ -102,10 +116,59 @@ mc_oom(cJSON *reply)
 
 /* --- request members ---------------------------------------------------- */
 
+/*
+ * The members of the request being handled that a handler looked at, one
+ * bit per member in order, so that the core can name those it ignored.
+ * The mock handles one request at a time on one thread.
+ */
+static const cJSON *mc_track_req;
+static uint64_t mc_track_seen;
+
+void
+mc_track_begin(const cJSON *req)
+{
+	mc_track_req = req;
+	mc_track_seen = 0;
+}
+
+uint64_t
+mc_track_end(void)
+{
+	mc_track_req = NULL;
+	return mc_track_seen;
+}
+
 const cJSON *
 mc_member(const cJSON *req, const char *k)
 {
-	return cJSON_GetObjectItemCaseSensitive(req, k);
+	const cJSON *c;
+	unsigned i = 0;
+
+	if (req == NULL || req != mc_track_req)
+		return cJSON_GetObjectItemCaseSensitive(req, k);
+	for (c = req->child; c != NULL; c = c->next, i++)
+		if (c->string != NULL && strcmp(c->string, k) == 0) {
+			if (i < 64)
+				mc_track_seen |= 1ull << i;
+			return c;
+		}
+	return NULL;
+}
+
+/*
+ * The key to read a member under: doc_key, the spelling the document
+ * gives; alt_key when only that is there, which the controller is not
+ * known to take, so the mock says that it tolerated it.
+ */
+const char *
+mc_alias(struct mock *m, const cJSON *req, const cJSON *reply,
+    const char *doc_key, const char *alt_key)
+{
+	if (mc_member(req, doc_key) != NULL || mc_member(req, alt_key) == NULL)
+		return doc_key;
+	mock_tolerated(m, "%s: %s taken for %s (the document spells it %s)",
+	    mc_rname(reply), alt_key, doc_key, doc_key);
+	return alt_key;
 }
 
 /* A JSON value as a number: numbers, bools and numeric strings count. */
@@ -246,7 +309,7 @@ mc_group(struct mock *m, cJSON *reply, const char *name, const char *defs)
 	g = cJSON_GetObjectItemCaseSensitive(m->st.settings, name);
 	if (g != NULL)
 		return g;
-	if ((g = cJSON_Parse(defs)) == NULL)
+	if ((g = json_wire_parse(defs, strlen(defs))) == NULL)
 		goto bad;
 	if (!cJSON_AddItemToObject(m->st.settings, name, g)) {
 		cJSON_Delete(g);
@@ -301,7 +364,7 @@ mc_field_value(const cJSON *req, cJSON *reply, const struct field *f,
 		if (mc_req_num(req, reply, f->name, REQ, f->min, f->max,
 		    &d) == -1)
 			return -1;
-		*out = cJSON_CreateNumber(d);
+		*out = json_wire_float_item(d);
 		break;
 	case F_INT:
 		if (mc_req_int(req, reply, f->name, REQ, (int)f->min,
@@ -316,6 +379,7 @@ mc_field_value(const cJSON *req, cJSON *reply, const struct field *f,
 		*out = cJSON_CreateString(s);
 		break;
 	case F_VEC:
+	case F_IVEC:
 		if (f->len > 16 || mc_req_vec(req, reply, f->name, f->len,
 		    vec) == -1)
 			return -1;
@@ -326,7 +390,12 @@ mc_field_value(const cJSON *req, cJSON *reply, const struct field *f,
 				    f->name, i);
 				return -1;
 			}
-		*out = cJSON_CreateDoubleArray(vec, f->len);
+		if (f->kind == F_IVEC) {
+			for (i = 0; i < f->len; i++)
+				vec[i] = floor(vec[i] + 0.5);
+			*out = cJSON_CreateDoubleArray(vec, f->len);
+		} else
+			*out = json_wire_float_array(vec, f->len);
 		break;
 	case F_OBJ:
 		if (!cJSON_IsObject(v)) {
