@@ -16,6 +16,7 @@
 #define CONFIG_EX_CONFIG    78	/* sysexits.h EX_CONFIG */
 #define CONFIG_MAX_DENY	    32
 #define CONFIG_MAX_PROGRAMS 64	/* commands.programs entries */
+#define CONFIG_MAX_OUTPUTS 16	/* robot.outputs entries */
 
 /* How a 32-bit value is laid over two registers (A = most significant). */
 enum word_order {
@@ -60,6 +61,13 @@ struct config {
 		unsigned feed_period_ms;	/* 0: leave the controller's */
 		unsigned feed_stale_ms;
 		enum status_source_cfg status_source;
+		/* robot.outputs: outputs the robot has, per feed key ("dout",
+		   "aout" ...), for when the feed does not report them. */
+		struct config_outputs {
+			char key[24];
+			unsigned count;
+		} outputs[CONFIG_MAX_OUTPUTS];
+		size_t n_outputs;
 		unsigned max_frame_bytes;
 		unsigned queue_length;
 	} robot;
@@ -120,6 +128,8 @@ size_t config_restart_keys(const struct config *a, const struct config *b,
 void config_take_reloadable(struct config *run, const struct config *c);
 bool config_unit_allowed(const struct config *c, uint8_t unit);
 bool config_denied(const struct config *c, const char *cmdname);
+/* robot.outputs' count for a feed key, or -1 when it names none. */
+int config_output_count(const struct config *c, const char *key);
 /* The program name of number n in commands.programs, or NULL. */
 const char *config_program(const struct config *c, unsigned n);
 const char *config_word_order_name(enum word_order wo);

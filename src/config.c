@@ -24,6 +24,7 @@
 #include "config.h"
 #include "json_wire.h"
 #include "log.h"
+#include "regmap.h"
 
 enum ck_type {
 	CK_STR,		/* char[size] */
@@ -35,6 +36,7 @@ enum ck_type {
 	CK_CIDRS,	/* a list of networks, stored as struct acl */
 	CK_DENY,	/* a list of cmdNames */
 	CK_PROGRAMS,	/* an object: program number -> program name */
+	CK_OUTPUTS,	/* an object: output feed key -> count */
 };
 
 static const char *const wo_names[] = {"ABCD", "CDAB", "BADC", "DCBA", NULL};
@@ -94,6 +96,13 @@ static const struct ck config_keys[] = {
 	    "from: the port-10000 feed, get_data polled on port 10001 at "
 	    "robot.feed_period_ms, or auto (the feed, and get_data while the "
 	    "feed cannot connect or stays silent)."}},
+	{CK_OUTPUTS, 0, 0, 0, 256, NULL, {"robot.outputs", "object", "{}",
+	    "\"dout\", \"tio_dout\", \"mb_slave_dout\", \"pn_dev_dout\", "
+	    "\"eip_adpt_dout\", \"aout\", \"mb_slave_aout\", \"pn_dev_aout\", "
+	    "\"eip_adpt_aout\" -> 0..256", true,
+	    "How many outputs of each block the robot has, for writes while "
+	    "the feed does not report that block; where the feed reports it, "
+	    "the feed's count wins. Writes past the count get exception 02."}},
 	{CK_UINT, OFF(robot.max_frame_bytes), 0, 1024,
 	    1048576, NULL, {"robot.max_frame_bytes", "integer", "65536",
 	    "1024..1048576", false, "Largest JSON frame accepted from the "
@@ -502,6 +511,69 @@ config_set_programs(struct config_ctx *x, const struct ck *k, const cJSON *v,
 	return 0;
 }
 
+/* The output blocks a PLC can write: the feed keys of the output rows. */
+static bool
+config_output_key(const char *key)
+{
+	size_t i;
+
+	for (i = 0; i < regmap_rows_len; i++)
+		if ((regmap_rows[i].wr == RW_DOUT ||
+		    regmap_rows[i].wr == RW_AOUT) &&
+		    strcmp(regmap_rows[i].maps_to, key) == 0)
+			return true;
+	return false;
+}
+
+/* robot.outputs: {"dout": 16, "aout": 4, ...}. */
+static int
+config_set_outputs(struct config_ctx *x, const struct ck *k, const cJSON *v,
+    struct config *c)
+{
+	const cJSON *e;
+	double d;
+	size_t i;
+
+	if (!cJSON_IsObject(v))
+		return config_fail(x, k->doc.path, "expected an object of "
+		    "output block: count, got %s", config_type_of(v));
+	c->robot.n_outputs = 0;
+	cJSON_ArrayForEach(e, v) {
+		struct config_outputs *o;
+
+		if (!config_output_key(e->string))
+			return config_fail(x, k->doc.path, "\"%.40s\" is not an "
+			    "output block (%s)", e->string, k->doc.range);
+		if (!cJSON_IsNumber(e) || !json_number(e, &d) ||
+		    d != floor(d) || d < (double)k->min || d > (double)k->max)
+			return config_fail(x, k->doc.path, "%s: expected an "
+			    "integer 0..256, got %s", e->string,
+			    config_type_of(e));
+		for (i = 0; i < c->robot.n_outputs; i++)
+			if (strcmp(c->robot.outputs[i].key, e->string) == 0)
+				return config_fail(x, k->doc.path, "%s given "
+				    "twice", e->string);
+		if (c->robot.n_outputs >= CONFIG_MAX_OUTPUTS)
+			return config_fail(x, k->doc.path, "at most %d blocks",
+			    CONFIG_MAX_OUTPUTS);
+		o = &c->robot.outputs[c->robot.n_outputs++];
+		snprintf(o->key, sizeof(o->key), "%s", e->string);
+		o->count = (unsigned)d;
+	}
+	return 0;
+}
+
+int
+config_output_count(const struct config *c, const char *key)
+{
+	size_t i;
+
+	for (i = 0; i < c->robot.n_outputs; i++)
+		if (strcmp(c->robot.outputs[i].key, key) == 0)
+			return (int)c->robot.outputs[i].count;
+	return -1;
+}
+
 /* Applies one key's JSON value after checking its type and range. */
 static int
 config_set(struct config_ctx *x, const struct ck *k, const cJSON *v,
@@ -547,6 +619,8 @@ config_set(struct config_ctx *x, const struct ck *k, const cJSON *v,
 		return config_set_deny(x, k, v, c);
 	case CK_PROGRAMS:
 		return config_set_programs(x, k, v, c);
+	case CK_OUTPUTS:
+		return config_set_outputs(x, k, v, c);
 	}
 	return -1;
 }
@@ -803,6 +877,15 @@ config_value(const struct config *c, const struct ck *k, struct sbuf *b)
 		}
 		sbuf_adds(b, "]");
 		break;
+	case CK_OUTPUTS:
+		sbuf_adds(b, "{");
+		for (i = 0; i < c->robot.n_outputs; i++) {
+			sbuf_adds(b, i > 0 ? ", " : "");
+			json_wire_string(b, c->robot.outputs[i].key);
+			sbuf_printf(b, ": %u", c->robot.outputs[i].count);
+		}
+		sbuf_adds(b, "}");
+		break;
 	case CK_PROGRAMS:
 		sbuf_adds(b, "{");
 		for (i = 0; i < c->commands.n_programs; i++) {
@@ -909,6 +992,11 @@ config_take_reloadable(struct config *run, const struct config *c)
 			memcpy(run->commands.deny, c->commands.deny,
 			    sizeof(run->commands.deny));
 			run->commands.n_deny = c->commands.n_deny;
+			break;
+		case CK_OUTPUTS:
+			memcpy(run->robot.outputs, c->robot.outputs,
+			    sizeof(run->robot.outputs));
+			run->robot.n_outputs = c->robot.n_outputs;
 			break;
 		case CK_PROGRAMS:
 			memcpy(run->commands.programs, c->commands.programs,

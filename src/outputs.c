@@ -7,7 +7,8 @@
  * arrive while one is in flight are folded into the latest value. Reads
  * show what the feed reports; a pending bit per block says that the
  * robot does not show what the PLC wants yet. Writes to outputs the
- * robot does not have (beyond the feed's array) get exception 02.
+ * robot does not have (beyond the feed's array, or robot.outputs where
+ * the feed does not report the block) get exception 02.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -238,27 +239,44 @@ outputs_aout_written(struct bridge *b, const struct reg_def *d, uint16_t addr,
 	out_pending_row(b, d, s);
 }
 
+/*
+ * How many outputs of row d's block the robot has: the feed's array length
+ * where the feed reports the block, else robot.outputs; -1 when neither
+ * knows (no frame yet and nothing configured).
+ */
+static int
+out_count(struct bridge *b, const struct reg_def *d,
+    const struct feed_snapshot *s)
+{
+	int n;
+
+	if (s != NULL && feed_has(s, (enum feed_field)d->field))
+		return (int)s->n[d->field];
+	if ((n = config_output_count(&b->cfg, d->maps_to)) >= 0)
+		return n;
+	return s == NULL ? -1 : 0;	/* a frame without it: none */
+}
+
 unsigned
 outputs_write_check(struct bridge *b, const struct reg_def *d, uint16_t addr,
     uint16_t n)
 {
 	const struct feed_snapshot *s = status_poll_snapshot(b->sp);
 	unsigned per = d->wr == RW_AOUT ? 2 : 1, end, last;
+	int count;
 
 	if (d->wr != RW_DOUT && d->wr != RW_AOUT)
 		return 0;
-	if (s == NULL)
-		return 0;	/* no frame yet: cannot tell; the robot says */
 	end = (unsigned)addr + n;
 	if (end > (unsigned)d->addr + reg_def_regs(d))
 		end = (unsigned)d->addr + reg_def_regs(d);
 	if (end <= d->addr)
 		return 0;
 	last = (end - 1 - d->addr) / per;
-	if (!feed_has(s, (enum feed_field)d->field) ||
-	    last >= s->n[d->field])
+	count = out_count(b, d, s);
+	if (count >= 0 && last >= (unsigned)count)
 		return MBX_ILLEGAL_ADDRESS;
-	return 0;
+	return 0;	/* count < 0: cannot tell yet; the robot says */
 }
 
 void

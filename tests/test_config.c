@@ -108,7 +108,7 @@ static const struct bad_case bad_cases[] = {
 	    ":3: robot.ip: unknown key (known in robot: host, command_port, "
 	    "feed_port, connect_timeout_ms, command_timeout_ms, backoff_min_ms, "
 	    "backoff_max_ms, feed_period_ms, feed_stale_ms, status_source, "
-	    "max_frame_bytes, queue_length)", false},
+	    "outputs, max_frame_bytes, queue_length)", false},
 	{"duplicate_key",
 	    "{\n"
 	    "  \"robot\": {\n"
@@ -358,6 +358,20 @@ static const struct bad_case bad_cases[] = {
 	    "}\n",
 	    ":3: commands.programs: expected an object of number: program "
 	    "name, got a list", false},
+	{"outputs_unknown_block",
+	    "{\n"
+	    "  \"robot\": {\n"
+	    "    \"outputs\": {\"dout\": 16, \"din\": 8}\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: robot.outputs: \"din\" is not an output block", true},
+	{"outputs_bad_count",
+	    "{\n"
+	    "  \"robot\": {\n"
+	    "    \"outputs\": {\"aout\": 300}\n"
+	    "  }\n"
+	    "}\n",
+	    ":3: robot.outputs: aout: expected an integer 0..256", true},
 };
 #define N_BAD (sizeof(bad_cases) / sizeof(bad_cases[0]))
 
@@ -690,6 +704,7 @@ static const char *const full_config =
     "    \"feed_period_ms\": 0,\n"
     "    \"feed_stale_ms\": 700,\n"
     "    \"status_source\": \"get_data\",\n"
+    "    \"outputs\": {\"dout\": 16, \"aout\": 4},\n"
     "    \"max_frame_bytes\": 131072,\n"
     "    \"queue_length\": 8\n"
     "  },\n"
@@ -732,6 +747,9 @@ test_round_trip(void **state)
 	assert_string_equal(a.robot.host, "192.168.10.20");
 	assert_int_equal(a.robot.feed_period_ms, 0);
 	assert_int_equal(a.robot.status_source, SSRC_GET_DATA);
+	assert_int_equal(config_output_count(&a, "dout"), 16);
+	assert_int_equal(config_output_count(&a, "aout"), 4);
+	assert_int_equal(config_output_count(&a, "tio_dout"), -1);
 	assert_false(a.modbus.any_unit);
 	assert_true(config_unit_allowed(&a, 247));
 	assert_false(config_unit_allowed(&a, 3));

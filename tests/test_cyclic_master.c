@@ -27,6 +27,7 @@
 #include "bridge.h"
 #include "cmd_table.h"
 #include "config.h"
+#include "feed.h"
 #include "mock.h"
 #include "regmap.h"
 #include "util.h"
@@ -272,12 +273,56 @@ test_outputs_desired_state(void **state)
 	pthread_mutex_destroy(&c.lock);
 }
 
+static void
+edit_outputs(struct config *c, void *arg)
+{
+	(void)arg;
+	c->robot.status_source = SSRC_FEED;
+	snprintf(c->robot.outputs[0].key, sizeof(c->robot.outputs[0].key),
+	    "mb_slave_dout");
+	c->robot.outputs[0].count = 16;
+	c->robot.n_outputs = 1;
+}
+
+static void
+cb_firmware_15(struct tbridge *tb, void *arg)
+{
+	(void)arg;
+	mock_set_firmware(tb->m, MOCK_FW_1_5);
+}
+
+/* A block the feed does not report (a 1.5 controller has no Modbus slave
+   IO): robot.outputs says how many there are; none configured, none. */
+static void
+test_outputs_count_from_config(void **state)
+{
+	struct tbridge *tb;
+	modbus_t *mb;
+	uint8_t bits[20];
+
+	(void)state;
+	memset(bits, 0, sizeof(bits));
+	mb = mbt_start(&tb, edit_outputs, NULL);
+	tb_call(tb, cb_firmware_15, NULL);
+	assert_true(mbt_wait_di(mb, DI_VALID + FF_MB_SLAVE_DOUT, false, 2000));
+	assert_int_equal(modbus_write_bits(mb, 400, 16, bits), 16);
+	errno = 0;
+	assert_int_equal(modbus_write_bits(mb, 400, 17, bits), -1);
+	assert_int_equal(errno, EMBXILADD);
+	/* PROFINET outputs: not in this feed, not configured. */
+	errno = 0;
+	assert_int_equal(modbus_write_bit(mb, 600, 1), -1);
+	assert_int_equal(errno, EMBXILADD);
+	mbt_stop(tb, mb);
+}
+
 int
 main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_cyclic_master_with_restart),
 		cmocka_unit_test(test_outputs_desired_state),
+		cmocka_unit_test(test_outputs_count_from_config),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
