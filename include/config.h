@@ -55,7 +55,9 @@ struct config {
 		bool any_unit;			/* unit_ids "any" */
 		uint8_t unit_ids[32];		/* bitmap of 0..255 */
 		unsigned max_clients;
+		unsigned max_clients_per_host;
 		unsigned idle_timeout_s;
+		unsigned frame_timeout_ms;	/* first byte to whole request */
 		struct acl allow;		/* empty: every host */
 		struct acl read_only;
 		enum word_order float_word_order;

@@ -1,8 +1,22 @@
 /*
  * mb_server.h: the Modbus TCP server's sockets. Accepts clients with
- * libevent, applies the allow and read-only lists and the client limit,
+ * libevent, applies the allow and read-only lists and the client limits,
  * frames requests by their MBAP header, and hands each whole request to
  * the engine. Never blocks: a half-sent frame waits in its client's buffer.
+ *
+ * Slow and hostile clients (see docs/RELIABILITY.md):
+ * - a request must be whole within frame_timeout_ms of its first byte;
+ * - idle means no whole request for idle_timeout_s, not no byte;
+ * - one address holds at most max_clients_per_host connections; more are
+ *   refused;
+ * - when max_clients are connected, a new connection from an allowed host
+ *   evicts one instead of being refused: the one connected longest among
+ *   those that never completed a request, else the one whose last request
+ *   is oldest. A PLC that connects and asks at once therefore always gets
+ *   in, and keeps its place while it asks more often than the others.
+ * Both timeouts are checked by one sweep over the clients' time stamps
+ * (period a fifth of the shorter timeout, at most 1 s), so no timer is
+ * re-armed per read.
  */
 #ifndef JB_MB_SERVER_H
 #define JB_MB_SERVER_H
@@ -21,6 +35,8 @@ struct mb_server_opts {
 	uint16_t port;			/* 0 picks a free port (tests) */
 	unsigned max_clients;
 	unsigned idle_timeout_s;
+	unsigned frame_timeout_ms;	/* first byte to whole request */
+	unsigned max_clients_per_host;	/* connections from one address */
 	const struct acl *allow;	/* empty: every host */
 	const struct acl *read_only;
 };
@@ -28,8 +44,11 @@ struct mb_server_opts {
 struct mb_server_stats {
 	uint64_t accepted;
 	uint64_t refused_acl;		/* not on the allow list */
-	uint64_t refused_full;		/* max_clients reached */
-	uint64_t closed_idle;
+	uint64_t refused_full;		/* max_clients reached, no victim */
+	uint64_t refused_host;		/* max_clients_per_host reached */
+	uint64_t evicted;		/* closed to make room for a new one */
+	uint64_t closed_idle;		/* no whole request for idle_timeout_s */
+	uint64_t closed_frame_timeout;	/* a request not whole in time */
 	uint64_t closed_slow;		/* did not read its responses */
 	uint64_t closed_bad_frame;	/* broken MBAP header */
 	uint64_t accept_paused;		/* out of file descriptors */

@@ -43,6 +43,12 @@ struct mock_faults {
 	bool feed_stopped;	/* send no feed frames */
 	bool bad_len;		/* feed: "len" that does not match */
 	bool refuse_commands;	/* close command clients on accept */
+	int dup_reply;		/* replies sent twice: -1 all, N the next N */
+	int unsolicited;	/* replies preceded by one not asked for
+				   (get_version): -1 all, N the next N */
+	int misname;		/* reply cmdName: 1 leading blank, 2 a sibling
+				   command's (same section), 3 another
+				   section's command */
 };
 
 const struct mock_faults *mock_get_faults(const struct mock *m);

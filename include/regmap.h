@@ -119,6 +119,7 @@ struct bridge_status {
 	uint16_t hb_fault, armed;
 	uint16_t word_order;		/* enum word_order */
 	uint32_t modbus_requests, modbus_exceptions;
+	uint32_t mb_evictions, mb_frame_timeouts, mb_host_refusals;
 };
 
 /* Table sizes: addresses 0..size-1 answer. Room is left to grow. */

@@ -2,6 +2,34 @@
  * robot_cmd.h: the command link (port 10001). A bounded queue of JSON
  * commands sent one at a time; replies are matched in the order commands
  * were sent. Every submitted command ends exactly once with a result.
+ *
+ * Reply matching rule. Replies carry no id, only (usually) the cmdName,
+ * and the controller answers in order. Real firmware names replies
+ * loosely: some have no cmdName (an error reply in the captures), some a
+ * leading blank (" get_tcp_pos"), some another command of the same
+ * protocol section (set_end_sensor_sensitivity_threshold answered as
+ * "get_torque_ref_point", get_compliant_speed_limit as
+ * "get_approach_speed_limit"). A reply, with H the oldest command in
+ * flight and N its cmdName with blanks trimmed, is taken thus, first
+ * rule that applies:
+ *   0. nothing in flight: dropped (stats.unmatched);
+ *   1. no cmdName (or an empty one): completes H;
+ *   2. N is H's name: completes H;
+ *   3. N is a later command in flight: the commands before it lost their
+ *      replies and fail with timeout (stats.lost_replies); it completes
+ *      that command;
+ *   4. N was answered within the last command timeout (one of the last
+ *      8 answers): a second reply to it, dropped (stats.duplicates);
+ *   5. N is a command of H's protocol section (cmd_table group) and the
+ *      reply fits H (a success carries H's result members and not the
+ *      ones only N has): the firmware's sibling name, completes H
+ *      (stats.name_mismatch);
+ *   6. otherwise a reply to a command not sent: dropped (stats.unmatched).
+ * A reply that rules 0, 4 or 6 drop never completes a command: H keeps
+ * waiting for its own reply (and times out if none comes). Known limit:
+ * a duplicate that arrives while a command of the same name is in flight
+ * completes it (rule 2) with a reply of the same command; the second
+ * reply then falls to rule 4, so the link stays in step.
  */
 #ifndef JB_ROBOT_CMD_H
 #define JB_ROBOT_CMD_H
@@ -57,8 +85,10 @@ struct robot_cmd_opts {
 struct robot_cmd_stats {
 	uint64_t submitted;
 	uint64_t by_status[CMDS__COUNT];
-	uint64_t unmatched;	/* replies with nothing in flight */
-	uint64_t name_mismatch;	/* replies naming another command */
+	uint64_t unmatched;	/* dropped: nothing in flight, or naming a
+				   command not sent (rules 0 and 6) */
+	uint64_t duplicates;	/* dropped: second replies (rule 4) */
+	uint64_t name_mismatch;	/* taken under a sibling's name (rule 5) */
 	uint64_t lost_replies;	/* commands whose reply never came */
 	uint64_t bad_json;	/* frames that were not JSON */
 };

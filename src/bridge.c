@@ -145,6 +145,13 @@ bridge_refresh_status(struct bridge *b)
 	st->modbus_exceptions = 0;
 	for (i = 0; i < 16; i++)
 		st->modbus_exceptions += (uint32_t)es->exceptions[i];
+	if (b->srv != NULL) {
+		const struct mb_server_stats *ms = mb_server_stats(b->srv);
+
+		st->mb_evictions = (uint32_t)ms->evicted;
+		st->mb_frame_timeouts = (uint32_t)ms->closed_frame_timeout;
+		st->mb_host_refusals = (uint32_t)ms->refused_host;
+	}
 	regmap_apply_status(b->rm, st);
 }
 
@@ -289,6 +296,8 @@ bridge_server_opts(const struct config *c, struct mb_server_opts *o)
 	o->port = (uint16_t)c->modbus.port;
 	o->max_clients = c->modbus.max_clients;
 	o->idle_timeout_s = c->modbus.idle_timeout_s;
+	o->frame_timeout_ms = c->modbus.frame_timeout_ms;
+	o->max_clients_per_host = c->modbus.max_clients_per_host;
 	o->allow = &c->modbus.allow;
 	o->read_only = &c->modbus.read_only;
 }

@@ -12,11 +12,13 @@
 #include <arpa/inet.h>
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <cjson/cJSON.h>
 
@@ -24,6 +26,8 @@
 #include "config.h"
 #include "json_wire.h"
 #include "log.h"
+
+#define CONFIG_MAX_BYTES (1024 * 1024)
 
 enum ck_type {
 	CK_STR,		/* char[size] */
@@ -101,10 +105,21 @@ static const struct ck config_keys[] = {
 	    "Unit ids answered; others get exception 0x0B."}},
 	{CK_UINT, OFF(modbus.max_clients), 0, 1, 1000,
 	    NULL, {"modbus.max_clients", "integer", "16", "1..1000", true,
-	    "Connections served at once; the next is refused."}},
+	    "Connections served at once; when full, a new one evicts the "
+	    "client that never completed a request, or else asked least "
+	    "recently."}},
+	{CK_UINT, OFF(modbus.max_clients_per_host), 0, 1, 1000,
+	    NULL, {"modbus.max_clients_per_host", "integer", "4", "1..1000",
+	    true, "Connections from one address; more are refused (one host "
+	    "cannot take the table)."}},
 	{CK_UINT, OFF(modbus.idle_timeout_s), 0, 1,
 	    86400, NULL, {"modbus.idle_timeout_s", "integer", "60",
-	    "1..86400", true, "Close a client silent for this long."}},
+	    "1..86400", true, "Close a client that completed no request for "
+	    "this long (bytes alone do not count)."}},
+	{CK_UINT, OFF(modbus.frame_timeout_ms), 0, 100, 60000,
+	    NULL, {"modbus.frame_timeout_ms", "integer", "3000", "100..60000",
+	    true, "A request must be whole this long after its first byte; "
+	    "else the client is closed (slowloris)."}},
 	{CK_CIDRS, OFF(modbus.allow), 0, 0, 0, NULL, {"modbus.allow", "list of CIDR", "[]", "up to 64 networks", true,
 	    "Hosts allowed to connect; empty allows every host."}},
 	{CK_CIDRS, OFF(modbus.read_only), 0, 0, 0, NULL, {"modbus.read_only", "list of CIDR", "[]", "up to 64 networks",
@@ -158,6 +173,8 @@ config_defaults(struct config *c)
 	c->modbus.any_unit = true;
 	c->modbus.max_clients = 16;
 	c->modbus.idle_timeout_s = 60;
+	c->modbus.max_clients_per_host = 4;
+	c->modbus.frame_timeout_ms = 3000;
 	c->modbus.float_word_order = WO_ABCD;
 	snprintf(c->commands.deny[0], sizeof(c->commands.deny[0]), "shutdown");
 	c->commands.n_deny = 1;
@@ -546,6 +563,9 @@ config_known_keys(const char *section, char *buf, size_t len)
 		}
 }
 
+static int config_check_nul(const char *name, const char *text, size_t len,
+    char *err, size_t errlen);
+
 int
 config_parse(const char *name, const char *text, struct config *c, char *err,
     size_t errlen)
@@ -561,6 +581,8 @@ config_parse(const char *name, const char *text, struct config *c, char *err,
 
 	config_defaults(c);
 	snprintf(c->path, sizeof(c->path), "%s", name);
+	if (config_check_nul(name, text, strlen(text), err, errlen) == -1)
+		return -1;
 	root = cJSON_ParseWithOpts(text, &end, true);
 	if (root == NULL) {
 		size_t off = end != NULL ? (size_t)(end - text) : 0;
@@ -629,48 +651,191 @@ out:
 	return rc;
 }
 
+/*
+ * The dotted key path at byte `at` of text (the key whose value, or list
+ * of values, holds it), for NUL messages; "" outside every key.
+ */
+static void
+config_path_at(const char *text, size_t at, char *out, size_t outlen)
+{
+	char keys[8][64];
+	bool is_obj[9] = {false}, expect_key[9] = {false};
+	int depth = 0, i;
+	size_t p = 0, n;
+
+	memset(keys, 0, sizeof(keys));
+	while (p < at) {
+		char ch = text[p];
+
+		if (ch == '{' || ch == '[') {
+			if (depth >= 8)
+				break;
+			depth++;
+			is_obj[depth] = ch == '{';
+			expect_key[depth] = ch == '{';
+			if (depth <= 8)
+				keys[depth - 1][0] = '\0';
+			p++;
+		} else if (ch == '}' || ch == ']') {
+			if (depth > 0)
+				depth--;
+			if (depth > 0)
+				keys[depth - 1][0] = '\0';	/* its value ended */
+			p++;
+		} else if (ch == ',') {
+			expect_key[depth] = is_obj[depth];
+			p++;
+		} else if (ch == '"') {
+			size_t q = p + 1;
+
+			while (q < at && text[q] != '"')
+				q += text[q] == '\\' ? 2 : 1;
+			if (depth > 0 && is_obj[depth] && expect_key[depth]) {
+				n = q - p - 1;
+				if (n >= sizeof(keys[0]))
+					n = sizeof(keys[0]) - 1;
+				memcpy(keys[depth - 1], text + p + 1, n);
+				keys[depth - 1][n] = '\0';
+				expect_key[depth] = false;
+			}
+			p = q + 1;
+		} else
+			p++;
+	}
+	out[0] = '\0';
+	for (i = 0; i < depth && i < 8; i++) {
+		if (!is_obj[i + 1] || keys[i][0] == '\0')
+			continue;
+		if (out[0] != '\0')
+			strncat(out, ".", outlen - strlen(out) - 1);
+		strncat(out, keys[i], outlen - strlen(out) - 1);
+	}
+}
+
+/*
+ * Refuses a NUL byte anywhere in the file and a \u0000 escape in any
+ * string: C strings end there, so the text after it would be dropped
+ * without a word ("a\u0000b" read as "a"). Returns -1 with the line and
+ * key in err.
+ */
+static int
+config_check_nul(const char *name, const char *text, size_t len, char *err,
+    size_t errlen)
+{
+	size_t i, at = len;
+	bool in_str = false, escape = false;
+	unsigned line, col;
+	char key[160];
+
+	for (i = 0; i < len && at == len; i++) {
+		if (text[i] == '\0')
+			at = i;
+		else if (escape) {
+			escape = false;
+			if (text[i] == 'u' && i + 4 < len &&
+			    strncmp(text + i + 1, "0000", 4) == 0)
+				at = i - 1;
+		} else if (in_str && text[i] == '\\')
+			escape = true;
+		else if (text[i] == '"')
+			in_str = !in_str;
+	}
+	if (at == len)
+		return 0;
+	config_linecol(text, at, &line, &col);
+	config_path_at(text, at, key, sizeof(key));
+	snprintf(err, errlen, "%s:%u:%u: %s%s%s", name, line, col, key,
+	    key[0] != '\0' ? ": " : "", text[at] == '\0' ?
+	    "a NUL byte in the file (is it a text file?)" :
+	    "a NUL character (\\u0000) in a string; text after it would "
+	    "be lost");
+	return -1;
+}
+
+/*
+ * Reads the file without ever blocking the event loop: opened with
+ * O_NONBLOCK (a FIFO with no writer would block in open), then refused
+ * unless it is a regular file (a FIFO, directory or device would block or
+ * never end in read), then read whole.
+ */
+static char *
+config_read_file(const char *path, size_t *lenp, char *err, size_t errlen)
+{
+	struct stat st;
+	char *text = NULL;
+	size_t got = 0;
+	ssize_t r;
+	int fd;
+
+	fd = open(path, O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+	if (fd == -1) {
+		snprintf(err, errlen, "%s: cannot open: %s", path,
+		    strerror(errno));
+		return NULL;
+	}
+	if (fstat(fd, &st) == -1) {
+		snprintf(err, errlen, "%s: cannot read: %s", path,
+		    strerror(errno));
+		goto fail;
+	}
+	if (!S_ISREG(st.st_mode)) {
+		snprintf(err, errlen, "%s: is %s, not a regular file", path,
+		    S_ISDIR(st.st_mode) ? "a directory" : S_ISFIFO(st.st_mode) ?
+		    "a FIFO" : S_ISCHR(st.st_mode) ? "a character device" :
+		    S_ISBLK(st.st_mode) ? "a block device" : S_ISSOCK(st.st_mode)
+		    ? "a socket" : "not a file");
+		goto fail;
+	}
+	if (st.st_size > CONFIG_MAX_BYTES) {
+		snprintf(err, errlen, "%s: larger than 1 MiB", path);
+		goto fail;
+	}
+	/* One byte more than the limit: a file that grew is still caught. */
+	text = malloc(CONFIG_MAX_BYTES + 2);
+	if (text == NULL) {
+		snprintf(err, errlen, "%s: out of memory", path);
+		goto fail;
+	}
+	while (got <= CONFIG_MAX_BYTES) {
+		r = read(fd, text + got, CONFIG_MAX_BYTES + 1 - got);
+		if (r == -1 && errno == EINTR)
+			continue;
+		if (r == -1) {
+			snprintf(err, errlen, "%s: cannot read: %s", path,
+			    strerror(errno));
+			goto fail;
+		}
+		if (r == 0)
+			break;
+		got += (size_t)r;
+	}
+	if (got > CONFIG_MAX_BYTES) {
+		snprintf(err, errlen, "%s: larger than 1 MiB", path);
+		goto fail;
+	}
+	close(fd);
+	text[got] = '\0';
+	*lenp = got;
+	return text;
+fail:
+	free(text);
+	close(fd);
+	return NULL;
+}
+
 int
 config_load(const char *path, struct config *c, char *err, size_t errlen)
 {
-	FILE *f = fopen(path, "rb");
-	struct stat st;
+	size_t len;
 	char *text;
-	long n;
 	int rc;
 
-	if (f == NULL) {
-		snprintf(err, errlen, "%s: cannot open: %s", path,
-		    strerror(errno));
+	text = config_read_file(path, &len, err, errlen);
+	if (text == NULL)
 		return -1;
-	}
-	if (fseek(f, 0, SEEK_END) == -1 || (n = ftell(f)) < 0 ||
-	    fseek(f, 0, SEEK_SET) == -1) {
-		snprintf(err, errlen, "%s: cannot read: %s", path,
-		    strerror(errno));
-		fclose(f);
-		return -1;
-	}
-	if (fstat(fileno(f), &st) == 0 && S_ISDIR(st.st_mode)) {
-		snprintf(err, errlen, "%s: is a directory, not a file", path);
-		fclose(f);
-		return -1;
-	}
-	if (n > 1024 * 1024) {
-		snprintf(err, errlen, "%s: larger than 1 MiB", path);
-		fclose(f);
-		return -1;
-	}
-	text = malloc((size_t)n + 1);
-	if (text == NULL || fread(text, 1, (size_t)n, f) != (size_t)n) {
-		snprintf(err, errlen, "%s: cannot read: %s", path,
-		    strerror(errno));
-		free(text);
-		fclose(f);
-		return -1;
-	}
-	fclose(f);
-	text[n] = '\0';
-	rc = config_parse(path, text, c, err, errlen);
+	rc = config_check_nul(path, text, len, err, errlen);
+	if (rc == 0)
+		rc = config_parse(path, text, c, err, errlen);
 	free(text);
 	return rc;
 }

@@ -5,6 +5,13 @@
  * length as bytes arrive; a client that stalls mid-frame only stalls
  * itself. Responses go into the client's output buffer, so a slow reader
  * costs memory (bounded: past MB_OUT_MAX it is dropped), never time.
+ *
+ * Slowloris defence: each client carries two time stamps, when its
+ * current partial request began and when it last completed one; a sweep
+ * closes those past frame_timeout_ms or idle_timeout_s. Any byte used to
+ * restart the idle timer, so a byte every few seconds held a connection
+ * for ever. The table is never locked by such clients: a full table
+ * evicts the least useful connection (see mb_server.h) for a new one.
  */
 #include <sys/ioctl.h>
 #include <sys/queue.h>
@@ -37,6 +44,8 @@
 #define MB_OUT_MAX	  (64u * 1024u)	/* unread responses before a drop */
 #define MB_WRITE_TMO_S	  10		/* responses pending this long: drop */
 #define MB_ACCEPT_PAUSE_MS 1000		/* after EMFILE */
+#define MB_SWEEP_MAX_MS	  1000		/* longest sweep period */
+#define MB_SWEEP_MIN_MS	  10
 
 struct mb_client {
 	TAILQ_ENTRY(mb_client) entry;
@@ -47,6 +56,10 @@ struct mb_client {
 	bool read_only;
 	bool paused;		/* output full: requests wait in the input */
 	uint64_t requests;
+	uint64_t connected_ms;
+	uint64_t last_request_ms; /* last whole request, or connected_ms */
+	uint64_t last_request_seq; /* orders clients by it: ms can tie */
+	uint64_t frame_start_ms; /* first byte of the partial request; 0: none */
 };
 TAILQ_HEAD(mb_clients, mb_client);
 
@@ -59,10 +72,14 @@ struct mb_server {
 	unsigned n_clients;
 	unsigned max_clients;
 	unsigned idle_timeout_s;
+	unsigned frame_timeout_ms;
+	unsigned max_clients_per_host;
+	struct event *sweep_ev;
 	struct acl allow, read_only;
 	uint16_t port;
+	uint64_t request_seq;
 	struct mb_server_stats st;
-	struct log_ratelimit rl_refuse, rl_emfile;
+	struct log_ratelimit rl_refuse, rl_emfile, rl_evict;
 };
 
 static void mb_client_close(struct mb_client *c, const char *why);
@@ -169,6 +186,8 @@ mb_client_read_cb(struct bufferevent *bev, void *arg)
 			return;
 		}
 		c->requests++;
+		c->last_request_ms = now_ms();
+		c->last_request_seq = ++s->request_seq;
 		if (evbuffer_get_length(bufferevent_get_output(bev)) == 0) {
 			/* Nothing queued: libmodbus answers on the socket. */
 			if (mb_engine_handle_to(s->engine, bufferevent_getfd(bev),
@@ -192,6 +211,16 @@ mb_client_read_cb(struct bufferevent *bev, void *arg)
 		if (!mb_client_backpressure(c))
 			return;
 	}
+	/*
+	 * The frame clock runs from the first byte of a partial request: a
+	 * new one when this read completed a request before it. Requests
+	 * that wait behind backpressure are the server's delay, not the
+	 * client's, so they are not timed.
+	 */
+	if (c->paused || evbuffer_get_length(in) == 0)
+		c->frame_start_ms = 0;
+	else if (c->frame_start_ms == 0 || answered > 0)
+		c->frame_start_ms = now_ms();
 	/*
 	 * A client that sends ahead without reading fills the kernel's send
 	 * queue first; look at it when one read brought several requests (a
@@ -228,12 +257,7 @@ mb_client_event_cb(struct bufferevent *bev, short what, void *arg)
 	(void)bev;
 	if (what & BEV_EVENT_EOF)
 		mb_client_close(c, "closed by the client");
-	else if ((what & BEV_EVENT_TIMEOUT) && (what & BEV_EVENT_READING)) {
-		s->st.closed_idle++;
-		snprintf(why, sizeof(why), "idle for %u s",
-		    s->idle_timeout_s);
-		mb_client_close(c, why);
-	} else if (what & BEV_EVENT_TIMEOUT) {
+	else if (what & BEV_EVENT_TIMEOUT) {
 		s->st.closed_slow++;
 		mb_client_close(c, "does not read its responses");
 	} else {
@@ -259,13 +283,92 @@ mb_client_close(struct mb_client *c, const char *why)
 		evconnlistener_enable(s->lst);
 }
 
+/* Closes the clients past the frame or idle timeout. */
 static void
-mb_client_timeouts(struct mb_server *s, struct mb_client *c)
+mb_sweep_cb(evutil_socket_t fd, short what, void *arg)
 {
-	struct timeval rd = {(time_t)s->idle_timeout_s, 0};
-	struct timeval wr = {MB_WRITE_TMO_S, 0};
+	struct mb_server *s = arg;
+	struct mb_client *c, *next;
+	uint64_t now = now_ms(), idle_ms = (uint64_t)s->idle_timeout_s * 1000;
+	char why[96];
 
-	bufferevent_set_timeouts(c->bev, &rd, &wr);
+	(void)fd;
+	(void)what;
+	for (c = TAILQ_FIRST(&s->clients); c != NULL; c = next) {
+		next = TAILQ_NEXT(c, entry);
+		if (c->frame_start_ms != 0 &&
+		    now - c->frame_start_ms >= s->frame_timeout_ms) {
+			s->st.closed_frame_timeout++;
+			snprintf(why, sizeof(why), "request not complete within "
+			    "%u ms of its first byte (modbus.frame_timeout_ms)",
+			    s->frame_timeout_ms);
+			mb_client_close(c, why);
+		} else if (!c->paused && now - c->last_request_ms >= idle_ms) {
+			s->st.closed_idle++;
+			snprintf(why, sizeof(why), "no request for %u s",
+			    s->idle_timeout_s);
+			mb_client_close(c, why);
+		}
+	}
+}
+
+/* (Re)starts the sweep at a fifth of the shorter timeout. */
+static void
+mb_sweep_arm(struct mb_server *s)
+{
+	uint64_t ms = (uint64_t)s->idle_timeout_s * 1000;
+	struct timeval tv;
+
+	if (s->frame_timeout_ms < ms)
+		ms = s->frame_timeout_ms;
+	ms /= 5;
+	if (ms > MB_SWEEP_MAX_MS)
+		ms = MB_SWEEP_MAX_MS;
+	if (ms < MB_SWEEP_MIN_MS)
+		ms = MB_SWEEP_MIN_MS;
+	tv.tv_sec = (time_t)(ms / 1000);
+	tv.tv_usec = (suseconds_t)((ms % 1000) * 1000);
+	evtimer_add(s->sweep_ev, &tv);
+}
+
+/* Whether two socket addresses are the same host (ports aside). */
+static bool
+mb_same_host(const struct sockaddr_storage *a, const struct sockaddr *b)
+{
+	if (a->ss_family != b->sa_family)
+		return false;
+	if (b->sa_family == AF_INET)
+		return ((const struct sockaddr_in *)(const void *)a)->sin_addr.
+		    s_addr == ((const struct sockaddr_in *)(const void *)b)->
+		    sin_addr.s_addr;
+	if (b->sa_family == AF_INET6)
+		return memcmp(&((const struct sockaddr_in6 *)(const void *)a)->
+		    sin6_addr, &((const struct sockaddr_in6 *)(const void *)b)->
+		    sin6_addr, sizeof(struct in6_addr)) == 0;
+	return false;
+}
+
+/*
+ * The connection a new one replaces when the table is full: of those that
+ * never completed a request, the one connected longest; else the one whose
+ * last request is oldest. A client that asks gets to keep its place.
+ */
+static struct mb_client *
+mb_evict_victim(struct mb_server *s)
+{
+	struct mb_client *c, *v = NULL;
+
+	TAILQ_FOREACH(c, &s->clients, entry) {
+		if (v == NULL)
+			v = c;
+		else if ((c->requests == 0) != (v->requests == 0)) {
+			if (c->requests == 0)
+				v = c;
+		} else if (c->requests > 0 &&
+		    c->last_request_seq < v->last_request_seq)
+			v = c;	/* never-completed ones: the first is the oldest */
+	}
+	return v;
 }
 
 static void
@@ -275,6 +378,7 @@ mb_accept_cb(struct evconnlistener *l, evutil_socket_t fd,
 	struct mb_server *s = arg;
 	struct mb_client *c;
 	char peer[INET6_ADDRSTRLEN + 8];
+	unsigned same_host = 0;
 	int one = 1;
 
 	(void)l;
@@ -286,13 +390,43 @@ mb_accept_cb(struct evconnlistener *l, evutil_socket_t fd,
 		evutil_closesocket(fd);
 		return;
 	}
-	if (s->n_clients >= s->max_clients) {
-		s->st.refused_full++;
+	TAILQ_FOREACH(c, &s->clients, entry)
+		if (mb_same_host(&c->addr, sa))
+			same_host++;
+	if (same_host >= s->max_clients_per_host) {
+		s->st.refused_host++;
 		log_limited(&s->rl_refuse, LOG_LVL_WARN, "modbus: refused %s: "
-		    "%u clients connected (modbus.max_clients)", peer,
-		    s->n_clients);
+		    "%u connections from this host "
+		    "(modbus.max_clients_per_host)", peer, same_host);
 		evutil_closesocket(fd);
 		return;
+	}
+	while (s->n_clients >= s->max_clients) {
+		char why[160];
+		uint64_t now = now_ms();
+
+		if ((c = mb_evict_victim(s)) == NULL) {
+			s->st.refused_full++;
+			log_limited(&s->rl_refuse, LOG_LVL_WARN, "modbus: refused "
+			    "%s: %u clients connected (modbus.max_clients)",
+			    peer, s->n_clients);
+			evutil_closesocket(fd);
+			return;
+		}
+		s->st.evicted++;
+		if (c->requests == 0)
+			snprintf(why, sizeof(why), "evicted for %s: %u clients "
+			    "connected (modbus.max_clients), this one none "
+			    "completed in %llu ms", peer, s->n_clients,
+			    (unsigned long long)(now - c->connected_ms));
+		else
+			snprintf(why, sizeof(why), "evicted for %s: %u clients "
+			    "connected (modbus.max_clients), this one idle "
+			    "longest (%llu ms)", peer, s->n_clients,
+			    (unsigned long long)(now - c->last_request_ms));
+		log_limited(&s->rl_evict, LOG_LVL_WARN, "modbus: client %s %s",
+		    c->peer, why);
+		mb_client_close(c, why);
 	}
 	c = calloc(1, sizeof(*c));
 	if (c == NULL) {
@@ -300,6 +434,7 @@ mb_accept_cb(struct evconnlistener *l, evutil_socket_t fd,
 		return;
 	}
 	c->srv = s;
+	c->connected_ms = c->last_request_ms = now_ms();
 	memcpy(&c->addr, sa, (size_t)salen < sizeof(c->addr) ? (size_t)salen :
 	    sizeof(c->addr));
 	snprintf(c->peer, sizeof(c->peer), "%s", peer);
@@ -314,7 +449,11 @@ mb_accept_cb(struct evconnlistener *l, evutil_socket_t fd,
 	}
 	bufferevent_setcb(c->bev, mb_client_read_cb, mb_client_write_cb,
 	    mb_client_event_cb, c);
-	mb_client_timeouts(s, c);
+	{
+		struct timeval wr = {MB_WRITE_TMO_S, 0};
+
+		bufferevent_set_timeouts(c->bev, NULL, &wr);
+	}
 	bufferevent_enable(c->bev, EV_READ | EV_WRITE);
 	TAILQ_INSERT_TAIL(&s->clients, c, entry);
 	s->n_clients++;
@@ -359,6 +498,10 @@ mb_server_set_opts(struct mb_server *s, const struct mb_server_opts *o)
 {
 	s->max_clients = o->max_clients > 0 ? o->max_clients : 16;
 	s->idle_timeout_s = o->idle_timeout_s > 0 ? o->idle_timeout_s : 60;
+	s->frame_timeout_ms = o->frame_timeout_ms > 0 ? o->frame_timeout_ms :
+	    3000;
+	s->max_clients_per_host = o->max_clients_per_host > 0 ?
+	    o->max_clients_per_host : s->max_clients;
 	s->allow = o->allow != NULL ? *o->allow : (struct acl){0};
 	s->read_only = o->read_only != NULL ? *o->read_only : (struct acl){0};
 }
@@ -382,6 +525,7 @@ mb_server_new(struct event_base *base, struct mb_engine *engine,
 	mb_server_set_opts(s, o);
 	s->rl_refuse.interval_ms = 10000;
 	s->rl_emfile.interval_ms = 10000;
+	s->rl_evict.interval_ms = 10000;
 	memset(&ss, 0, sizeof(ss));
 	if (inet_pton(AF_INET, o->listen, &sin->sin_addr) == 1) {
 		sin->sin_family = AF_INET;
@@ -397,16 +541,18 @@ mb_server_new(struct event_base *base, struct mb_engine *engine,
 		return NULL;
 	}
 	s->resume_ev = evtimer_new(base, mb_resume_cb, s);
+	s->sweep_ev = event_new(base, -1, EV_PERSIST, mb_sweep_cb, s);
 	s->lst = evconnlistener_new_bind(base, mb_accept_cb, s,
 	    LEV_OPT_CLOSE_ON_FREE | LEV_OPT_REUSEABLE | LEV_OPT_CLOSE_ON_EXEC,
 	    64, (struct sockaddr *)&ss, (int)slen);
-	if (s->lst == NULL || s->resume_ev == NULL) {
+	if (s->lst == NULL || s->resume_ev == NULL || s->sweep_ev == NULL) {
 		log_warn("modbus: cannot listen on %s port %u", o->listen,
 		    o->port);
 		mb_server_free(s);
 		return NULL;
 	}
 	evconnlistener_set_error_cb(s->lst, mb_accept_error_cb);
+	mb_sweep_arm(s);
 	slen = sizeof(ss);
 	getsockname(evconnlistener_get_fd(s->lst), (struct sockaddr *)&ss,
 	    &slen);
@@ -429,6 +575,8 @@ mb_server_free(struct mb_server *s)
 		evconnlistener_free(s->lst);
 	if (s->resume_ev != NULL)
 		event_free(s->resume_ev);
+	if (s->sweep_ev != NULL)
+		event_free(s->sweep_ev);
 	free(s);
 }
 
@@ -445,9 +593,9 @@ void
 mb_server_reconfigure(struct mb_server *s, const struct mb_server_opts *o)
 {
 	struct mb_client *c, *next;
-	unsigned old_idle = s->idle_timeout_s;
 
 	mb_server_set_opts(s, o);
+	mb_sweep_arm(s);
 	for (c = TAILQ_FIRST(&s->clients); c != NULL; c = next) {
 		next = TAILQ_NEXT(c, entry);
 		if (s->allow.n > 0 &&
@@ -457,9 +605,6 @@ mb_server_reconfigure(struct mb_server *s, const struct mb_server_opts *o)
 		}
 		c->read_only = s->read_only.n > 0 &&
 		    acl_match(&s->read_only, (struct sockaddr *)&c->addr);
-		/* Re-arming restarts the idle timer: only when it changed. */
-		if (s->idle_timeout_s != old_idle)
-			mb_client_timeouts(s, c);
 	}
 }
 

@@ -219,6 +219,15 @@ const struct reg_def regmap_rows[] = {
 	    modbus_requests, VK_U32, "Modbus requests answered"),
 	STAT("bridge.modbus_exceptions", MT_INPUT, 67, RT_U32, 1, "",
 	    modbus_exceptions, VK_U32, "Modbus exception responses sent"),
+	STAT("bridge.evictions", MT_INPUT, 80, RT_U32, 1, "", mb_evictions,
+	    VK_U32, "Modbus clients closed to make room for a new one "
+	    "(modbus.max_clients reached)"),
+	STAT("bridge.frame_timeouts", MT_INPUT, 82, RT_U32, 1, "",
+	    mb_frame_timeouts, VK_U32, "Modbus clients closed because a "
+	    "request was not whole within modbus.frame_timeout_ms"),
+	STAT("bridge.host_cap_refusals", MT_INPUT, 84, RT_U32, 1, "",
+	    mb_host_refusals, VK_U32, "Modbus connections refused by "
+	    "modbus.max_clients_per_host"),
 	{"valid.words", MT_INPUT, IR_VALID, RT_U16, 4, "", RA_R, "bridge",
 	    "Feed field validity as 4 words: bit (n % 16) of word n / 16",
 	    RS_VALID, -1, 0, 0, 1, RW_NONE, 0, NULL, 0, 0},

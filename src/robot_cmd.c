@@ -7,6 +7,8 @@
  * sent at once, even behind one in flight; the controller answers in
  * order, so matching stays right. A command that times out resets the
  * link: a late reply would otherwise be taken for the next command's.
+ * Which reply completes which command is the rule in robot_cmd.h
+ * (rc_match); a reply it gives to no command is dropped and counted.
  */
 #include <sys/queue.h>
 
@@ -17,9 +19,12 @@
 #include <cjson/cJSON.h>
 #include <event2/event.h>
 
+#include "cmd_table.h"
 #include "log.h"
 #include "reply.h"
 #include "robot_cmd.h"
+
+#define RC_RECENT 8	/* answered names remembered for rule 4 */
 
 struct rc_entry {
 	TAILQ_ENTRY(rc_entry) q;
@@ -52,7 +57,14 @@ struct robot_cmd {
 	robot_cmd_state_fn *state_fn;
 	void *state_arg;
 	struct robot_cmd_stats st;
-	struct log_ratelimit rl_mismatch, rl_unmatched, rl_bad, rl_closed;
+	/* Names recently answered, to know a duplicate reply (rule 4). */
+	struct {
+		char name[REPLY_NAME_MAX];
+		uint64_t at_ms;
+	} recent[RC_RECENT];
+	unsigned recent_next;
+	struct log_ratelimit rl_mismatch, rl_unmatched, rl_bad, rl_closed,
+	    rl_dup;
 };
 
 const char *
@@ -225,36 +237,173 @@ rc_pump(struct robot_cmd *rc)
 }
 
 /*
- * A reply names a command that is not the oldest in flight. The controller
- * answers in order, so when a later command in flight has that name, the
- * replies of those before it were lost: they fail with timeout, and the
- * reply goes to its command. Otherwise (replies that name another command,
- * as some firmware's do) it stays matched in order. Returns the command
- * the reply answers.
+ * The reply names a later command in flight (rule 3): the controller
+ * answers in order, so the replies of the commands before it were lost.
+ * They fail with timeout; returns e, which the reply answers.
  */
 static struct rc_entry *
-rc_skip_lost(struct robot_cmd *rc, const char *name)
+rc_skip_lost(struct robot_cmd *rc, struct rc_entry *e)
 {
-	struct rc_entry *head = TAILQ_FIRST(&rc->in_flight), *e;
+	struct rc_entry *head;
 
-	for (e = TAILQ_NEXT(head, q); e != NULL; e = TAILQ_NEXT(e, q))
-		if (strcmp(e->cmdname, name) == 0)
-			break;
-	if (e == NULL)
-		return head;
 	while ((head = TAILQ_FIRST(&rc->in_flight)) != e) {
 		TAILQ_REMOVE(&rc->in_flight, head, q);
 		rc->n_in_flight--;
 		rc->st.lost_replies++;
 		log_warnx("robot command %s: its reply never came (the next "
-		    "reply is %s's)", head->cmdname, name);
+		    "reply is %s's)", head->cmdname, e->cmdname);
 		rc_finish(head, CMDS_TIMEOUT, NULL, NULL, NULL, 0,
 		    "reply lost");
 	}
 	return e;
 }
 
-/* A reply arrived: it answers the oldest command in flight. */
+/* The reply's cmdName without surrounding blanks; false when it has none. */
+static bool
+rc_reply_name(const cJSON *reply, char *buf, size_t len)
+{
+	const cJSON *n = cJSON_GetObjectItemCaseSensitive(reply, "cmdName");
+	const char *p, *end;
+
+	if (!cJSON_IsString(n) || n->valuestring == NULL)
+		return false;
+	for (p = n->valuestring; *p == ' ' || *p == '\t'; p++)
+		;
+	end = p + strlen(p);
+	while (end > p && (end[-1] == ' ' || end[-1] == '\t'))
+		end--;
+	if (end == p)
+		return false;	/* "cmdName": "" says no more than none */
+	snprintf(buf, len, "%.*s", (int)(end - p), p);
+	return true;
+}
+
+/* Remembers that a command of this name was answered now. */
+static void
+rc_recent_add(struct robot_cmd *rc, const char *name)
+{
+	unsigned i = rc->recent_next++ % RC_RECENT;
+
+	snprintf(rc->recent[i].name, sizeof(rc->recent[i].name), "%s", name);
+	rc->recent[i].at_ms = now_ms();
+}
+
+/* Whether a command of this name was answered within a command timeout. */
+static bool
+rc_recent_has(const struct robot_cmd *rc, const char *name)
+{
+	uint64_t now = now_ms();
+	unsigned i;
+
+	for (i = 0; i < RC_RECENT; i++)
+		if (rc->recent[i].at_ms != 0 &&
+		    now - rc->recent[i].at_ms <= rc->command_timeout_ms &&
+		    strcmp(rc->recent[i].name, name) == 0)
+			return true;
+	return false;
+}
+
+/* Whether the reply has the top-level member of every result of d. */
+static bool
+rc_has_results(const cJSON *reply, const struct cmd_def *d,
+    const struct cmd_def *except)
+{
+	char key[64];
+	unsigned i, j, n = 0;
+
+	for (i = 0; i < d->n_results; i++) {
+		snprintf(key, sizeof(key), "%.*s",
+		    (int)strcspn(d->results[i].path, "."), d->results[i].path);
+		for (j = 0; except != NULL && j < except->n_results; j++)
+			if (strcspn(except->results[j].path, ".") ==
+			    strlen(key) && strncmp(except->results[j].path,
+			    key, strlen(key)) == 0)
+				break;
+		if (except != NULL && j < except->n_results)
+			continue;	/* shared with except: tells nothing */
+		if (cJSON_GetObjectItemCaseSensitive(reply, key) == NULL)
+			return false;
+		n++;
+	}
+	return n > 0;
+}
+
+/*
+ * Rule 5: the reply names `name`, not in flight, for the command `e`. It
+ * is e's own (firmware that names a sibling) when name is a command of
+ * e's protocol section and the reply's members fit e: a success carries
+ * e's results, and not the results that only `name` has.
+ */
+static bool
+rc_sibling_fits(const struct rc_entry *e, const char *name,
+    const cJSON *reply, bool success)
+{
+	const struct cmd_def *mine = cmd_by_name(e->cmdname);
+	const struct cmd_def *other = cmd_by_name(name);
+
+	if (mine == NULL || other == NULL || mine->group == NULL ||
+	    other->group == NULL || strcmp(mine->group, other->group) != 0)
+		return false;
+	if (!success)
+		return true;	/* error replies carry no results */
+	if (mine->n_results > 0 && !rc_has_results(reply, mine, NULL))
+		return false;
+	if (other->n_results > 0 && rc_has_results(reply, other, mine))
+		return false;
+	return true;
+}
+
+/*
+ * The reply matching rule (robot_cmd.h): which command in flight a reply
+ * completes, or NULL when it completes none (dropped and counted).
+ */
+static struct rc_entry *
+rc_match(struct robot_cmd *rc, const cJSON *reply, bool success,
+    const char *frame, size_t len)
+{
+	struct rc_entry *head = TAILQ_FIRST(&rc->in_flight), *e;
+	char name[REPLY_NAME_MAX];
+
+	if (head == NULL) {
+		rc->st.unmatched++;
+		log_limited(&rc->rl_unmatched, LOG_LVL_WARN, "robot command "
+		    "link: dropped a reply with no command in flight: %.*s",
+		    (int)(len < 80 ? len : 80), frame);
+		return NULL;
+	}
+	/* 1, 2: no name, or the oldest command's own (blanks aside). */
+	if (!rc_reply_name(reply, name, sizeof(name)) ||
+	    strcmp(name, head->cmdname) == 0)
+		return head;
+	/* 3: a later command's: the replies before it were lost. */
+	for (e = TAILQ_NEXT(head, q); e != NULL; e = TAILQ_NEXT(e, q))
+		if (strcmp(e->cmdname, name) == 0)
+			return rc_skip_lost(rc, e);
+	/* 4: a command answered already: a second reply to it. */
+	if (rc_recent_has(rc, name)) {
+		rc->st.duplicates++;
+		log_limited(&rc->rl_dup, LOG_LVL_WARN, "robot command link: "
+		    "dropped a second reply to %s (answered already); %s "
+		    "still waits for its own", name, head->cmdname);
+		return NULL;
+	}
+	/* 5: a sibling's name on the oldest command's reply (firmware). */
+	if (rc_sibling_fits(head, name, reply, success)) {
+		rc->st.name_mismatch++;
+		log_limited(&rc->rl_mismatch, LOG_LVL_WARN, "robot command "
+		    "link: reply names %s, taken for %s (same protocol "
+		    "section, members fit)", name, head->cmdname);
+		return head;
+	}
+	/* 6: a command not sent. */
+	rc->st.unmatched++;
+	log_limited(&rc->rl_unmatched, LOG_LVL_WARN, "robot command link: "
+	    "dropped a reply naming %s, which is not in flight (%s is): %.*s",
+	    name, head->cmdname, (int)(len < 80 ? len : 80), frame);
+	return NULL;
+}
+
+/* A reply arrived: it completes the command rc_match says, or none. */
 static bool
 rc_frame_cb(struct robot_link *l, const char *frame, size_t len, void *arg)
 {
@@ -262,6 +411,8 @@ rc_frame_cb(struct robot_link *l, const char *frame, size_t len, void *arg)
 	struct robot_reply rr;
 	struct rc_entry *e;
 	cJSON *reply;
+	bool decoded;
+	char name[REPLY_NAME_MAX];
 
 	(void)l;
 	reply = cJSON_ParseWithLength(frame, len);
@@ -273,34 +424,25 @@ rc_frame_cb(struct robot_link *l, const char *frame, size_t len, void *arg)
 		cJSON_Delete(reply);
 		return true;
 	}
-	e = TAILQ_FIRST(&rc->in_flight);
+	decoded = reply_decode(reply, &rr) == 0;
+	e = rc_match(rc, reply, decoded && rr.error_code == 0, frame, len);
 	if (e == NULL) {
-		rc->st.unmatched++;
-		log_limited(&rc->rl_unmatched, LOG_LVL_WARN, "robot command "
-		    "link: reply with no command in flight: %.*s",
-		    (int)(len < 80 ? len : 80), frame);
 		cJSON_Delete(reply);
 		return true;
 	}
-	if (reply_decode(reply, &rr) == 0 && rr.has_cmdname &&
-	    strcmp(rr.cmdname, e->cmdname) != 0)
-		e = rc_skip_lost(rc, rr.cmdname);
 	TAILQ_REMOVE(&rc->in_flight, e, q);
 	rc->n_in_flight--;
 	evtimer_del(e->timer);
-	if (reply_decode(reply, &rr) == -1) {
+	rc_recent_add(rc, e->cmdname);
+	if (rc_reply_name(reply, name, sizeof(name)) &&
+	    strcmp(name, e->cmdname) != 0)
+		rc_recent_add(rc, name);
+	if (!decoded)
 		rc_finish(e, CMDS_BAD_REPLY, NULL, reply, frame, len,
 		    "reply without a valid errorCode");
-	} else {
-		if (rr.has_cmdname && strcmp(rr.cmdname, e->cmdname) != 0) {
-			rc->st.name_mismatch++;
-			log_limited(&rc->rl_mismatch, LOG_LVL_WARN, "robot "
-			    "command link: reply names %s, matched in order to "
-			    "%s", rr.cmdname, e->cmdname);
-		}
+	else
 		rc_finish(e, rr.error_code == 0 ? CMDS_OK : CMDS_ROBOT_ERROR,
 		    &rr, reply, frame, len, NULL);
-	}
 	cJSON_Delete(reply);
 	rc_pump(rc);
 	return true;
@@ -369,6 +511,7 @@ robot_cmd_new(struct event_base *base, struct evdns_base *dns,
 	rc->rl_mismatch.interval_ms = 10000;
 	rc->rl_unmatched.interval_ms = 10000;
 	rc->rl_bad.interval_ms = 10000;
+	rc->rl_dup.interval_ms = 10000;
 	rc->rl_closed.interval_ms = 600000;
 	lo = o->link;
 	lo.name = "command";

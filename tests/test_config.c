@@ -97,7 +97,8 @@ static const struct bad_case bad_cases[] = {
 	    "  }\n"
 	    "}\n",
 	    ":4: modbus.prot: unknown key (known in modbus: listen, port, "
-	    "unit_ids, max_clients, idle_timeout_s, allow, read_only, "
+	    "unit_ids, max_clients, max_clients_per_host, idle_timeout_s, "
+	    "frame_timeout_ms, allow, read_only, "
 	    "float_word_order)", false},
 	{"unknown_key_robot",
 	    "{\n"
@@ -665,7 +666,9 @@ static const char *const full_config =
     "    \"port\": 1502,\n"
     "    \"unit_ids\": [1, 2, 247],\n"
     "    \"max_clients\": 4,\n"
+    "    \"max_clients_per_host\": 2,\n"
     "    \"idle_timeout_s\": 30,\n"
+    "    \"frame_timeout_ms\": 1500,\n"
     "    \"allow\": [\"192.168.10.0/24\", \"10.1.2.3/32\"],\n"
     "    \"read_only\": [\"192.168.10.128/25\"],\n"
     "    \"float_word_order\": \"CDAB\"\n"

@@ -539,22 +539,28 @@ test_sighup_reload(void **state)
 	/* log.level warning (notice with -v): client lines (info) stop. */
 	connected = count_log(f, "connected (");
 	assert_true(connected >= 1);
-	/* modbus.max_clients 2 applies at once: a third client is refused. */
+	/*
+	 * modbus.max_clients 2 applies at once: a third client gets in by
+	 * evicting the one whose last request is oldest (second's, as the
+	 * first asks again after it).
+	 */
 	second = mbt_connect(f->modbus_port);
 	assert_non_null(second);
 	assert_int_equal(read_ir(second, 7), 2);
+	assert_int_equal(read_ir(f->mb, 7), 2);
 	if (count_log(f, "connected (") != connected)
 		fail_log(f, "log.level did not change on reload");
 	third = mbt_connect(f->modbus_port);
-	if (third != NULL) {
-		int rc = modbus_read_input_registers(third, 0, 1, &v);
-
-		client_free(&third);
-		if (rc == 1)
-			fail_log(f, "a third client was served with "
-			    "max_clients 2");
-	}
+	assert_non_null(third);
+	if (modbus_read_input_registers(third, 0, 1, &v) != 1)
+		fail_log(f, "a third client was not served with max_clients 2 "
+		    "(it should evict the longest idle)");
 	wait_log(f, "(modbus.max_clients)", WAIT_MS);
+	wait_log(f, "evicted for", WAIT_MS);
+	if (read_ir(second, 7) != -1)
+		fail_log(f, "the evicted client is still served");
+	assert_int_equal(read_ir(third, 56), 2);
+	client_free(&third);
 	client_free(&second);
 	assert_int_equal(read_ir(f->mb, 9), 1);
 }
@@ -599,6 +605,82 @@ test_sighup_broken_config(void **state)
 	wait_log(f, "syntax error", WAIT_MS);
 	require_daemon(f);
 	assert_int_equal(read_ir(f->mb, 7), 2);
+}
+
+/*
+ * SIGHUP with a FIFO, a directory, a device and NUL-containing files at the
+ * config path: each refused at once (a FIFO used to stall the whole
+ * daemon in fopen until someone wrote to it), the daemon keeps serving,
+ * and a good file reloads afterwards.
+ */
+static void
+test_sighup_odd_files(void **state)
+{
+	static const struct {
+		const char *kind;
+		const char *want;
+	} odds[] = {
+		{"fifo", ": is a FIFO, not a regular file"},
+		{"directory", ": is a directory, not a regular file"},
+		{"dev_zero", ": is a character device, not a regular file"},
+		{"nul_byte", ":3:1: a NUL byte in the file"},
+		{"nul_escape", ":3:25: modbus.listen: a NUL character"},
+	};
+	struct fixture *f = *state;
+	char want[512];
+	modbus_t *other;
+	uint64_t t0;
+	size_t i;
+	FILE *cf;
+
+	for (i = 0; i < sizeof(odds) / sizeof(odds[0]); i++) {
+		assert_int_equal(unlink(f->cfg_path), 0);
+		if (strcmp(odds[i].kind, "fifo") == 0)
+			assert_int_equal(mkfifo(f->cfg_path, 0600), 0);
+		else if (strcmp(odds[i].kind, "directory") == 0)
+			assert_int_equal(mkdir(f->cfg_path, 0700), 0);
+		else if (strcmp(odds[i].kind, "dev_zero") == 0)
+			assert_int_equal(symlink("/dev/zero", f->cfg_path), 0);
+		else {
+			cf = fopen(f->cfg_path, "wb");
+			assert_non_null(cf);
+			if (strcmp(odds[i].kind, "nul_byte") == 0) {
+				fputs("{\n  \"log\": {\"level\": \"info\"}\n", cf);
+				fputc('\0', cf);
+				fputs("}\n", cf);
+			} else
+				fputs("{\n  \"modbus\": {\n    \"listen\": "
+				    "\"127.0.0.1\\u0000x\"\n  }\n}\n", cf);
+			assert_int_equal(fclose(cf), 0);
+		}
+		t0 = tu_now_ms();
+		assert_int_equal(kill(f->daemon, SIGHUP), 0);
+		snprintf(want, sizeof(want), "reload refused, keeping the "
+		    "running configuration: %s%s", f->cfg_path, odds[i].want);
+		wait_log(f, want, 1000);
+		require_daemon(f);
+		/* Serving: a new client is answered at once, the old too. */
+		other = mbt_connect(f->modbus_port);
+		if (other == NULL || read_ir(other, 9) != 1)
+			fail_log(f, "%s: a new client was not served after the "
+			    "refused reload", odds[i].kind);
+		if (tu_now_ms() - t0 > 1500)
+			fail_log(f, "%s: refused and served only after %llu ms",
+			    odds[i].kind, (unsigned long long)(tu_now_ms() - t0));
+		client_free(&other);
+		assert_int_equal(read_ir(f->mb, 7), 2);
+		if (strcmp(odds[i].kind, "directory") == 0)
+			assert_int_equal(rmdir(f->cfg_path), 0);
+		else
+			assert_int_equal(unlink(f->cfg_path), 0);
+		write_config(f, f->modbus_port, 16, "notice");
+	}
+	assert_false(log_has(f, "reload: configuration"));
+	/* A good file reloads as before. */
+	assert_int_equal(kill(f->daemon, SIGHUP), 0);
+	wait_log(f, "reload: configuration", WAIT_MS);
+	require_daemon(f);
+	assert_int_equal(read_ir(f->mb, 9), 1);
 }
 
 /* The robot goes away and comes back: the bridge reconnects. */
@@ -708,6 +790,8 @@ main(void)
 		cmocka_unit_test_setup_teardown(test_serves_status_and_actions,
 		    setup, teardown),
 		cmocka_unit_test_setup_teardown(test_sighup_reload, setup,
+		    teardown),
+		cmocka_unit_test_setup_teardown(test_sighup_odd_files, setup,
 		    teardown),
 		cmocka_unit_test_setup_teardown(test_sighup_broken_config,
 		    setup, teardown),

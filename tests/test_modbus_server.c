@@ -1016,7 +1016,7 @@ test_stalled_client_does_not_block(void **state)
 }
 
 /* ---------------------------------------------------------------------- */
-/* 5. max_clients */
+/* 5. max_clients: a full table evicts, it does not refuse */
 
 static void
 edit_max2(struct config *c, void *arg)
@@ -1031,8 +1031,6 @@ test_max_clients(void **state)
 	struct tbridge *tb = start_bridge(edit_max2, NULL);
 	modbus_t *a, *b, *d;
 	uint16_t v;
-	uint64_t t0;
-	int fd;
 
 	(void)state;
 	a = tb_client(tb);
@@ -1043,38 +1041,31 @@ test_max_clients(void **state)
 	assert_int_equal(modbus_read_input_registers(b, 0, 1, &v), 1);
 	assert_true(wait_clients(tb, 2, 1000));
 
-	/* The third is closed at once, without an answer. */
-	fd = tu_connect(tb->modbus_port, 2000);
-	assert_true(fd >= 0);
-	t0 = tu_now_ms();
-	{
-		uint8_t req[5] = {0x04, 0, 0, 0, 1}, adu[12];
-
-		adu_build(adu, 1, 0xFF, req, 5);
-		(void)send(fd, adu, 12, MSG_NOSIGNAL);
-	}
-	assert_true(wait_closed(fd, 1000));
-	assert_true(tu_now_ms() - t0 < 500);
-	close(fd);
-	assert_int_equal(srv_info(tb).st.refused_full, 1);
-	assert_int_equal(srv_info(tb).clients, 2);
-	/* The two keep working. */
-	assert_int_equal(modbus_read_input_registers(a, 0, 1, &v), 1);
-	assert_int_equal(modbus_read_input_registers(b, 0, 1, &v), 1);
-
-	/* One leaves: a new one is accepted and stays. */
-	client_free(a);
-	assert_true(wait_clients(tb, 1, 1000));
+	/* A third gets in and is answered; a, whose last request is the
+	   oldest, makes room. */
 	d = tb_client(tb);
 	assert_non_null(d);
 	assert_int_equal(modbus_read_input_registers(d, 0, 1, &v), 1);
 	assert_int_equal(v, 1);
-	tu_sleep_ms(100);
-	assert_int_equal(modbus_read_input_registers(d, 0, 1, &v), 1);
+	assert_int_equal(srv_info(tb).st.evicted, 1);
+	assert_int_equal(srv_info(tb).st.refused_full, 0);
 	assert_int_equal(srv_info(tb).clients, 2);
-	/* bridge.clients (input 56) says so too. */
+	EXPECT_MB_EXC(modbus_read_input_registers(a, 0, 1, &v), ECONNRESET);
+	assert_int_equal(modbus_read_input_registers(b, 0, 1, &v), 1);
+	/* bridge.clients (input 56) and bridge.evictions (80) say so. */
 	assert_int_equal(modbus_read_input_registers(d, 56, 1, &v), 1);
 	assert_int_equal(v, 2);
+	assert_int_equal(mbt_read_ir_u32(d, 80), 1);
+
+	/* One leaves: a new one is accepted without evicting anybody. */
+	client_free(b);
+	assert_true(wait_clients(tb, 1, 1000));
+	b = tb_client(tb);
+	assert_non_null(b);
+	assert_int_equal(modbus_read_input_registers(b, 0, 1, &v), 1);
+	assert_int_equal(srv_info(tb).st.evicted, 1);
+	assert_int_equal(modbus_read_input_registers(d, 0, 1, &v), 1);
+	client_free(a);
 	client_free(b);
 	client_free(d);
 	tb_stop(tb);
@@ -1711,18 +1702,18 @@ test_holes_read_zero(void **state)
 	int i;
 
 	/* Input 178..199 (after robot.funcdi, before robot.joint_actual)
-	   and 74..99. */
+	   and 86..99. */
 	for (i = 178; i < 200; i++)
 		assert_null(regmap_at(MT_INPUT, (uint16_t)i));
 	memset(r, 0xee, sizeof(r));
 	assert_int_equal(modbus_read_input_registers(f->mb, 178, 22, r), 22);
 	for (i = 0; i < 22; i++)
 		assert_int_equal(r[i], 0);
-	for (i = 74; i < 100; i++)
+	for (i = 86; i < 100; i++)
 		assert_null(regmap_at(MT_INPUT, (uint16_t)i));
 	memset(r, 0xee, sizeof(r));
-	assert_int_equal(modbus_read_input_registers(f->mb, 74, 26, r), 26);
-	for (i = 0; i < 26; i++)
+	assert_int_equal(modbus_read_input_registers(f->mb, 86, 14, r), 14);
+	for (i = 0; i < 14; i++)
 		assert_int_equal(r[i], 0);
 	/* A read that spans rows and a hole: the hole part reads 0, the
 	   rows around it their values (J1 at 200 is 0.0, so look at 202). */

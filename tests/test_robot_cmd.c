@@ -318,6 +318,137 @@ test_reply_variants(void **state)
 	assert_int_equal(robot_cmd_stats(fx->rc)->name_mismatch, 0);
 }
 
+/*
+ * The reply matching rule (robot_cmd.h) against the mock's fault
+ * injection. A second reply to get_robot_state must not complete the
+ * get_joint_pos sent after it (it did, with the wrong payload).
+ */
+static void
+test_duplicate_reply(void **state)
+{
+	struct fixture *fx = *state;
+	struct mock_faults f = *mock_get_faults(fx->m);
+
+	f.dup_reply = 1;
+	mock_set_faults(fx->m, &f);
+	fx->log.want_field = "cmdName";
+	submit(fx, "{\"cmdName\": \"get_robot_state\"}", 0, 0);
+	submit(fx, "{\"cmdName\": \"get_joint_pos\"}", 0, 0);
+	wait_results(fx, 2, 2000);
+	assert_string_equal(fx->log.name[0], "get_robot_state");
+	assert_string_equal(fx->log.field[0], "\"get_robot_state\"");
+	assert_int_equal(fx->log.status[0], CMDS_OK);
+	assert_string_equal(fx->log.name[1], "get_joint_pos");
+	assert_string_equal(fx->log.field[1], "\"get_joint_pos\"");
+	assert_int_equal(fx->log.status[1], CMDS_OK);
+	assert_int_equal(mock_get_stats(fx->m)->replies, 3);
+	assert_int_equal(robot_cmd_stats(fx->rc)->duplicates, 1);
+	assert_int_equal(robot_cmd_stats(fx->rc)->name_mismatch, 0);
+	assert_int_equal(robot_cmd_stats(fx->rc)->lost_replies, 0);
+	/* Still in step: the next command gets its own reply. */
+	fx->log.want_field = "joint_pos";
+	submit(fx, "{\"cmdName\": \"get_joint_pos\"}", 0, 0);
+	wait_results(fx, 3, 2000);
+	assert_int_equal(fx->log.status[2], CMDS_OK);
+	assert_true(fx->log.field[2][0] == '[');
+}
+
+/* A reply naming a command never sent is dropped, not taken in order. */
+static void
+test_unsolicited_reply(void **state)
+{
+	struct fixture *fx = *state;
+	struct mock_faults f = *mock_get_faults(fx->m);
+
+	f.unsolicited = 1;
+	mock_set_faults(fx->m, &f);
+	fx->log.want_field = "cmdName";
+	submit(fx, "{\"cmdName\": \"get_joint_pos\"}", 0, 0);
+	submit(fx, "{\"cmdName\": \"power_on\"}", 0, 0);
+	wait_results(fx, 2, 2000);
+	/* The get_version reply came first; get_joint_pos waited for its
+	   own. */
+	assert_string_equal(fx->log.field[0], "\"get_joint_pos\"");
+	assert_int_equal(fx->log.status[0], CMDS_OK);
+	assert_string_equal(fx->log.field[1], "\"power_on\"");
+	assert_int_equal(robot_cmd_stats(fx->rc)->unmatched, 1);
+	assert_int_equal(robot_cmd_stats(fx->rc)->name_mismatch, 0);
+	assert_int_equal(robot_cmd_stats(fx->rc)->by_status[CMDS_OK], 2);
+}
+
+/* A leading blank (" get_tcp_pos", as the protocol document shows) is
+   the command's own name. */
+static void
+test_misnamed_blank(void **state)
+{
+	struct fixture *fx = *state;
+	struct mock_faults f = *mock_get_faults(fx->m);
+
+	f.misname = 1;
+	mock_set_faults(fx->m, &f);
+	fx->log.want_field = "cmdName";
+	submit(fx, "{\"cmdName\": \"get_tcp_pos\"}", 0, 0);
+	submit(fx, "{\"cmdName\": \"get_joint_pos\"}", 0, 0);
+	wait_results(fx, 2, 2000);
+	assert_string_equal(fx->log.field[0], "\" get_tcp_pos\"");
+	assert_int_equal(fx->log.status[0], CMDS_OK);
+	assert_string_equal(fx->log.field[1], "\" get_joint_pos\"");
+	assert_int_equal(fx->log.status[1], CMDS_OK);
+	assert_int_equal(robot_cmd_stats(fx->rc)->name_mismatch, 0);
+	assert_int_equal(robot_cmd_stats(fx->rc)->unmatched, 0);
+}
+
+/*
+ * A sibling's name (same protocol section, as the document shows for
+ * get_compliant_speed_limit): taken for the command when the members fit.
+ */
+static void
+test_misnamed_sibling(void **state)
+{
+	struct fixture *fx = *state;
+	struct mock_faults f = *mock_get_faults(fx->m);
+
+	f.misname = 2;
+	mock_set_faults(fx->m, &f);
+	fx->log.want_field = "joint_pos";
+	/* get_joint_pos is answered as "get_payload", power_on as
+	   "power_off". */
+	submit(fx, "{\"cmdName\": \"get_joint_pos\"}", 0, 0);
+	submit(fx, "{\"cmdName\": \"power_on\"}", 0, 0);
+	wait_results(fx, 2, 2000);
+	assert_int_equal(fx->log.status[0], CMDS_OK);
+	assert_true(fx->log.field[0][0] == '[');
+	assert_string_equal(fx->log.name[1], "power_on");
+	assert_int_equal(fx->log.status[1], CMDS_OK);
+	assert_int_equal(robot_cmd_stats(fx->rc)->name_mismatch, 2);
+	{
+		struct mock_view v;
+
+		mock_get_view(fx->m, &v);
+		assert_true(v.powered);
+	}
+}
+
+/*
+ * A reply naming a command of another section is not this command's: it
+ * is dropped and the command, which gets no reply of its own, times out
+ * (rather than completing with another command's answer).
+ */
+static void
+test_misnamed_other_section(void **state)
+{
+	struct fixture *fx = *state;
+	struct mock_faults f = *mock_get_faults(fx->m);
+
+	f.misname = 3;
+	mock_set_faults(fx->m, &f);
+	submit(fx, "{\"cmdName\": \"get_joint_pos\"}", 0, 300);
+	wait_results(fx, 1, 2000);
+	assert_int_equal(fx->log.status[0], CMDS_TIMEOUT);
+	assert_int_equal(robot_cmd_stats(fx->rc)->unmatched, 1);
+	assert_int_equal(robot_cmd_stats(fx->rc)->by_status[CMDS_OK], 0);
+}
+
 /* Urgent commands go out at once, ahead of what is queued. */
 static void
 test_urgent(void **state)
@@ -439,6 +570,16 @@ main(void)
 		    teardown),
 		cmocka_unit_test_setup_teardown(test_reply_variants, setup,
 		    teardown),
+		cmocka_unit_test_setup_teardown(test_duplicate_reply, setup,
+		    teardown),
+		cmocka_unit_test_setup_teardown(test_unsolicited_reply, setup,
+		    teardown),
+		cmocka_unit_test_setup_teardown(test_misnamed_blank, setup,
+		    teardown),
+		cmocka_unit_test_setup_teardown(test_misnamed_sibling, setup,
+		    teardown),
+		cmocka_unit_test_setup_teardown(test_misnamed_other_section,
+		    setup, teardown),
 		cmocka_unit_test_setup_teardown(test_urgent, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_lost_reply_then_urgent,
 		    setup, teardown),

@@ -19,6 +19,7 @@
 #include <event2/event.h>
 #include <event2/listener.h>
 
+#include "cmd_table.h"
 #include "json_wire.h"
 #include "log.h"
 #include "mock_int.h"
@@ -91,12 +92,95 @@ mock_delay_cb(evutil_socket_t fd, short what, void *arg)
 	}
 }
 
+/* Writes one reply text now, or queues it behind the delayed ones. */
+static void
+mock_emit(struct mock *m, const char *text, size_t len)
+{
+	struct mock_cmd_client *c = m->cmd;
+	struct mock_delayed *d, **tail;
+
+	if (m->faults.reply_delay_ms == 0 && c->delayed == NULL) {
+		mock_cmd_write(m, text, len);
+		return;
+	}
+	d = calloc(1, sizeof(*d));
+	if (d == NULL || (d->text = malloc(len)) == NULL) {
+		free(d);
+		return;
+	}
+	memcpy(d->text, text, len);
+	d->due_ms = now_ms() + m->faults.reply_delay_ms;
+	d->len = len;
+	for (tail = &c->delayed; *tail != NULL; tail = &(*tail)->next)
+		;
+	*tail = d;
+	if (!evtimer_pending(c->delay_ev, NULL)) {
+		struct timeval tv = {(time_t)(m->faults.reply_delay_ms / 1000),
+		    (suseconds_t)((m->faults.reply_delay_ms % 1000) * 1000)};
+
+		evtimer_add(c->delay_ev, &tv);
+	}
+}
+
+/*
+ * The misname fault: 1 puts a blank before the cmdName, 2 gives it the
+ * name of another command of the same protocol section (as some firmware
+ * does), 3 the name of a command of another section.
+ */
+static void
+mock_misname(cJSON *reply, int mode)
+{
+	const cJSON *n = cJSON_GetObjectItem(reply, "cmdName");
+	const struct cmd_def *d;
+	char buf[80];
+	size_t i;
+
+	if (!cJSON_IsString(n) || (d = cmd_by_name(n->valuestring)) == NULL)
+		return;
+	if (mode == 1)
+		snprintf(buf, sizeof(buf), " %s", d->name);
+	else if (mode == 2) {
+		i = (size_t)(d - cmd_table);
+		if (i > 0 && strcmp(cmd_table[i - 1].group, d->group) == 0)
+			snprintf(buf, sizeof(buf), "%s", cmd_table[i - 1].name);
+		else if (i + 1 < cmd_table_len &&
+		    strcmp(cmd_table[i + 1].group, d->group) == 0)
+			snprintf(buf, sizeof(buf), "%s", cmd_table[i + 1].name);
+		else
+			return;
+	} else if (mode == 3)
+		snprintf(buf, sizeof(buf), "%s", strcmp(d->group, "Basic") == 0
+		    ? "get_joint_pos" : "get_version");
+	else
+		return;
+	cJSON_ReplaceItemInObject(reply, "cmdName", cJSON_CreateString(buf));
+}
+
+/*
+ * The unsolicited fault's reply: a get_version (or, when that is the
+ * command answered, a get_robot_state) answer the client never asked for.
+ */
+static void
+mock_emit_unsolicited(struct mock *m, const char *answered)
+{
+	static const char ver[] = "{\"errorCode\": \"0\", \"errorMsg\": \"\", "
+	    "\"cmdName\": \"get_version\", \"version\": \"unsolicited\"}";
+	static const char st[] = "{\"errorCode\": \"0\", \"errorMsg\": \"\", "
+	    "\"cmdName\": \"get_robot_state\", \"enable\": false, "
+	    "\"power\": 0, \"errcode\": 0, \"msg\": \"unsolicited\"}";
+
+	if (answered != NULL && strcmp(answered, "get_version") == 0)
+		mock_emit(m, st, sizeof(st) - 1);
+	else
+		mock_emit(m, ver, sizeof(ver) - 1);
+}
+
 /* Sends a reply object now, later, or never, as the faults say. */
 static void
 mock_send_reply(struct mock *m, cJSON *reply)
 {
 	struct mock_cmd_client *c = m->cmd;
-	struct mock_delayed *d, **tail;
+	const cJSON *name;
 	cJSON *ec;
 	struct sbuf b;
 	size_t len;
@@ -109,8 +193,17 @@ mock_send_reply(struct mock *m, cJSON *reply)
 			m->faults.withhold--;
 		return;
 	}
+	if (m->faults.unsolicited != 0) {
+		if (m->faults.unsolicited > 0)
+			m->faults.unsolicited--;
+		name = cJSON_GetObjectItem(reply, "cmdName");
+		mock_emit_unsolicited(m, cJSON_IsString(name) ?
+		    name->valuestring : NULL);
+	}
 	if (m->faults.no_cmdname)
 		cJSON_DeleteItemFromObject(reply, "cmdName");
+	else if (m->faults.misname != 0)
+		mock_misname(reply, m->faults.misname);
 	ec = cJSON_GetObjectItem(reply, "errorCode");
 	if (m->faults.int_errorcode && cJSON_IsString(ec))
 		cJSON_ReplaceItemInObject(reply, "errorCode",
@@ -120,28 +213,14 @@ mock_send_reply(struct mock *m, cJSON *reply)
 	text = sbuf_take(&b, &len);
 	if (text == NULL)
 		return;
-	if (m->faults.reply_delay_ms == 0 && c->delayed == NULL) {
-		mock_cmd_write(m, text, len);
-		free(text);
-		return;
+	mock_emit(m, text, len);
+	if (m->faults.dup_reply != 0) {
+		/* The same reply again, as a second, late answer. */
+		if (m->faults.dup_reply > 0)
+			m->faults.dup_reply--;
+		mock_emit(m, text, len);
 	}
-	d = calloc(1, sizeof(*d));
-	if (d == NULL) {
-		free(text);
-		return;
-	}
-	d->due_ms = now_ms() + m->faults.reply_delay_ms;
-	d->text = text;
-	d->len = len;
-	for (tail = &c->delayed; *tail != NULL; tail = &(*tail)->next)
-		;
-	*tail = d;
-	if (!evtimer_pending(c->delay_ev, NULL)) {
-		struct timeval tv = {(time_t)(m->faults.reply_delay_ms / 1000),
-		    (suseconds_t)((m->faults.reply_delay_ms % 1000) * 1000)};
-
-		evtimer_add(c->delay_ev, &tv);
-	}
+	free(text);
 }
 
 /* The controller shuts down: no reply, every connection closes. */

@@ -6,7 +6,8 @@
  *   set <fault> <value>             reply_delay_ms, withhold, split_chunk,
  *                                   split_gap_ms, stick, garbage,
  *                                   no_cmdname, int_errorcode,
- *                                   feed_stopped, bad_len, refuse_commands
+ *                                   feed_stopped, bad_len, refuse_commands,
+ *                                   dup_reply, unsolicited, misname
  *   reset                           all faults off
  *   pstop | estop 0|1 | din N 0|1   robot events
  *   state | stats                   one line of JSON
@@ -80,6 +81,12 @@ ctl_set(struct mock *m, const char *name, long v)
 		f.bad_len = v != 0;
 	else if (strcmp(name, "refuse_commands") == 0)
 		f.refuse_commands = v != 0;
+	else if (strcmp(name, "dup_reply") == 0)
+		f.dup_reply = (int)v;
+	else if (strcmp(name, "unsolicited") == 0)
+		f.unsolicited = (int)v;
+	else if (strcmp(name, "misname") == 0)
+		f.misname = (int)v;
 	else
 		return -1;
 	mock_set_faults(m, &f);
