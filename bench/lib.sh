@@ -72,7 +72,8 @@ start_daemon() {
   "robot": {"host": "127.0.0.1", "command_port": $2, "feed_port": $3,
             "backoff_min_ms": 10, "backoff_max_ms": 100,
             "feed_period_ms": $4},
-  "modbus": {"listen": "127.0.0.1", "port": $port, "max_clients": 64},
+  "modbus": {"listen": "127.0.0.1", "port": $port, "max_clients": 64,
+             "max_clients_per_host": 64},
   "log": {"level": "warning"}
 }
 EOF

@@ -15,6 +15,10 @@
  *   - one slow client (byte by byte, stalls mid-frame, pipelines);
  *   - one malformed client (garbage, broken MBAP headers, bad PDUs,
  *     reconnects);
+ *   - a slowloris share: connections from other loopback addresses that
+ *     send a request a byte at a time and never finish it, reconnecting
+ *     when closed, more from one host than modbus.max_clients_per_host;
+ *     none of the above may notice;
  *   - a fault injector on the mock's control port that applies a random
  *     fault every 1-3 s, clears it, and measures how long the bridge's
  *     status registers take to show the mock's true state again;
@@ -66,6 +70,9 @@ enum {
 	IR_FEED_FRESH = 9,
 	IR_CLIENTS = 56,
 	IR_MB_REQUESTS = 65,
+	IR_EVICTIONS = 80,
+	IR_FRAME_TIMEOUTS = 82,
+	IR_HOST_REFUSALS = 84,
 	IR_JOINTS = 200,
 	DI_POWERED = 303,
 	DI_PSTOP = 308,
@@ -594,8 +601,9 @@ mbc_write_regs(struct mbc *c, int addr, int n, const uint16_t *v)
 
 /* ---- raw TCP and the mock's control port ---------------------------------- */
 
+/* A connection to 127.0.0.1:port from src (NULL: any), or -1. */
 static int
-tcp_connect(uint16_t port, int timeout_ms)
+tcp_connect_from(const char *src, uint16_t port, int timeout_ms)
 {
 	struct sockaddr_in sin;
 	struct pollfd pfd;
@@ -605,6 +613,15 @@ tcp_connect(uint16_t port, int timeout_ms)
 	fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
 	if (fd == -1)
 		return -1;
+	if (src != NULL) {
+		memset(&sin, 0, sizeof(sin));
+		sin.sin_family = AF_INET;
+		inet_pton(AF_INET, src, &sin.sin_addr);
+		if (bind(fd, (struct sockaddr *)&sin, sizeof(sin)) == -1) {
+			close(fd);
+			return -1;
+		}
+	}
 	memset(&sin, 0, sizeof(sin));
 	sin.sin_family = AF_INET;
 	sin.sin_port = htons(port);
@@ -626,6 +643,12 @@ tcp_connect(uint16_t port, int timeout_ms)
 	fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK);
 	setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
 	return fd;
+}
+
+static int
+tcp_connect(uint16_t port, int timeout_ms)
+{
+	return tcp_connect_from(NULL, port, timeout_ms);
 }
 
 static int
@@ -1724,8 +1747,9 @@ slow_main(void *arg)
 		mode = (int)(rng_next(&S.r) % 3);
 		if (rng_next(&S.r) % 40 == 0 &&
 		    mono_ms() + 20000 < atomic_load(&g_t_end_ms)) {
-			/* Stall mid-frame past modbus.idle_timeout_s (10):
-			   the bridge must drop us, nobody else may notice. */
+			/* Stall mid-frame past modbus.frame_timeout_ms (5 s)
+			   and idle_timeout_s (10): the bridge must drop us,
+			   nobody else may notice. */
 			uint64_t t_stall = mono_ms(), due;
 			bool closed = false;
 
@@ -1821,6 +1845,97 @@ reconnect:
 	}
 	if (fd != -1)
 		close(fd);
+	return NULL;
+}
+
+/* ---- the slowloris share ---------------------------------------------------- */
+
+/*
+ * LORIS_HOSTS[i] opens LORIS_CONNS[i] connections. The first tries more
+ * than modbus.max_clients_per_host (LORIS_CAP), so that the cap refuses
+ * some; together they stay below max_clients with the good clients, so
+ * that a good client is never evicted (eviction has its own tests).
+ */
+#define LORIS_CAP	24
+#define LORIS_N		30
+static const char *const loris_hosts[] = {"127.0.0.2", "127.0.0.3"};
+static const unsigned loris_conns[] = {LORIS_CAP + 4, LORIS_N - LORIS_CAP - 4};
+#define LORIS_GAP_MS	400	/* one byte this often */
+#define LORIS_FRAME_MS	5000	/* modbus.frame_timeout_ms of the soak */
+
+static struct loris {
+	pthread_t th;
+	struct rng r;
+	uint64_t connects, closed, bytes;
+} L;
+
+static void *
+loris_main(void *arg)
+{
+	/* The issue's attack: a header announcing 254 bytes, then a byte
+	   at a time (the frame would take 100 s at this pace). */
+	static const uint8_t hdr[7] = {0, 1, 0, 0, 0, 0xfe, 1};
+	static const uint8_t zero;
+	struct {
+		int fd;
+		const char *src;
+		unsigned sent;
+		uint64_t next_ms;
+	} c[LORIS_N];
+	size_t i, h, k = 0;
+	uint64_t now;
+
+	(void)arg;
+	for (h = 0; h < sizeof(loris_conns) / sizeof(loris_conns[0]); h++)
+		for (i = 0; i < loris_conns[h]; i++, k++) {
+			c[k].fd = -1;
+			c[k].src = loris_hosts[h];
+			/* Staggered, so that the daemon's descriptor count
+			   does not swing with the frame timeouts. */
+			c[k].next_ms = mono_ms() + rng_range(&L.r, 0,
+			    LORIS_FRAME_MS);
+		}
+	while (running()) {
+		now = mono_ms();
+		for (k = 0; k < LORIS_N; k++) {
+			if (c[k].fd != -1 && wait_readable(c[k].fd, 0) == 1) {
+				uint8_t junk[64];
+
+				if (recv(c[k].fd, junk, sizeof(junk),
+				    MSG_DONTWAIT) <= 0) {
+					/* Closed: refused by the cap, or
+					   the frame timeout. */
+					L.closed++;
+					close(c[k].fd);
+					c[k].fd = -1;
+					c[k].next_ms = now + rng_range(&L.r, 50,
+					    300);
+				}
+			}
+			if (now < c[k].next_ms)
+				continue;
+			if (c[k].fd == -1) {
+				c[k].fd = tcp_connect_from(c[k].src, g_mb_port,
+				    1000);
+				c[k].sent = 0;
+				if (c[k].fd == -1) {
+					c[k].next_ms = now + 200;
+					continue;
+				}
+				L.connects++;
+			}
+			if (send(c[k].fd, c[k].sent < sizeof(hdr) ?
+			    hdr + c[k].sent : &zero, 1, MSG_NOSIGNAL) == 1) {
+				c[k].sent++;
+				L.bytes++;
+			}
+			c[k].next_ms = now + LORIS_GAP_MS;
+		}
+		sleep_ms(20);
+	}
+	for (k = 0; k < LORIS_N; k++)
+		if (c[k].fd != -1)
+			close(c[k].fd);
 	return NULL;
 }
 
@@ -2592,8 +2707,10 @@ write_config(const char *path)
 	    "    \"listen\": \"127.0.0.1\",\n"
 	    "    \"port\": %u,\n"
 	    "    \"unit_ids\": \"any\",\n"
-	    "    \"max_clients\": 32,\n"
+	    "    \"max_clients\": 64,\n"
+	    "    \"max_clients_per_host\": %u,\n"
 	    "    \"idle_timeout_s\": 10,\n"
+	    "    \"frame_timeout_ms\": %u,\n"
 	    "    \"allow\": [],\n"
 	    "    \"read_only\": [],\n"
 	    "    \"float_word_order\": \"ABCD\"\n"
@@ -2613,7 +2730,7 @@ write_config(const char *path)
 	    "}\n", g_cmd_port, g_feed_port, O.command_timeout_ms,
 	    O.feed_period_ms, O.feed_period_ms * 10u < 500u ? 500u :
 	    O.feed_period_ms * 10u, O.queue_length, g_mb_port,
-	    O.motion_timeout_ms, O.log_level);
+	    LORIS_CAP, LORIS_FRAME_MS, O.motion_timeout_ms, O.log_level);
 	return fclose(f) == 0 ? 0 : -1;
 }
 
@@ -2820,9 +2937,11 @@ check_daemon_log(const char *path)
 	while (fgets(line, sizeof(line), f) != NULL) {
 		if (strstr(line, " warning: ") != NULL)
 			LS.warnings++;
-		if (strstr(line, ", matched in order to ") != NULL)
+		if (strstr(line, ", taken for ") != NULL)
 			LS.mismatched += log_count(line);
-		else if (strstr(line, "reply with no command in flight") != NULL)
+		else if (strstr(line, "reply with no command in flight") != NULL
+		    || strstr(line, "dropped a reply naming") != NULL ||
+		    strstr(line, "dropped a second reply") != NULL)
 			LS.unmatched += log_count(line);
 		else if (strstr(line, "robot feed: stale (no frame") != NULL)
 			LS.stale++;
@@ -2840,11 +2959,12 @@ check_daemon_log(const char *path)
 	}
 	fclose(f);
 	if (LS.mismatched > 0)
-		failf("daemon log: %lu replies matched in order to a command "
-		    "they do not name (grep 'matched in order' %s)",
+		failf("daemon log: %lu replies taken for a command they do "
+		    "not name (grep 'taken for' %s)",
 		    LS.mismatched, path);
 	if (LS.unmatched > 0)
-		failf("daemon log: %lu replies with no command in flight",
+		failf("daemon log: %lu replies dropped (none in flight, "
+		    "naming a command not sent, or a second reply)",
 		    LS.unmatched);
 }
 
@@ -3174,7 +3294,7 @@ main(int argc, char **argv)
 	bool daemon_alive = true, daemon_exit_ok = false, verdict;
 	long rss1, fds1, rss2, fds2, rss_max = 0, fds_max = 0;
 	uint64_t stop_ms = 0;
-	uint16_t dreg[4] = {0};
+	uint16_t dreg[4] = {0}, lreg[6] = {0};
 	char mstats[400] = "";
 
 	parse_args(argc, argv);
@@ -3248,6 +3368,7 @@ main(int argc, char **argv)
 	rng_seed(&I.r, O.seed + 2);
 	rng_seed(&S.r, O.seed + 3);
 	rng_seed(&B.r, O.seed + 4);
+	rng_seed(&L.r, O.seed + 5);
 	M.k[K_JPOS].name = M.k[K_JPOS].cmdname = "get_joint_pos";
 	M.k[K_RATE].name = M.k[K_RATE].cmdname = "get_rapid_rate";
 	M.k[K_MOVE].name = M.k[K_MOVE].cmdname = "joint_move";
@@ -3270,6 +3391,7 @@ main(int argc, char **argv)
 	pthread_create(&M.th, NULL, mbx_main, NULL);
 	pthread_create(&S.th, NULL, slow_main, NULL);
 	pthread_create(&B.th, NULL, bad_main, NULL);
+	pthread_create(&L.th, NULL, loris_main, NULL);
 	pthread_create(&I.th, NULL, inj_main, NULL);
 
 
@@ -3320,6 +3442,7 @@ main(int argc, char **argv)
 	pthread_join(M.th, NULL);
 	pthread_join(S.th, NULL);
 	pthread_join(B.th, NULL);
+	pthread_join(L.th, NULL);
 	pthread_join(I.th, NULL);
 
 	if (M.csv != NULL)
@@ -3329,6 +3452,8 @@ main(int argc, char **argv)
 	/* The daemon's own counters, and the mock's. */
 	if (g_daemon_pid != -1 && mbc_ensure(&I.c))
 		mbc_read(&I.c, OP_RIR, IR_MB_REQUESTS, 4, dreg);
+	if (g_daemon_pid != -1 && mbc_ensure(&I.c))
+		mbc_read(&I.c, OP_RIR, IR_EVICTIONS, 6, lreg);
 	if (g_mock_pid != -1)
 		ctl_cmd(&I.ctl, "stats", mstats, sizeof(mstats));
 	ctl_close(&M.ctl);
@@ -3553,6 +3678,34 @@ main(int argc, char **argv)
 		    (unsigned long long)B.st.garbage,
 		    (unsigned long long)B.st.truncated,
 		    (unsigned long long)B.st.refused);
+
+		{
+			unsigned long ev = (unsigned long)lreg[0] << 16 | lreg[1];
+			unsigned long ft = (unsigned long)lreg[2] << 16 | lreg[3];
+			unsigned long hr = (unsigned long)lreg[4] << 16 | lreg[5];
+
+			printf("slowloris: %llu connections from %zu hosts (%u "
+			    "at once, cap %u a host), %llu bytes, %llu closed; "
+			    "daemon counted %lu frame timeouts, %lu host cap "
+			    "refusals, %lu evictions\n",
+			    (unsigned long long)L.connects,
+			    sizeof(loris_hosts) / sizeof(loris_hosts[0]),
+			    LORIS_N, LORIS_CAP, (unsigned long long)L.bytes,
+			    (unsigned long long)L.closed, ft, hr, ev);
+			/* The share must have hit both limits, and the table
+			   never filled: nobody was evicted. */
+			if (O.seconds >= 15 && daemon_alive &&
+			    !atomic_load(&g_abort)) {
+				if (ft == 0)
+					failf("slowloris: no frame timeout in "
+					    "%u s", O.seconds);
+				if (hr == 0)
+					failf("slowloris: no host cap refusal");
+				if (ev != 0)
+					failf("slowloris: %lu evictions, the "
+					    "table should never fill", ev);
+			}
+		}
 
 		/* Resources: the second half may not outgrow the first. */
 		half = n_samples > 0 ? (samples[0].t_ms +
