@@ -1,17 +1,27 @@
 /*
  * mb_server.c: Modbus TCP clients in the event loop.
  *
- * Each client owns one bufferevent. Requests are framed by the MBAP
- * length as bytes arrive; a client that stalls mid-frame only stalls
- * itself. Responses go into the client's output buffer, so a slow reader
- * costs memory (bounded: past MB_OUT_MAX it is dropped), never time.
+ * The client path costs two system calls per request: a persistent read
+ * event, one recv() into the client's fixed input buffer (a request is at
+ * most 260 bytes), MBAP framing in place, and the answer sent by
+ * libmodbus straight onto the socket (one send); what is left of a
+ * partial frame moves down to the buffer's start. No evbuffer: libevent's
+ * evbuffer_read asks FIONREAD before every read, a third system call. A
+ * client that stalls mid-frame only stalls itself.
+ *
+ * Responses are never queued in the daemon: the kernel's send queue holds
+ * them. A client that does not read is dropped when an answer does not
+ * fit in it, or when it has more than MB_OUT_MAX unread after a read that
+ * brought several requests (it pipelines without reading). So a slow
+ * reader costs kernel memory (bounded), never time.
  *
  * Slowloris defence: each client carries two time stamps, when its
  * current partial request began and when it last completed one; a sweep
- * closes those past frame_timeout_ms or idle_timeout_s. Any byte used to
- * restart the idle timer, so a byte every few seconds held a connection
- * for ever. The table is never locked by such clients: a full table
- * evicts the least useful connection (see mb_server.h) for a new one.
+ * closes those past frame_timeout_ms or idle_timeout_s, so no timer is
+ * re-armed per read. Any byte used to restart the idle timer, so a byte
+ * every few seconds held a connection for ever. The table is never locked
+ * by such clients: a full table evicts the least useful connection (see
+ * mb_server.h) for a new one.
  */
 #include <sys/ioctl.h>
 #include <sys/queue.h>
@@ -28,8 +38,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <event2/buffer.h>
-#include <event2/bufferevent.h>
 #include <event2/event.h>
 #include <event2/listener.h>
 #include <modbus.h>	/* EMBBADDATA */
@@ -39,10 +47,8 @@
 #include "mb_server.h"
 #include "mbap.h"
 
-#define MB_OUT_PAUSE	  (16u * 1024u)	/* stop answering a client here... */
-#define MB_OUT_RESUME	  (4u * 1024u)	/* ...and go on when it read down here */
 #define MB_OUT_MAX	  (64u * 1024u)	/* unread responses before a drop */
-#define MB_WRITE_TMO_S	  10		/* responses pending this long: drop */
+#define MB_IN_CAP	  2048		/* input buffer: a few pipelined frames */
 #define MB_ACCEPT_PAUSE_MS 1000		/* after EMFILE */
 #define MB_SWEEP_MAX_MS	  1000		/* longest sweep period */
 #define MB_SWEEP_MIN_MS	  10
@@ -50,16 +56,18 @@
 struct mb_client {
 	TAILQ_ENTRY(mb_client) entry;
 	struct mb_server *srv;
-	struct bufferevent *bev;
+	int fd;
+	struct event *rd_ev;	/* persistent: no re-arm per read */
 	struct sockaddr_storage addr;
 	char peer[INET6_ADDRSTRLEN + 8];
 	bool read_only;
-	bool paused;		/* output full: requests wait in the input */
 	uint64_t requests;
 	uint64_t connected_ms;
 	uint64_t last_request_ms; /* last whole request, or connected_ms */
 	uint64_t last_request_seq; /* orders clients by it: ms can tie */
 	uint64_t frame_start_ms; /* first byte of the partial request; 0: none */
+	size_t in_len;
+	uint8_t in[MB_IN_CAP];
 };
 TAILQ_HEAD(mb_clients, mb_client);
 
@@ -108,37 +116,13 @@ mb_peer_name(const struct sockaddr *sa, char *buf, size_t len)
 
 /* Response bytes the kernel still holds for the client (sent, unread). */
 static size_t
-mb_unsent(struct bufferevent *bev)
+mb_unsent(int fd)
 {
 	int n = 0;
 
-	if (ioctl(bufferevent_getfd(bev), SIOCOUTQ, &n) == -1 || n < 0)
+	if (ioctl(fd, SIOCOUTQ, &n) == -1 || n < 0)
 		return 0;
 	return (size_t)n;
-}
-
-/*
- * Output is full: stop answering (and reading) until the client has read
- * its responses, unless it has left so much unread that it is not going
- * to: then it is dropped. Returns false when it was dropped.
- */
-static bool
-mb_client_backpressure(struct mb_client *c)
-{
-	struct mb_server *s = c->srv;
-	size_t out = evbuffer_get_length(bufferevent_get_output(c->bev));
-
-	if (out < MB_OUT_PAUSE)
-		return true;
-	if (out + mb_unsent(c->bev) > MB_OUT_MAX) {
-		s->st.closed_slow++;
-		mb_client_close(c, "does not read its responses");
-		return false;
-	}
-	c->paused = true;
-	bufferevent_disable(c->bev, EV_READ);
-	bufferevent_setwatermark(c->bev, EV_WRITE, MB_OUT_RESUME, 0);
-	return true;
 }
 
 /* The socket did not take a whole answer: the client is gone or full. */
@@ -156,114 +140,90 @@ mb_client_send_failed(struct mb_client *c)
 	mb_client_close(c, why);
 }
 
-/* Frames and answers every whole request in the client's input. */
-static void
-mb_client_read_cb(struct bufferevent *bev, void *arg)
+/*
+ * Answers every whole request in the input buffer, in place. Returns how
+ * many bytes they took, or -1 when the client was closed.
+ */
+static ssize_t
+mb_client_frames(struct mb_client *c, size_t *answered)
 {
-	struct mb_client *c = arg;
 	struct mb_server *s = c->srv;
-	struct evbuffer *in = bufferevent_get_input(bev);
-	uint8_t hdr[MBAP_HEADER_LEN], rsp[MBAP_MAX_ADU + 16];
-	const uint8_t *adu;
 	const char *why = NULL;
-	size_t adu_len, rlen, answered = 0;
+	size_t off = 0, adu_len;
 
-	while (!c->paused) {
-		if (evbuffer_copyout(in, hdr, sizeof(hdr)) < (ssize_t)sizeof(hdr))
-			break;
+	while (c->in_len - off >= MBAP_HEADER_LEN) {
 		/* The header alone tells the frame's length (or that the
 		   stream is not Modbus TCP). */
-		if (mbap_frame(hdr, sizeof(hdr), &adu_len, &why) == MBAP_BAD) {
+		if (mbap_frame(c->in + off, MBAP_HEADER_LEN, &adu_len, &why) ==
+		    MBAP_BAD) {
 			s->st.closed_bad_frame++;
 			mb_client_close(c, why);
-			return;
+			return -1;
 		}
-		if (evbuffer_get_length(in) < adu_len)
+		if (c->in_len - off < adu_len)
 			break;	/* the rest of this frame is still coming */
-		adu = evbuffer_pullup(in, (ssize_t)adu_len);
-		if (adu == NULL) {
-			mb_client_close(c, "out of memory");
-			return;
-		}
 		c->requests++;
 		c->last_request_ms = now_ms();
 		c->last_request_seq = ++s->request_seq;
-		if (evbuffer_get_length(bufferevent_get_output(bev)) == 0) {
-			/* Nothing queued: libmodbus answers on the socket. */
-			if (mb_engine_handle_to(s->engine, bufferevent_getfd(bev),
-			    adu, adu_len, c->read_only) == -1) {
-				evbuffer_drain(in, adu_len);
-				mb_client_send_failed(c);
-				return;
-			}
-			evbuffer_drain(in, adu_len);
-		} else {
-			rlen = mb_engine_handle(s->engine, adu, adu_len,
-			    c->read_only, rsp, sizeof(rsp));
-			evbuffer_drain(in, adu_len);
-			if (rlen > 0 && evbuffer_add(bufferevent_get_output(bev),
-			    rsp, rlen) == -1) {
-				mb_client_close(c, "out of memory");
-				return;
-			}
+		if (mb_engine_handle_to(s->engine, c->fd, c->in + off, adu_len,
+		    c->read_only) == -1) {
+			mb_client_send_failed(c);
+			return -1;
 		}
-		answered++;
-		if (!mb_client_backpressure(c))
+		off += adu_len;
+		(*answered)++;
+	}
+	return (ssize_t)off;
+}
+
+/* Bytes arrived: one recv, then every whole request is answered. */
+static void
+mb_client_read_cb(evutil_socket_t fd, short what, void *arg)
+{
+	struct mb_client *c = arg;
+	struct mb_server *s = c->srv;
+	size_t answered = 0;
+	ssize_t n, used;
+	char why[96];
+
+	(void)what;
+	n = recv(fd, c->in + c->in_len, sizeof(c->in) - c->in_len, 0);
+	if (n == 0) {
+		mb_client_close(c, "closed by the client");
+		return;
+	}
+	if (n == -1) {
+		if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)
 			return;
+		snprintf(why, sizeof(why), "%s", strerror(errno));
+		mb_client_close(c, why);
+		return;
+	}
+	c->in_len += (size_t)n;
+	if ((used = mb_client_frames(c, &answered)) == -1)
+		return;
+	/* A partial frame moves down; the buffer always has room for it,
+	   as a frame is at most MBAP_MAX_ADU bytes. */
+	if (used > 0) {
+		c->in_len -= (size_t)used;
+		memmove(c->in, c->in + used, c->in_len);
 	}
 	/*
 	 * The frame clock runs from the first byte of a partial request: a
-	 * new one when this read completed a request before it. Requests
-	 * that wait behind backpressure are the server's delay, not the
-	 * client's, so they are not timed.
+	 * new one when this read completed a request before it.
 	 */
-	if (c->paused || evbuffer_get_length(in) == 0)
+	if (c->in_len == 0)
 		c->frame_start_ms = 0;
 	else if (c->frame_start_ms == 0 || answered > 0)
 		c->frame_start_ms = now_ms();
 	/*
 	 * A client that sends ahead without reading fills the kernel's send
-	 * queue first; look at it when one read brought several requests (a
+	 * queue; look at it when one read brought several requests (a
 	 * client that waits for each answer never gets here).
 	 */
-	if (answered > 1 && evbuffer_get_length(bufferevent_get_output(bev)) +
-	    mb_unsent(bev) > MB_OUT_MAX) {
+	if (answered > 1 && mb_unsent(fd) > MB_OUT_MAX) {
 		s->st.closed_slow++;
 		mb_client_close(c, "does not read its responses");
-	}
-}
-
-/* The client read its responses down: answer what waited. */
-static void
-mb_client_write_cb(struct bufferevent *bev, void *arg)
-{
-	struct mb_client *c = arg;
-
-	if (!c->paused)
-		return;
-	c->paused = false;
-	bufferevent_setwatermark(bev, EV_WRITE, 0, 0);
-	bufferevent_enable(bev, EV_READ);
-	mb_client_read_cb(bev, c);
-}
-
-static void
-mb_client_event_cb(struct bufferevent *bev, short what, void *arg)
-{
-	struct mb_client *c = arg;
-	struct mb_server *s = c->srv;
-	char why[96];
-
-	(void)bev;
-	if (what & BEV_EVENT_EOF)
-		mb_client_close(c, "closed by the client");
-	else if (what & BEV_EVENT_TIMEOUT) {
-		s->st.closed_slow++;
-		mb_client_close(c, "does not read its responses");
-	} else {
-		snprintf(why, sizeof(why), "%s",
-		    evutil_socket_error_to_string(EVUTIL_SOCKET_ERROR()));
-		mb_client_close(c, why);
 	}
 }
 
@@ -276,7 +236,9 @@ mb_client_close(struct mb_client *c, const char *why)
 	    (unsigned long long)c->requests, why);
 	TAILQ_REMOVE(&s->clients, c, entry);
 	s->n_clients--;
-	bufferevent_free(c->bev);
+	if (c->rd_ev != NULL)
+		event_free(c->rd_ev);
+	evutil_closesocket(c->fd);
 	free(c);
 	if (s->lst != NULL && s->resume_ev != NULL &&
 	    !evtimer_pending(s->resume_ev, NULL))
@@ -303,7 +265,7 @@ mb_sweep_cb(evutil_socket_t fd, short what, void *arg)
 			    "%u ms of its first byte (modbus.frame_timeout_ms)",
 			    s->frame_timeout_ms);
 			mb_client_close(c, why);
-		} else if (!c->paused && now - c->last_request_ms >= idle_ms) {
+		} else if (now - c->last_request_ms >= idle_ms) {
 			s->st.closed_idle++;
 			snprintf(why, sizeof(why), "no request for %u s",
 			    s->idle_timeout_s);
@@ -441,20 +403,16 @@ mb_accept_cb(struct evconnlistener *l, evutil_socket_t fd,
 	c->read_only = s->read_only.n > 0 && acl_match(&s->read_only, sa);
 	setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
 	setsockopt(fd, SOL_SOCKET, SO_KEEPALIVE, &one, sizeof(one));
-	c->bev = bufferevent_socket_new(s->base, fd, BEV_OPT_CLOSE_ON_FREE);
-	if (c->bev == NULL) {
+	c->fd = fd;
+	c->rd_ev = event_new(s->base, fd, EV_READ | EV_PERSIST,
+	    mb_client_read_cb, c);
+	if (c->rd_ev == NULL || event_add(c->rd_ev, NULL) == -1) {
+		if (c->rd_ev != NULL)
+			event_free(c->rd_ev);
 		evutil_closesocket(fd);
 		free(c);
 		return;
 	}
-	bufferevent_setcb(c->bev, mb_client_read_cb, mb_client_write_cb,
-	    mb_client_event_cb, c);
-	{
-		struct timeval wr = {MB_WRITE_TMO_S, 0};
-
-		bufferevent_set_timeouts(c->bev, NULL, &wr);
-	}
-	bufferevent_enable(c->bev, EV_READ | EV_WRITE);
 	TAILQ_INSERT_TAIL(&s->clients, c, entry);
 	s->n_clients++;
 	s->st.accepted++;
