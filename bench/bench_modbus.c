@@ -10,7 +10,13 @@
  *
  *   bench_modbus --target daemon=PORT --target baseline=PORT
  *       [--case fc3:10:125 ...] [--clients 1,4,16] [--requests N]
- *       [--repeat R] [--staller MS]
+ *       [--total N] [--repeat R] [--staller MS] [--latency] [--vs-all]
+ *
+ * --total N: N requests per run shared by the clients (at least 20 each),
+ * for client counts up to 1000. --latency adds the p50 and p99 of every
+ * request's round trip. --vs-all prints, besides the ratio to the last
+ * target, the first target's ratio to every other one (name_vs_other).
+ * With a PID, the target's peak RSS (VmHWM) is printed at the end.
  *
  * With --staller, one more client runs beside them: a PLC on a bad link
  * that sends each request's header, stalls MS milliseconds, then sends the
@@ -40,7 +46,7 @@
 
 #define MAX_TARGETS 4
 #define MAX_CASES   8
-#define MAX_CLIENTS 64
+#define MAX_CLIENTS 1024
 #define MAX_COUNTS  8
 #define MAX_REPEAT  64
 
@@ -63,6 +69,7 @@ struct worker {
 	uint64_t end_ns;
 	unsigned errors;
 	int first_errno;
+	double *rt_us;		/* throughput: each request's round trip */
 	/* load mode */
 	unsigned period_ms;
 	uint64_t start_ns, stop_ns;
@@ -107,11 +114,16 @@ throughput_thread(void *arg)
 	for (i = 0; i < MODBUS_MAX_READ_REGISTERS; i++)
 		regs[i] = (uint16_t)i;
 	pthread_barrier_wait(w->go);
-	for (i = 0; i < w->requests; i++)
+	for (i = 0; i < w->requests; i++) {
+		uint64_t t0 = w->rt_us != NULL ? bn_now_ns() : 0;
+
 		if (do_request(w->ctx, w->c, regs, bits) == -1) {
 			if (w->errors++ == 0)
 				w->first_errno = errno;
 		}
+		if (w->rt_us != NULL)
+			w->rt_us[i] = (double)(bn_now_ns() - t0) / 1e3;
+	}
 	w->end_ns = bn_now_ns();
 	return NULL;
 }
@@ -156,10 +168,12 @@ staller_thread(void *arg)
  */
 static double
 run_throughput(const struct target *t, const struct bcase *c,
-    unsigned clients, unsigned requests, unsigned stall_ms, double *cpu_us)
+    unsigned clients, unsigned requests, unsigned stall_ms, double *cpu_us,
+    double *p50, double *p99)
 {
+	static struct worker w[MAX_CLIENTS];
 	struct staller st;
-	struct worker w[MAX_CLIENTS];
+	double *all = NULL;
 	pthread_barrier_t go;
 	uint64_t start, end = 0, cpu0 = 0, cpu1 = 0;
 	unsigned i, errors = 0;
@@ -177,6 +191,13 @@ run_throughput(const struct target *t, const struct bcase *c,
 		w[i].c = c;
 		w[i].requests = requests;
 		w[i].go = &go;
+	}
+	if (p50 != NULL) {
+		all = calloc((size_t)clients * requests, sizeof(double));
+		if (all == NULL)
+			exit(1);
+		for (i = 0; i < clients; i++)
+			w[i].rt_us = all + (size_t)i * requests;
 	}
 	memset(&st, 0, sizeof(st));
 	st.port = t->port;
@@ -211,6 +232,11 @@ run_throughput(const struct target *t, const struct bcase *c,
 		modbus_free(w[i].ctx);
 	}
 	pthread_barrier_destroy(&go);
+	if (all != NULL) {
+		*p50 = bn_quantile(all, (size_t)clients * requests, 0.50);
+		*p99 = bn_quantile(all, (size_t)clients * requests, 0.99);
+		free(all);
+	}
 	if (errors > 0)
 		return -1.0;
 	rate = (double)clients * requests / ((double)(end - start) / 1e9);
@@ -228,16 +254,38 @@ case_label(const struct bcase *c, char *buf, size_t len)
 	return buf;
 }
 
+/* The first target against every other one: name_vs_other lines. */
+static void
+throughput_vs(const char *base, const struct target *tg, size_t n_tg,
+    const double *v, const char *unit, bool have_pid)
+{
+	char name[128];
+	size_t t;
+
+	for (t = 1; t < n_tg; t++) {
+		if (have_pid && (tg[0].pid <= 0 || tg[t].pid <= 0))
+			continue;
+		if (v[t] <= 0)
+			continue;
+		snprintf(name, sizeof(name), "%s_%s_vs_%s", base, tg[0].name,
+		    tg[t].name);
+		bn_figure(name, v[0], unit, v[0] / v[t]);
+	}
+}
+
 static int
 throughput_main(struct target *tg, size_t n_tg, struct bcase *cs, size_t n_cs,
-    unsigned *counts, size_t n_counts, unsigned requests, unsigned repeat,
-    unsigned stall_ms)
+    unsigned *counts, size_t n_counts, unsigned requests, unsigned total,
+    unsigned repeat, unsigned stall_ms, bool latency, bool vs_all)
 {
 	const char *sfx = stall_ms > 0 ? "_stall" : "";
 	double res[MAX_TARGETS][MAX_REPEAT], med[MAX_TARGETS];
 	double cpu[MAX_TARGETS][MAX_REPEAT], cmed[MAX_TARGETS];
-	char label[32], name[96];
+	double l50[MAX_TARGETS][MAX_REPEAT], m50[MAX_TARGETS];
+	double l99[MAX_TARGETS][MAX_REPEAT], m99[MAX_TARGETS];
+	char label[32], name[128], base[96];
 	size_t ci, k, t, r;
+	unsigned per;
 
 	for (ci = 0; ci < n_cs; ci++)
 		for (k = 0; k < n_counts; k++) {
@@ -247,15 +295,22 @@ throughput_main(struct target *tg, size_t n_tg, struct bcase *cs, size_t n_cs,
 					size_t ti = r % 2 == 0 ? t :
 					    n_tg - 1 - t;
 
+					per = total == 0 ? requests :
+					    total / counts[k] < 20 ? 20 :
+					    total / counts[k];
 					res[ti][r] = run_throughput(&tg[ti],
-					    &cs[ci], counts[k], requests,
-					    stall_ms, &cpu[ti][r]);
+					    &cs[ci], counts[k], per,
+					    stall_ms, &cpu[ti][r],
+					    latency ? &l50[ti][r] : NULL,
+					    latency ? &l99[ti][r] : NULL);
 					if (res[ti][r] < 0)
 						return 1;
 				}
 			for (t = 0; t < n_tg; t++) {
 				med[t] = bn_median(res[t], repeat);
 				cmed[t] = bn_median(cpu[t], repeat);
+				m50[t] = latency ? bn_median(l50[t], repeat) : 0;
+				m99[t] = latency ? bn_median(l99[t], repeat) : 0;
 			}
 			case_label(&cs[ci], label, sizeof(label));
 			/* the last target is the baseline */
@@ -275,7 +330,34 @@ throughput_main(struct target *tg, size_t n_tg, struct bcase *cs, size_t n_cs,
 				    tg[n_tg - 1].pid > 0 && cmed[n_tg - 1] > 0 ?
 				    cmed[t] / cmed[n_tg - 1] : -1);
 			}
+			for (t = 0; latency && t < n_tg; t++) {
+				snprintf(name, sizeof(name), "modbus_%s_%uc%s_%s_p50",
+				    label, counts[k], sfx, tg[t].name);
+				bn_figure(name, m50[t], "us", m50[t] / m50[n_tg - 1]);
+				snprintf(name, sizeof(name), "modbus_%s_%uc%s_%s_p99",
+				    label, counts[k], sfx, tg[t].name);
+				bn_figure(name, m99[t], "us", m99[t] / m99[n_tg - 1]);
+			}
+			if (!vs_all || n_tg < 3)
+				continue;
+			snprintf(base, sizeof(base), "modbus_%s_%uc%s", label,
+			    counts[k], sfx);
+			throughput_vs(base, tg, n_tg, med, "req/s", false);
+			snprintf(name, sizeof(name), "%s_cpu", base);
+			throughput_vs(name, tg, n_tg, cmed, "us/req", true);
+			if (latency) {
+				snprintf(name, sizeof(name), "%s_p99", base);
+				throughput_vs(name, tg, n_tg, m99, "us", false);
+			}
 		}
+	for (t = 0; t < n_tg; t++) {
+		long kb = tg[t].pid > 0 ? bn_proc_vm_kb(tg[t].pid, "VmHWM") : -1;
+
+		if (kb < 0)
+			continue;
+		snprintf(name, sizeof(name), "modbus_peak_rss_%s", tg[t].name);
+		bn_figure(name, (double)kb, "kB", -1);
+	}
 	return 0;
 }
 
@@ -333,7 +415,7 @@ load_main(const struct target *port, struct target *watch, size_t n_watch,
     unsigned clients, unsigned period_ms, unsigned seconds,
     unsigned idle_seconds)
 {
-	struct worker w[MAX_CLIENTS];
+	static struct worker w[MAX_CLIENTS];
 	pthread_barrier_t go;
 	double cpu0[MAX_TARGETS], cpu1[MAX_TARGETS], idle[MAX_TARGETS];
 	double us0[MAX_TARGETS], us1[MAX_TARGETS], sy0[MAX_TARGETS],
@@ -342,7 +424,7 @@ load_main(const struct target *port, struct target *watch, size_t n_watch,
 	size_t i, n_all = 0;
 	unsigned errors = 0, late = 0;
 	uint64_t t_idle0, t0, t1;
-	char name[96];
+	char name[192];
 
 	memset(w, 0, sizeof(w));
 	pthread_barrier_init(&go, NULL, clients + 1);
@@ -461,6 +543,7 @@ usage(void)
 	    "usage: bench_modbus --target NAME=PORT ... [--case FC:ADDR:QTY ...]\n"
 	    "           [--clients 1,4,16] [--requests N] [--repeat R] "
 	    "[--staller MS]\n"
+	    "           [--total N] [--latency] [--vs-all]\n"
 	    "       bench_modbus --load --port PORT [--clients 16] "
 	    "[--period-ms 10]\n"
 	    "           [--seconds 30] [--idle-seconds 10] "
@@ -501,8 +584,8 @@ main(int argc, char **argv)
 	unsigned counts[MAX_COUNTS] = {1, 4, 16};
 	size_t n_tg = 0, n_watch = 0, n_cs = 0, n_counts = 3, k;
 	unsigned requests = 2000, repeat = 5, period_ms = 10, seconds = 30;
-	unsigned idle_seconds = 0, load_clients = 16, stall_ms = 0;
-	bool load = false, clients_set = false;
+	unsigned idle_seconds = 0, load_clients = 16, stall_ms = 0, total = 0;
+	bool load = false, clients_set = false, latency = false, vs_all = false;
 	int i;
 
 	memset(&port, 0, sizeof(port));
@@ -511,6 +594,14 @@ main(int argc, char **argv)
 
 		if (strcmp(a, "--load") == 0) {
 			load = true;
+			continue;
+		}
+		if (strcmp(a, "--latency") == 0) {
+			latency = true;
+			continue;
+		}
+		if (strcmp(a, "--vs-all") == 0) {
+			vs_all = true;
 			continue;
 		}
 		if (v == NULL)
@@ -532,6 +623,8 @@ main(int argc, char **argv)
 			clients_set = true;
 		} else if (strcmp(a, "--requests") == 0)
 			requests = (unsigned)strtoul(v, NULL, 10);
+		else if (strcmp(a, "--total") == 0)
+			total = (unsigned)strtoul(v, NULL, 10);
 		else if (strcmp(a, "--repeat") == 0)
 			repeat = (unsigned)strtoul(v, NULL, 10);
 		else if (strcmp(a, "--port") == 0)
@@ -568,5 +661,5 @@ main(int argc, char **argv)
 		n_cs = 1;
 	}
 	return throughput_main(tg, n_tg, cs, n_cs, counts, n_counts, requests,
-	    repeat, stall_ms);
+	    total, repeat, stall_ms, latency, vs_all);
 }

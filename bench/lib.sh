@@ -61,7 +61,9 @@ wait_port() {
 	die "nothing listens on port $1"
 }
 
-# start_daemon NAME CMD_PORT FEED_PORT FEED_PERIOD: sets NAME_mb, NAME_pid.
+# start_daemon NAME CMD_PORT FEED_PORT FEED_PERIOD [MAX_CLIENTS]: sets NAME_mb,
+# NAME_pid (MAX_CLIENTS, default 64, is also the per-host cap: all on
+# 127.0.0.1).
 # DAEMON_WRAP (e.g. "valgrind --tool=callgrind ...") runs it under a tool
 # that execs in place, so that the PID stays the daemon's.
 start_daemon() {
@@ -72,8 +74,8 @@ start_daemon() {
   "robot": {"host": "127.0.0.1", "command_port": $2, "feed_port": $3,
             "backoff_min_ms": 10, "backoff_max_ms": 100,
             "feed_period_ms": $4},
-  "modbus": {"listen": "127.0.0.1", "port": $port, "max_clients": 64,
-             "max_clients_per_host": 64},
+  "modbus": {"listen": "127.0.0.1", "port": $port, "max_clients": ${5:-64},
+             "max_clients_per_host": ${5:-64}},
   "log": {"level": "warning"}
 }
 EOF
