@@ -127,6 +127,7 @@ struct bridge_status {
 	uint16_t motion_ready;		/* ready and the robot may move */
 	uint16_t ready_word;		/* bit 0 ready, bit 1 motion_ready */
 	uint16_t status_source;		/* enum status_src (status_poll.h) */
+	uint32_t mb_evictions, mb_frame_timeouts, mb_host_refusals;
 };
 
 /* Table sizes: addresses 0..size-1 answer. Room is left to grow. */

@@ -1,10 +1,27 @@
 /*
  * mb_server.c: Modbus TCP clients in the event loop.
  *
- * Each client owns one bufferevent. Requests are framed by the MBAP
- * length as bytes arrive; a client that stalls mid-frame only stalls
- * itself. Responses go into the client's output buffer, so a slow reader
- * costs memory (bounded: past MB_OUT_MAX it is dropped), never time.
+ * The client path costs two system calls per request: a persistent read
+ * event, one recv() into the client's fixed input buffer (a request is at
+ * most 260 bytes), MBAP framing in place, and the answer sent by
+ * libmodbus straight onto the socket (one send); what is left of a
+ * partial frame moves down to the buffer's start. No evbuffer: libevent's
+ * evbuffer_read asks FIONREAD before every read, a third system call. A
+ * client that stalls mid-frame only stalls itself.
+ *
+ * Responses are never queued in the daemon: the kernel's send queue holds
+ * them. A client that does not read is dropped when an answer does not
+ * fit in it, or when it has more than MB_OUT_MAX unread after a read that
+ * brought several requests (it pipelines without reading). So a slow
+ * reader costs kernel memory (bounded), never time.
+ *
+ * Slowloris defence: each client carries two time stamps, when its
+ * current partial request began and when it last completed one; a sweep
+ * closes those past frame_timeout_ms or idle_timeout_s, so no timer is
+ * re-armed per read. Any byte used to restart the idle timer, so a byte
+ * every few seconds held a connection for ever. The table is never locked
+ * by such clients: a full table evicts the least useful connection (see
+ * mb_server.h) for a new one.
  */
 #include <sys/ioctl.h>
 #include <sys/queue.h>
@@ -21,8 +38,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <event2/buffer.h>
-#include <event2/bufferevent.h>
 #include <event2/event.h>
 #include <event2/listener.h>
 #include <modbus.h>	/* EMBBADDATA */
@@ -32,22 +47,28 @@
 #include "mb_server.h"
 #include "mbap.h"
 
-#define MB_OUT_PAUSE	  (16u * 1024u)	/* stop answering a client here... */
-#define MB_OUT_RESUME	  (4u * 1024u)	/* ...and go on when it read down here */
 #define MB_OUT_MAX	  (64u * 1024u)	/* unread responses before a drop */
-#define MB_WRITE_TMO_S	  10		/* responses pending this long: drop */
+#define MB_IN_CAP	  2048		/* input buffer: a few pipelined frames */
 #define MB_ACCEPT_PAUSE_MS 1000		/* after EMFILE */
+#define MB_SWEEP_MAX_MS	  1000		/* longest sweep period */
+#define MB_SWEEP_MIN_MS	  10
 
 struct mb_client {
 	TAILQ_ENTRY(mb_client) entry;
 	struct mb_server *srv;
-	struct bufferevent *bev;
+	int fd;
+	struct event *rd_ev;	/* persistent: no re-arm per read */
 	struct sockaddr_storage addr;
 	char peer[INET6_ADDRSTRLEN + 8];
 	bool read_only;
-	bool paused;		/* output full: requests wait in the input */
 	uint64_t requests;
+	uint64_t connected_ms;
+	uint64_t last_request_ms; /* last whole request, or connected_ms */
+	uint64_t last_request_seq; /* orders clients by it: ms can tie */
+	uint64_t frame_start_ms; /* first byte of the partial request; 0: none */
 	uint64_t id;		/* never reused: the bridge names clients so */
+	size_t in_len;
+	uint8_t in[MB_IN_CAP];
 };
 TAILQ_HEAD(mb_clients, mb_client);
 
@@ -60,10 +81,14 @@ struct mb_server {
 	unsigned n_clients;
 	unsigned max_clients;
 	unsigned idle_timeout_s;
+	unsigned frame_timeout_ms;
+	unsigned max_clients_per_host;
+	struct event *sweep_ev;
 	struct acl allow, read_only;
 	uint16_t port;
+	uint64_t request_seq;
 	struct mb_server_stats st;
-	struct log_ratelimit rl_refuse, rl_emfile;
+	struct log_ratelimit rl_refuse, rl_emfile, rl_evict;
 	uint64_t next_id;
 	uint64_t current;	/* client whose request is being answered */
 	void (*closed)(void *arg, uint64_t client);
@@ -96,37 +121,13 @@ mb_peer_name(const struct sockaddr *sa, char *buf, size_t len)
 
 /* Response bytes the kernel still holds for the client (sent, unread). */
 static size_t
-mb_unsent(struct bufferevent *bev)
+mb_unsent(int fd)
 {
 	int n = 0;
 
-	if (ioctl(bufferevent_getfd(bev), SIOCOUTQ, &n) == -1 || n < 0)
+	if (ioctl(fd, SIOCOUTQ, &n) == -1 || n < 0)
 		return 0;
 	return (size_t)n;
-}
-
-/*
- * Output is full: stop answering (and reading) until the client has read
- * its responses, unless it has left so much unread that it is not going
- * to: then it is dropped. Returns false when it was dropped.
- */
-static bool
-mb_client_backpressure(struct mb_client *c)
-{
-	struct mb_server *s = c->srv;
-	size_t out = evbuffer_get_length(bufferevent_get_output(c->bev));
-
-	if (out < MB_OUT_PAUSE)
-		return true;
-	if (out + mb_unsent(c->bev) > MB_OUT_MAX) {
-		s->st.closed_slow++;
-		mb_client_close(c, "does not read its responses");
-		return false;
-	}
-	c->paused = true;
-	bufferevent_disable(c->bev, EV_READ);
-	bufferevent_setwatermark(c->bev, EV_WRITE, MB_OUT_RESUME, 0);
-	return true;
 }
 
 /* The socket did not take a whole answer: the client is gone or full. */
@@ -144,109 +145,93 @@ mb_client_send_failed(struct mb_client *c)
 	mb_client_close(c, why);
 }
 
-/* Frames and answers every whole request in the client's input. */
-static void
-mb_client_read_cb(struct bufferevent *bev, void *arg)
+/*
+ * Answers every whole request in the input buffer, in place. Returns how
+ * many bytes they took, or -1 when the client was closed.
+ */
+static ssize_t
+mb_client_frames(struct mb_client *c, size_t *answered)
 {
-	struct mb_client *c = arg;
 	struct mb_server *s = c->srv;
-	struct evbuffer *in = bufferevent_get_input(bev);
-	uint8_t hdr[MBAP_HEADER_LEN], rsp[MBAP_MAX_ADU + 16];
-	const uint8_t *adu;
 	const char *why = NULL;
-	size_t adu_len, rlen, answered = 0;
+	size_t off = 0, adu_len;
 
-	while (!c->paused) {
-		if (evbuffer_copyout(in, hdr, sizeof(hdr)) < (ssize_t)sizeof(hdr))
-			break;
+	while (c->in_len - off >= MBAP_HEADER_LEN) {
 		/* The header alone tells the frame's length (or that the
 		   stream is not Modbus TCP). */
-		if (mbap_frame(hdr, sizeof(hdr), &adu_len, &why) == MBAP_BAD) {
+		if (mbap_frame(c->in + off, MBAP_HEADER_LEN, &adu_len, &why) ==
+		    MBAP_BAD) {
 			s->st.closed_bad_frame++;
 			mb_client_close(c, why);
-			return;
+			return -1;
 		}
-		if (evbuffer_get_length(in) < adu_len)
+		if (c->in_len - off < adu_len)
 			break;	/* the rest of this frame is still coming */
-		adu = evbuffer_pullup(in, (ssize_t)adu_len);
-		if (adu == NULL) {
-			mb_client_close(c, "out of memory");
-			return;
-		}
 		c->requests++;
+		c->last_request_ms = now_ms();
+		c->last_request_seq = ++s->request_seq;
 		s->current = c->id;
-		if (evbuffer_get_length(bufferevent_get_output(bev)) == 0) {
-			/* Nothing queued: libmodbus answers on the socket. */
-			if (mb_engine_handle_to(s->engine, bufferevent_getfd(bev),
-			    adu, adu_len, c->read_only) == -1) {
-				evbuffer_drain(in, adu_len);
-				mb_client_send_failed(c);
-				return;
-			}
-			evbuffer_drain(in, adu_len);
-		} else {
-			rlen = mb_engine_handle(s->engine, adu, adu_len,
-			    c->read_only, rsp, sizeof(rsp));
-			evbuffer_drain(in, adu_len);
-			if (rlen > 0 && evbuffer_add(bufferevent_get_output(bev),
-			    rsp, rlen) == -1) {
-				mb_client_close(c, "out of memory");
-				return;
-			}
+		if (mb_engine_handle_to(s->engine, c->fd, c->in + off, adu_len,
+		    c->read_only) == -1) {
+			s->current = 0;
+			mb_client_send_failed(c);
+			return -1;
 		}
 		s->current = 0;
-		answered++;
-		if (!mb_client_backpressure(c))
-			return;
+		off += adu_len;
+		(*answered)++;
 	}
-	/*
-	 * A client that sends ahead without reading fills the kernel's send
-	 * queue first; look at it when one read brought several requests (a
-	 * client that waits for each answer never gets here).
-	 */
-	if (answered > 1 && evbuffer_get_length(bufferevent_get_output(bev)) +
-	    mb_unsent(bev) > MB_OUT_MAX) {
-		s->st.closed_slow++;
-		mb_client_close(c, "does not read its responses");
-	}
+	return (ssize_t)off;
 }
 
-/* The client read its responses down: answer what waited. */
+/* Bytes arrived: one recv, then every whole request is answered. */
 static void
-mb_client_write_cb(struct bufferevent *bev, void *arg)
-{
-	struct mb_client *c = arg;
-
-	if (!c->paused)
-		return;
-	c->paused = false;
-	bufferevent_setwatermark(bev, EV_WRITE, 0, 0);
-	bufferevent_enable(bev, EV_READ);
-	mb_client_read_cb(bev, c);
-}
-
-static void
-mb_client_event_cb(struct bufferevent *bev, short what, void *arg)
+mb_client_read_cb(evutil_socket_t fd, short what, void *arg)
 {
 	struct mb_client *c = arg;
 	struct mb_server *s = c->srv;
+	size_t answered = 0;
+	ssize_t n, used;
 	char why[96];
 
-	(void)bev;
-	if (what & BEV_EVENT_EOF)
+	(void)what;
+	n = recv(fd, c->in + c->in_len, sizeof(c->in) - c->in_len, 0);
+	if (n == 0) {
 		mb_client_close(c, "closed by the client");
-	else if ((what & BEV_EVENT_TIMEOUT) && (what & BEV_EVENT_READING)) {
-		s->st.closed_idle++;
-		snprintf(why, sizeof(why), "idle for %u s",
-		    s->idle_timeout_s);
+		return;
+	}
+	if (n == -1) {
+		if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)
+			return;
+		snprintf(why, sizeof(why), "%s", strerror(errno));
 		mb_client_close(c, why);
-	} else if (what & BEV_EVENT_TIMEOUT) {
+		return;
+	}
+	c->in_len += (size_t)n;
+	if ((used = mb_client_frames(c, &answered)) == -1)
+		return;
+	/* A partial frame moves down; the buffer always has room for it,
+	   as a frame is at most MBAP_MAX_ADU bytes. */
+	if (used > 0) {
+		c->in_len -= (size_t)used;
+		memmove(c->in, c->in + used, c->in_len);
+	}
+	/*
+	 * The frame clock runs from the first byte of a partial request: a
+	 * new one when this read completed a request before it.
+	 */
+	if (c->in_len == 0)
+		c->frame_start_ms = 0;
+	else if (c->frame_start_ms == 0 || answered > 0)
+		c->frame_start_ms = now_ms();
+	/*
+	 * A client that sends ahead without reading fills the kernel's send
+	 * queue; look at it when one read brought several requests (a
+	 * client that waits for each answer never gets here).
+	 */
+	if (answered > 1 && mb_unsent(fd) > MB_OUT_MAX) {
 		s->st.closed_slow++;
 		mb_client_close(c, "does not read its responses");
-	} else {
-		snprintf(why, sizeof(why), "%s",
-		    evutil_socket_error_to_string(EVUTIL_SOCKET_ERROR()));
-		mb_client_close(c, why);
 	}
 }
 
@@ -261,7 +246,9 @@ mb_client_close(struct mb_client *c, const char *why)
 	s->n_clients--;
 	if (s->current == c->id)
 		s->current = 0;
-	bufferevent_free(c->bev);
+	if (c->rd_ev != NULL)
+		event_free(c->rd_ev);
+	evutil_closesocket(c->fd);
 	if (s->closed != NULL)
 		s->closed(s->closed_arg, c->id);
 	free(c);
@@ -270,13 +257,92 @@ mb_client_close(struct mb_client *c, const char *why)
 		evconnlistener_enable(s->lst);
 }
 
+/* Closes the clients past the frame or idle timeout. */
 static void
-mb_client_timeouts(struct mb_server *s, struct mb_client *c)
+mb_sweep_cb(evutil_socket_t fd, short what, void *arg)
 {
-	struct timeval rd = {(time_t)s->idle_timeout_s, 0};
-	struct timeval wr = {MB_WRITE_TMO_S, 0};
+	struct mb_server *s = arg;
+	struct mb_client *c, *next;
+	uint64_t now = now_ms(), idle_ms = (uint64_t)s->idle_timeout_s * 1000;
+	char why[96];
 
-	bufferevent_set_timeouts(c->bev, &rd, &wr);
+	(void)fd;
+	(void)what;
+	for (c = TAILQ_FIRST(&s->clients); c != NULL; c = next) {
+		next = TAILQ_NEXT(c, entry);
+		if (c->frame_start_ms != 0 &&
+		    now - c->frame_start_ms >= s->frame_timeout_ms) {
+			s->st.closed_frame_timeout++;
+			snprintf(why, sizeof(why), "request not complete within "
+			    "%u ms of its first byte (modbus.frame_timeout_ms)",
+			    s->frame_timeout_ms);
+			mb_client_close(c, why);
+		} else if (now - c->last_request_ms >= idle_ms) {
+			s->st.closed_idle++;
+			snprintf(why, sizeof(why), "no request for %u s",
+			    s->idle_timeout_s);
+			mb_client_close(c, why);
+		}
+	}
+}
+
+/* (Re)starts the sweep at a fifth of the shorter timeout. */
+static void
+mb_sweep_arm(struct mb_server *s)
+{
+	uint64_t ms = (uint64_t)s->idle_timeout_s * 1000;
+	struct timeval tv;
+
+	if (s->frame_timeout_ms < ms)
+		ms = s->frame_timeout_ms;
+	ms /= 5;
+	if (ms > MB_SWEEP_MAX_MS)
+		ms = MB_SWEEP_MAX_MS;
+	if (ms < MB_SWEEP_MIN_MS)
+		ms = MB_SWEEP_MIN_MS;
+	tv.tv_sec = (time_t)(ms / 1000);
+	tv.tv_usec = (suseconds_t)((ms % 1000) * 1000);
+	evtimer_add(s->sweep_ev, &tv);
+}
+
+/* Whether two socket addresses are the same host (ports aside). */
+static bool
+mb_same_host(const struct sockaddr_storage *a, const struct sockaddr *b)
+{
+	if (a->ss_family != b->sa_family)
+		return false;
+	if (b->sa_family == AF_INET)
+		return ((const struct sockaddr_in *)(const void *)a)->sin_addr.
+		    s_addr == ((const struct sockaddr_in *)(const void *)b)->
+		    sin_addr.s_addr;
+	if (b->sa_family == AF_INET6)
+		return memcmp(&((const struct sockaddr_in6 *)(const void *)a)->
+		    sin6_addr, &((const struct sockaddr_in6 *)(const void *)b)->
+		    sin6_addr, sizeof(struct in6_addr)) == 0;
+	return false;
+}
+
+/*
+ * The connection a new one replaces when the table is full: of those that
+ * never completed a request, the one connected longest; else the one whose
+ * last request is oldest. A client that asks gets to keep its place.
+ */
+static struct mb_client *
+mb_evict_victim(struct mb_server *s)
+{
+	struct mb_client *c, *v = NULL;
+
+	TAILQ_FOREACH(c, &s->clients, entry) {
+		if (v == NULL)
+			v = c;
+		else if ((c->requests == 0) != (v->requests == 0)) {
+			if (c->requests == 0)
+				v = c;
+		} else if (c->requests > 0 &&
+		    c->last_request_seq < v->last_request_seq)
+			v = c;	/* never-completed ones: the first is the oldest */
+	}
+	return v;
 }
 
 static void
@@ -286,6 +352,7 @@ mb_accept_cb(struct evconnlistener *l, evutil_socket_t fd,
 	struct mb_server *s = arg;
 	struct mb_client *c;
 	char peer[INET6_ADDRSTRLEN + 8];
+	unsigned same_host = 0;
 	int one = 1;
 
 	(void)l;
@@ -297,13 +364,43 @@ mb_accept_cb(struct evconnlistener *l, evutil_socket_t fd,
 		evutil_closesocket(fd);
 		return;
 	}
-	if (s->n_clients >= s->max_clients) {
-		s->st.refused_full++;
+	TAILQ_FOREACH(c, &s->clients, entry)
+		if (mb_same_host(&c->addr, sa))
+			same_host++;
+	if (same_host >= s->max_clients_per_host) {
+		s->st.refused_host++;
 		log_limited(&s->rl_refuse, LOG_LVL_WARN, "modbus: refused %s: "
-		    "%u clients connected (modbus.max_clients)", peer,
-		    s->n_clients);
+		    "%u connections from this host "
+		    "(modbus.max_clients_per_host)", peer, same_host);
 		evutil_closesocket(fd);
 		return;
+	}
+	while (s->n_clients >= s->max_clients) {
+		char why[160];
+		uint64_t now = now_ms();
+
+		if ((c = mb_evict_victim(s)) == NULL) {
+			s->st.refused_full++;
+			log_limited(&s->rl_refuse, LOG_LVL_WARN, "modbus: refused "
+			    "%s: %u clients connected (modbus.max_clients)",
+			    peer, s->n_clients);
+			evutil_closesocket(fd);
+			return;
+		}
+		s->st.evicted++;
+		if (c->requests == 0)
+			snprintf(why, sizeof(why), "evicted for %s: %u clients "
+			    "connected (modbus.max_clients), this one none "
+			    "completed in %llu ms", peer, s->n_clients,
+			    (unsigned long long)(now - c->connected_ms));
+		else
+			snprintf(why, sizeof(why), "evicted for %s: %u clients "
+			    "connected (modbus.max_clients), this one idle "
+			    "longest (%llu ms)", peer, s->n_clients,
+			    (unsigned long long)(now - c->last_request_ms));
+		log_limited(&s->rl_evict, LOG_LVL_WARN, "modbus: client %s %s",
+		    c->peer, why);
+		mb_client_close(c, why);
 	}
 	c = calloc(1, sizeof(*c));
 	if (c == NULL) {
@@ -312,22 +409,23 @@ mb_accept_cb(struct evconnlistener *l, evutil_socket_t fd,
 	}
 	c->srv = s;
 	c->id = ++s->next_id;
+	c->connected_ms = c->last_request_ms = now_ms();
 	memcpy(&c->addr, sa, (size_t)salen < sizeof(c->addr) ? (size_t)salen :
 	    sizeof(c->addr));
 	snprintf(c->peer, sizeof(c->peer), "%s", peer);
 	c->read_only = s->read_only.n > 0 && acl_match(&s->read_only, sa);
 	setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
 	setsockopt(fd, SOL_SOCKET, SO_KEEPALIVE, &one, sizeof(one));
-	c->bev = bufferevent_socket_new(s->base, fd, BEV_OPT_CLOSE_ON_FREE);
-	if (c->bev == NULL) {
+	c->fd = fd;
+	c->rd_ev = event_new(s->base, fd, EV_READ | EV_PERSIST,
+	    mb_client_read_cb, c);
+	if (c->rd_ev == NULL || event_add(c->rd_ev, NULL) == -1) {
+		if (c->rd_ev != NULL)
+			event_free(c->rd_ev);
 		evutil_closesocket(fd);
 		free(c);
 		return;
 	}
-	bufferevent_setcb(c->bev, mb_client_read_cb, mb_client_write_cb,
-	    mb_client_event_cb, c);
-	mb_client_timeouts(s, c);
-	bufferevent_enable(c->bev, EV_READ | EV_WRITE);
 	TAILQ_INSERT_TAIL(&s->clients, c, entry);
 	s->n_clients++;
 	s->st.accepted++;
@@ -371,6 +469,10 @@ mb_server_set_opts(struct mb_server *s, const struct mb_server_opts *o)
 {
 	s->max_clients = o->max_clients > 0 ? o->max_clients : 16;
 	s->idle_timeout_s = o->idle_timeout_s > 0 ? o->idle_timeout_s : 60;
+	s->frame_timeout_ms = o->frame_timeout_ms > 0 ? o->frame_timeout_ms :
+	    3000;
+	s->max_clients_per_host = o->max_clients_per_host > 0 ?
+	    o->max_clients_per_host : s->max_clients;
 	s->allow = o->allow != NULL ? *o->allow : (struct acl){0};
 	s->read_only = o->read_only != NULL ? *o->read_only : (struct acl){0};
 	s->closed = o->closed;
@@ -396,6 +498,7 @@ mb_server_new(struct event_base *base, struct mb_engine *engine,
 	mb_server_set_opts(s, o);
 	s->rl_refuse.interval_ms = 10000;
 	s->rl_emfile.interval_ms = 10000;
+	s->rl_evict.interval_ms = 10000;
 	memset(&ss, 0, sizeof(ss));
 	if (inet_pton(AF_INET, o->listen, &sin->sin_addr) == 1) {
 		sin->sin_family = AF_INET;
@@ -411,16 +514,18 @@ mb_server_new(struct event_base *base, struct mb_engine *engine,
 		return NULL;
 	}
 	s->resume_ev = evtimer_new(base, mb_resume_cb, s);
+	s->sweep_ev = event_new(base, -1, EV_PERSIST, mb_sweep_cb, s);
 	s->lst = evconnlistener_new_bind(base, mb_accept_cb, s,
 	    LEV_OPT_CLOSE_ON_FREE | LEV_OPT_REUSEABLE | LEV_OPT_CLOSE_ON_EXEC,
 	    64, (struct sockaddr *)&ss, (int)slen);
-	if (s->lst == NULL || s->resume_ev == NULL) {
+	if (s->lst == NULL || s->resume_ev == NULL || s->sweep_ev == NULL) {
 		log_warn("modbus: cannot listen on %s port %u", o->listen,
 		    o->port);
 		mb_server_free(s);
 		return NULL;
 	}
 	evconnlistener_set_error_cb(s->lst, mb_accept_error_cb);
+	mb_sweep_arm(s);
 	slen = sizeof(ss);
 	getsockname(evconnlistener_get_fd(s->lst), (struct sockaddr *)&ss,
 	    &slen);
@@ -444,6 +549,8 @@ mb_server_free(struct mb_server *s)
 		evconnlistener_free(s->lst);
 	if (s->resume_ev != NULL)
 		event_free(s->resume_ev);
+	if (s->sweep_ev != NULL)
+		event_free(s->sweep_ev);
 	free(s);
 }
 
@@ -460,9 +567,9 @@ void
 mb_server_reconfigure(struct mb_server *s, const struct mb_server_opts *o)
 {
 	struct mb_client *c, *next;
-	unsigned old_idle = s->idle_timeout_s;
 
 	mb_server_set_opts(s, o);
+	mb_sweep_arm(s);
 	for (c = TAILQ_FIRST(&s->clients); c != NULL; c = next) {
 		next = TAILQ_NEXT(c, entry);
 		if (s->allow.n > 0 &&
@@ -472,9 +579,6 @@ mb_server_reconfigure(struct mb_server *s, const struct mb_server_opts *o)
 		}
 		c->read_only = s->read_only.n > 0 &&
 		    acl_match(&s->read_only, (struct sockaddr *)&c->addr);
-		/* Re-arming restarts the idle timer: only when it changed. */
-		if (s->idle_timeout_s != old_idle)
-			mb_client_timeouts(s, c);
 	}
 }
 
