@@ -61,7 +61,7 @@ LIBMOCK := $(BUILD)/libjbmock.a
 
 .SECONDARY:
 .PHONY: all deps test test-run check run clean docs FORCE
-all: $(BUILD)/jakabridged $(BUILD)/jaka-mock
+all: $(BUILD)/jakabridged $(BUILD)/jaka-mock $(BUILD)/jb-mbpoll
 
 $(BUILD)/src/mock/%.o: src/mock/%.c
 	@mkdir -p $(@D)
@@ -92,6 +92,12 @@ $(BUILD)/jaka-mock: $(BUILD)/src/mock/mock_main.o $(LIBMOCK) $(LIBJB)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
 
+# The mbpoll subset the demo prints and its check runs (mbpoll itself is
+# optional).
+$(BUILD)/jb-mbpoll: $(BUILD)/scripts/jb-mbpoll.o
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
+
 $(BUILD)/tests/%: $(BUILD)/tests/%.o $(TEST_UTIL_OBJS) $(LIBMOCK) $(LIBJB)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS) $(TEST_LDLIBS)
@@ -104,10 +110,15 @@ test: deps
 	@$(MAKE) --no-print-directory test-run
 
 # Each test binary runs under a time bound; they pick free ports, so -j works.
+# The summary names the programs that skipped cases, and why.
 test-run: all $(TEST_BINS:%=%.run)
-	@echo "tests: all $(words $(TEST_BINS)) test programs passed ($(BUILD))"
+	@s=$$(cat $(TEST_BINS:%=%.log.skipped) 2>/dev/null || true); \
+	echo "tests: all $(words $(TEST_BINS)) test programs passed" \
+	    "($(BUILD))$${s:+; some cases skipped:}"; \
+	[ -z "$$s" ] || echo "$$s" | sed 's/^/    /'
 
-$(BUILD)/tests/%.run: $(BUILD)/tests/% $(BUILD)/jakabridged $(BUILD)/jaka-mock FORCE
+$(BUILD)/tests/%.run: $(BUILD)/tests/% $(BUILD)/jakabridged $(BUILD)/jaka-mock \
+    $(BUILD)/jb-mbpoll FORCE
 	@BUILD=$(BUILD) scripts/run-test $< $<.log
 
 check: deps

@@ -15,12 +15,14 @@ JB_BIN_DIR := $(PREFIX)/bin
 JB_DOC_DIR := $(PREFIX)/share/doc/jakabridge
 JB_MAN8_DIR := $(PREFIX)/share/man/man8
 JB_UNITS := jakabridge.service jakabridge@.service
-JB_DOCS := README.md docs/register-map.md docs/commands.md
+# README.md's links say docs/...: the documents keep that layout.
+JB_DOCS := docs/register-map.md docs/commands.md docs/RELIABILITY.md \
+	docs/PERFORMANCE.md
 
 .PHONY: install uninstall
 
 install: all
-	$(INSTALL) -d $(DESTDIR)$(JB_BIN_DIR) $(DESTDIR)$(JB_DOC_DIR) \
+	$(INSTALL) -d $(DESTDIR)$(JB_BIN_DIR) $(DESTDIR)$(JB_DOC_DIR)/docs \
 	    $(DESTDIR)$(JB_MAN8_DIR) $(DESTDIR)$(SYSTEMD_UNIT_DIR)
 	$(INSTALL) -d -m 0755 $(DESTDIR)$(JB_SYSCONF_DIR)
 	$(INSTALL) -m 0755 $(BUILD)/jakabridged $(BUILD)/jaka-mock \
@@ -45,7 +47,8 @@ install: all
 	    $(INSTALL) -m 0644 etc/jakabridge.json \
 	        $(DESTDIR)$(JB_SYSCONF_DIR)/jakabridge.json; \
 	fi
-	$(INSTALL) -m 0644 $(JB_DOCS) etc/jakabridge.json $(DESTDIR)$(JB_DOC_DIR)/
+	$(INSTALL) -m 0644 README.md etc/jakabridge.json $(DESTDIR)$(JB_DOC_DIR)/
+	$(INSTALL) -m 0644 $(JB_DOCS) $(DESTDIR)$(JB_DOC_DIR)/docs/
 	$(INSTALL) -m 0644 docs/jakabridged.8 $(DESTDIR)$(JB_MAN8_DIR)/
 	@echo "installed. Next: edit $(JB_SYSCONF_DIR)/jakabridge.json," \
 	    "check it with '$(JB_BIN_DIR)/jakabridged --check-config'," \
@@ -56,9 +59,10 @@ uninstall:
 	rm -f $(DESTDIR)$(JB_BIN_DIR)/jakabridged $(DESTDIR)$(JB_BIN_DIR)/jaka-mock
 	rm -f $(addprefix $(DESTDIR)$(SYSTEMD_UNIT_DIR)/,$(JB_UNITS))
 	rm -f $(DESTDIR)$(JB_MAN8_DIR)/jakabridged.8
-	rm -f $(addprefix $(DESTDIR)$(JB_DOC_DIR)/,$(notdir $(JB_DOCS)) \
+	rm -f $(addprefix $(DESTDIR)$(JB_DOC_DIR)/,$(JB_DOCS) README.md \
 	    jakabridge.json)
-	rmdir $(DESTDIR)$(JB_DOC_DIR) 2>/dev/null || true
+	rmdir $(DESTDIR)$(JB_DOC_DIR)/docs $(DESTDIR)$(JB_DOC_DIR) \
+	    2>/dev/null || true
 	rm -f $(DESTDIR)$(JB_SYSCONF_DIR)/jakabridge.json.dist
 	@if [ -d $(DESTDIR)$(JB_SYSCONF_DIR) ]; then \
 	    echo "uninstall: kept $(DESTDIR)$(JB_SYSCONF_DIR) (the site's" \

@@ -18,6 +18,7 @@ struct robot_feed {
 	int cur;			/* index of the current snapshot, -1 none */
 	uint64_t last_ms;		/* monotonic time of the last frame */
 	bool fresh;
+	bool stopping;			/* robot_feed_stop: not a fault */
 	unsigned stale_ms;
 	uint64_t reset_ms;		/* last reset for a silent link */
 	uint64_t len_mismatch_seen;
@@ -45,6 +46,9 @@ rf_set_fresh(struct robot_feed *rf, bool fresh, const char *why)
 		log_notice("robot feed: frames arriving");
 	else if (fresh)
 		log_notice("robot feed: fresh again");
+	else if (rf->stopping)
+		/* Planned: not for `journalctl -p warning`, not a stale event. */
+		log_notice("robot feed: stopped (%s)", why);
 	else {
 		rf->st.stale_events++;
 		log_warnx("robot feed: stale (%s)", why);
@@ -191,6 +195,7 @@ void
 robot_feed_start(struct robot_feed *rf)
 {
 	rf->reset_ms = now_ms();
+	rf->stopping = false;
 	rf_arm_stale(rf);
 	robot_link_start(rf->link);
 }
@@ -199,6 +204,7 @@ void
 robot_feed_stop(struct robot_feed *rf)
 {
 	event_del(rf->stale_ev);
+	rf->stopping = true;
 	robot_link_stop(rf->link, "bridge stopping");
 }
 

@@ -33,6 +33,18 @@
 
 static char analyze[PATH_MAX];	/* "" when systemd-analyze is absent */
 
+/*
+ * Skips the case, saying why on a line of its own: scripts/run-test puts
+ * the reasons of the skipped cases in make test's summary line.
+ */
+#define skip_because(why)                                                 \
+	do {                                                              \
+		printf("skip reason: %s\n", (why));                       \
+		fflush(stdout);                                           \
+		skip();                                                   \
+	} while (0)
+#define NO_ANALYZE "systemd-analyze missing"
+
 /* Looks name up in PATH (and the usual sbin directories). */
 static bool
 find_program(const char *name, char *out, size_t len)
@@ -81,8 +93,8 @@ group_setup(void **state)
 	if (pt_tmpdir_make("systemd") == -1)
 		return -1;
 	if (!find_program("systemd-analyze", analyze, sizeof(analyze)))
-		fprintf(stderr, "systemd-analyze not found: the verify and "
-		    "security tests are skipped\n");
+		fprintf(stderr, "systemd-analyze not found (Debian package "
+		    "systemd): the verify and security tests are skipped\n");
 	return 0;
 }
 
@@ -143,7 +155,7 @@ test_verify_service(void **state)
 
 	(void)state;
 	if (analyze[0] == '\0')
-		skip();
+		skip_because(NO_ANALYZE);
 	snprintf(dir, sizeof(dir), "%s/verify-service", pt_tmpdir());
 	assert_int_equal(mkdir(dir, 0700), 0);
 	copy_unit(UNIT, dir, path, sizeof(path));
@@ -157,7 +169,7 @@ test_verify_template(void **state)
 
 	(void)state;
 	if (analyze[0] == '\0')
-		skip();
+		skip_because(NO_ANALYZE);
 	snprintf(dir, sizeof(dir), "%s/verify-template", pt_tmpdir());
 	assert_int_equal(mkdir(dir, 0700), 0);
 	copy_unit(TEMPLATE, dir, path, sizeof(path));
@@ -180,7 +192,7 @@ test_verify_catches_errors(void **state)
 
 	(void)state;
 	if (analyze[0] == '\0')
-		skip();
+		skip_because(NO_ANALYZE);
 	snprintf(dir, sizeof(dir), "%s/verify-broken", pt_tmpdir());
 	assert_int_equal(mkdir(dir, 0700), 0);
 	snprintf(path, sizeof(path), "%s/jakabridge.service", dir);
@@ -237,7 +249,7 @@ test_security_rating(void **state)
 
 	(void)state;
 	if (analyze[0] == '\0')
-		skip();
+		skip_because(NO_ANALYZE);
 	snprintf(dir, sizeof(dir), "%s/security", pt_tmpdir());
 	assert_int_equal(mkdir(dir, 0700), 0);
 	for (i = 0; i < 2; i++) {
@@ -251,7 +263,8 @@ test_security_rating(void **state)
 		level = exposure(path, &report);
 		if (level < 0) {
 			free(report);
-			skip();
+			skip_because("systemd-analyze security --offline gave "
+			    "no exposure level (systemd older than 252?)");
 		}
 		if (level > MAX_EXPOSURE)
 			fail_msg("%s: exposure %.1f above %.1f:\n%s", units[i],
@@ -391,9 +404,12 @@ test_make_install(void **state)
 		"/lib/systemd/system/jakabridge.service",
 		"/lib/systemd/system/jakabridge@.service",
 		"/opt/jb/share/man/man8/jakabridged.8",
+		/* README.md links to docs/...: the same layout. */
 		"/opt/jb/share/doc/jakabridge/README.md",
-		"/opt/jb/share/doc/jakabridge/register-map.md",
-		"/opt/jb/share/doc/jakabridge/commands.md",
+		"/opt/jb/share/doc/jakabridge/docs/register-map.md",
+		"/opt/jb/share/doc/jakabridge/docs/commands.md",
+		"/opt/jb/share/doc/jakabridge/docs/RELIABILITY.md",
+		"/opt/jb/share/doc/jakabridge/docs/PERFORMANCE.md",
 	};
 	char dest[128], destdir[160], build[300], *out = NULL, *text, *shipped;
 	/* -o all: the test uses what `make test` built, never rebuilds. */
@@ -413,7 +429,7 @@ test_make_install(void **state)
 
 	(void)state;
 	if (!find_program("make", make, sizeof(make)))
-		skip();
+		skip_because("make missing");
 	snprintf(dest, sizeof(dest), "%s/stage", pt_tmpdir());
 	snprintf(destdir, sizeof(destdir), "DESTDIR=%s", dest);
 	snprintf(build, sizeof(build), "BUILD=%s", pt_build_dir());
