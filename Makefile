@@ -142,4 +142,6 @@ clean:
 # Further targets (install, fuzz, bench, soak) live in mk/*.mk.
 -include $(sort $(wildcard mk/*.mk))
 
--include $(shell find $(BUILD) -name '*.d' 2>/dev/null)
+# Not $(BUILD)/deb: the package's own build tree (mk/deb.mk) lives there.
+-include $(shell find $(BUILD) -path $(BUILD)/deb -prune -o -name '*.d' \
+    -print 2>/dev/null)

@@ -200,15 +200,14 @@ config_skip_string(const char *p)
  * objects; 0 when it is not there. cJSON keeps no positions, so this is
  * how an error message can point at the line.
  */
-static unsigned
-config_locate(const char *text, const char *path)
+static const char *
+config_find(const char *text, const char *path)
 {
 	char stack[8][64];
 	int depth = 0;
 	bool expect_key[9] = {false};
 	const char *p = text, *key_at[8] = {NULL};
 	char cur[512];
-	unsigned line, col;
 	int i;
 
 	while (*p != '\0') {
@@ -253,12 +252,8 @@ config_locate(const char *text, const char *path)
 						strcat(cur, ".");
 					strncat(cur, stack[i], 63);
 				}
-				if (strcmp(cur, path) == 0) {
-					config_linecol(text,
-					    (size_t)(key_at[depth - 1] - text),
-					    &line, &col);
-					return line;
-				}
+				if (strcmp(cur, path) == 0)
+					return key_at[depth - 1];
 				expect_key[depth] = false;
 			}
 			p = end;
@@ -268,7 +263,71 @@ config_locate(const char *text, const char *path)
 		} else
 			p++;
 	}
-	return 0;
+	return NULL;
+}
+
+/* The line of the key `path` in text; 0 when it is not there. */
+static unsigned
+config_locate(const char *text, const char *path)
+{
+	const char *at = config_find(text, path);
+	unsigned line, col;
+
+	if (at == NULL)
+		return 0;
+	config_linecol(text, (size_t)(at - text), &line, &col);
+	return line;
+}
+
+/* True for the bytes of a JSON number or literal (true, 1e3, -2.5). */
+static bool
+config_is_word(char c)
+{
+	return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'z') ||
+	    (c >= 'A' && c <= 'Z') || c == '-' || c == '+' || c == '.';
+}
+
+/*
+ * Whether the value of key `path`, as the file writes it, is an integer
+ * in digits (or a list of such): cJSON reads 1e3 and 1000.0 as 1000, but
+ * a port written so is a typo more often than not. The value's text
+ * goes into shown. True when the key is not found (nothing to judge).
+ */
+static bool
+config_written_as_integer(const char *text, const char *path, char *shown,
+    size_t len)
+{
+	const char *p = config_find(text, path), *v;
+	bool ok = true;
+	int depth = 0;
+
+	shown[0] = '\0';
+	if (p == NULL)
+		return true;
+	p = config_skip_string(p);
+	while (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n' || *p == ':')
+		p++;
+	v = p;
+	do {
+		if (*p == '[')
+			depth++;
+		else if (*p == ']')
+			depth--;
+		else if (*p == '"')
+			p = config_skip_string(p) - 1;
+		else if (config_is_word(*p)) {
+			const char *w = p;
+
+			while (config_is_word(p[1]))
+				p++;
+			if (strcspn(w, ".eE") <= (size_t)(p - w))
+				ok = false;
+		}
+		if (*p != '\0')
+			p++;
+	} while (*p != '\0' && depth > 0);
+	snprintf(shown, len, "%.*s", (int)(p - v < 40 ? p - v : 40), v);
+	return ok;
 }
 
 struct config_ctx {
@@ -323,6 +382,7 @@ static int
 config_set_uint(struct config_ctx *x, const struct ck *k, const cJSON *v,
     struct config *c)
 {
+	char shown[48];
 	double d;
 
 	if (!cJSON_IsNumber(v))
@@ -331,6 +391,10 @@ config_set_uint(struct config_ctx *x, const struct ck *k, const cJSON *v,
 	d = v->valuedouble;
 	if (d != floor(d))
 		return config_fail(x, k->doc.path, "expected an integer, got %g", d);
+	if (!config_written_as_integer(x->text, k->doc.path, shown,
+	    sizeof(shown)))
+		return config_fail(x, k->doc.path, "expected an integer, got %s "
+		    "(write integers as plain digits, e.g. %.0f)", shown, d);
 	if (d < (double)k->min || d > (double)k->max)
 		return config_fail(x, k->doc.path, "%.0f is out of range (%s)", d,
 		    k->doc.range);
@@ -360,6 +424,7 @@ static int
 config_set_units(struct config_ctx *x, const struct ck *k, const cJSON *v,
     struct config *c)
 {
+	char shown[48];
 	const cJSON *e;
 
 	if (cJSON_IsString(v) && strcmp(v->valuestring, "any") == 0) {
@@ -381,6 +446,10 @@ config_set_units(struct config_ctx *x, const struct ck *k, const cJSON *v,
 		id = (int)e->valuedouble;
 		c->modbus.unit_ids[id / 8] |= (uint8_t)(1u << (id % 8));
 	}
+	if (!config_written_as_integer(x->text, k->doc.path, shown,
+	    sizeof(shown)))
+		return config_fail(x, k->doc.path, "unit ids are integers "
+		    "0..255 in plain digits, got %s", shown);
 	return 0;
 }
 
@@ -473,6 +542,12 @@ config_set(struct config_ctx *x, const struct ck *k, const cJSON *v,
 		if (level < 0)
 			return config_fail(x, k->doc.path, "expected one of %s",
 			    k->doc.range);
+		/* log_level_from_name takes "warn" and any case; the file
+		   takes the names as documented, one spelling each. */
+		if (strcmp(v->valuestring, log_level_name(level)) != 0)
+			return config_fail(x, k->doc.path, "\"%s\" is not one "
+			    "of %s (did you mean \"%s\"?)", v->valuestring,
+			    k->doc.range, log_level_name(level));
 		*(int *)(void *)((char *)c + k->off) = level;
 		return 0;
 	case CK_UNITS:
@@ -546,6 +621,112 @@ config_known_keys(const char *section, char *buf, size_t len)
 		}
 }
 
+/*
+ * After cJSON refused text: looks for the two mistakes hand-edited files
+ * make most, a trailing comma before } or ] and a missing comma between
+ * two values, and places them where they are (cJSON's error offset points
+ * past them, at the next line). Sets *off (the comma, or the end of the
+ * value a comma should follow) and *hint; -1 when it is something else.
+ */
+static int
+config_syntax_mistake(const char *text, size_t *off, const char **hint)
+{
+	enum { WANT_VALUE, WANT_KEY, WANT_COLON, WANT_NEXT } want = WANT_VALUE;
+	char stack[64];
+	int depth = 0;
+	const char *p = text, *comma = NULL, *last = NULL;
+
+	while (*p != '\0') {
+		char ch = *p;
+
+		if (ch == ' ' || ch == '\t' || ch == '\r' || ch == '\n') {
+			p++;
+			continue;
+		}
+		if ((ch == '}' || ch == ']') && comma != NULL &&
+		    depth > 0 && stack[depth - 1] == (ch == '}' ? '{' : '[')) {
+			*off = (size_t)(comma - text);
+			*hint = ch == '}' ? "trailing comma before }: JSON "
+			    "allows none after the last key"
+					  : "trailing comma before ]: JSON "
+			    "allows none after the last element";
+			return 0;
+		}
+		switch (want) {
+		case WANT_NEXT:
+			if (depth == 0)
+				return -1;
+			if (ch == ',') {
+				comma = p++;
+				want = stack[depth - 1] == '{' ? WANT_KEY
+							       : WANT_VALUE;
+				continue;
+			}
+			if (ch == (stack[depth - 1] == '{' ? '}' : ']')) {
+				depth--;
+				last = p++;
+				continue;
+			}
+			if (ch == '"' || ch == '{' || ch == '[' ||
+			    config_is_word(ch)) {
+				*off = (size_t)(last - text) + 1;
+				*hint = "missing comma after this value, before "
+				    "the next one";
+				return 0;
+			}
+			return -1;
+		case WANT_KEY:
+			if (ch == '}' && comma == NULL) {	/* {} */
+				depth--;
+				last = p++;
+				want = WANT_NEXT;
+				continue;
+			}
+			if (ch != '"')
+				return -1;
+			p = config_skip_string(p);
+			want = WANT_COLON;
+			break;
+		case WANT_COLON:
+			if (ch != ':')
+				return -1;
+			p++;
+			want = WANT_VALUE;
+			break;
+		case WANT_VALUE:
+			if (ch == ']' && comma == NULL && depth > 0 &&
+			    stack[depth - 1] == '[') {	/* [] */
+				depth--;
+				last = p++;
+				want = WANT_NEXT;
+				continue;
+			}
+			if (ch == '{' || ch == '[') {
+				if (depth >= (int)sizeof(stack))
+					return -1;
+				stack[depth++] = ch;
+				p++;
+				want = ch == '{' ? WANT_KEY : WANT_VALUE;
+				break;
+			}
+			if (ch == '"') {
+				p = config_skip_string(p);
+				if (p[-1] != '"')
+					return -1;
+			} else if (config_is_word(ch)) {
+				while (config_is_word(*p))
+					p++;
+			} else
+				return -1;
+			last = p - 1;
+			want = WANT_NEXT;
+			break;
+		}
+		comma = NULL;
+	}
+	return -1;
+}
+
 int
 config_parse(const char *name, const char *text, struct config *c, char *err,
     size_t errlen)
@@ -567,6 +748,14 @@ config_parse(const char *name, const char *text, struct config *c, char *err,
 		/* Show what follows the error, on one line. */
 		size_t n = strcspn(text + off, "\r\n");
 
+		const char *hint = NULL;
+
+		if (config_syntax_mistake(text, &off, &hint) == 0) {
+			config_linecol(text, off, &line, &col);
+			snprintf(err, errlen, "%s:%u:%u: syntax error: %s", name,
+			    line, col, hint);
+			return -1;
+		}
 		config_linecol(text, off, &line, &col);
 		if (text[off] == '\0')
 			snprintf(err, errlen, "%s:%u:%u: syntax error: invalid "

@@ -251,14 +251,42 @@ flags_text(const struct cmd_def *c, char *buf, size_t len)
 		buf[strlen(buf) - 1] = '\0';
 }
 
+/*
+ * The note each argument flag puts before the description, and the
+ * wordings by which a description already says the same: then the note
+ * is left out, so that a row does not say it twice.
+ */
+static const struct {
+	unsigned flag;
+	const char *note;
+	const char *said[3];
+} arg_notes[] = {
+	{ARG_OMIT_ZERO, "omitted when 0", {"not sent", NULL, NULL}},
+	{ARG_LINE_ID, "0 = bridge assigns", {"0 = bridge", NULL, NULL}},
+	{ARG_VARLEN, "first register = length", {NULL, NULL, NULL}},
+	{ARG_TEXT, "reply text only", {"reply-text", ": text", NULL}},
+};
+
 static void
 arg_flags_text(const struct cmd_arg *a, char *buf, size_t len)
 {
-	snprintf(buf, len, "%s%s%s%s",
-	    (a->flags & ARG_OMIT_ZERO) ? "omitted when 0; " : "",
-	    (a->flags & ARG_LINE_ID) ? "0 = bridge assigns; " : "",
-	    (a->flags & ARG_VARLEN) ? "first register = length; " : "",
-	    (a->flags & ARG_TEXT) ? "reply text only; " : "");
+	size_t i, j;
+
+	buf[0] = '\0';
+	for (i = 0; i < sizeof(arg_notes) / sizeof(arg_notes[0]); i++) {
+		bool said = false;
+
+		if (!(a->flags & arg_notes[i].flag))
+			continue;
+		for (j = 0; j < 3 && arg_notes[i].said[j] != NULL; j++)
+			if (a->desc != NULL &&
+			    strstr(a->desc, arg_notes[i].said[j]) != NULL)
+				said = true;
+		if (said)
+			continue;
+		strncat(buf, arg_notes[i].note, len - strlen(buf) - 1);
+		strncat(buf, "; ", len - strlen(buf) - 1);
+	}
 }
 
 static void
@@ -277,13 +305,15 @@ print_args_md(FILE *f, const struct cmd_arg *args, unsigned n, unsigned base,
 		unsigned regs = cmd_arg_regs(a);
 
 		arg_flags_text(a, flags, sizeof(flags));
+		/* count 0 is a scalar: one value, as register-map.md says. */
 		if (regs == 0)
 			fprintf(f, "| text | `%s` | %s | %u | 0 | %s | ",
-			    a->path, cv_names[a->type], a->count, a->unit);
+			    a->path, cv_names[a->type],
+			    a->count != 0 ? a->count : 1, a->unit);
 		else
 			fprintf(f, "| %u | `%s` | %s | %u | %u | %s | ",
-			    base + off, a->path, cv_names[a->type], a->count,
-			    regs, a->unit);
+			    base + off, a->path, cv_names[a->type],
+			    a->count != 0 ? a->count : 1, regs, a->unit);
 		fputs(flags, f);
 		md_escape(f, a->desc);
 		fputs(" |\n", f);

@@ -52,7 +52,8 @@ static const struct bad_case bad_cases[] = {
 	    "    \"command_port\": 10001\n"
 	    "  }\n"
 	    "}\n",
-	    ":4:5: syntax error: invalid JSON near \"\"command_port\": 1000\"", false},
+	    ":3:23: syntax error: missing comma after this value, before the "
+	    "next one", false},
 	{"syntax_bad_literal",
 	    "{\n"
 	    "  \"safety\": {\n"
@@ -851,6 +852,196 @@ test_take_reloadable(void **state)
 	assert_string_equal(buf, "robot.host, robot.command_port, modbus.port");
 }
 
+/*
+ * Mistakes a hand edit makes, reported where they are. Each case checked
+ * both in-process and through the daemon, like bad_cases.
+ */
+static void
+check_bad_both(const struct bad_case *c)
+{
+	void *st = (void *)(uintptr_t)c;
+
+	test_bad_parse(&st);
+	test_bad_binary(&st);
+}
+
+/*
+ * The shipped file with `edit` in place of `from` (one occurrence); the
+ * 1-based line and column of `mark`'s first byte within the edited text.
+ */
+static char *
+shipped_edited(const char *from, const char *edit, const char *mark,
+    unsigned *line, unsigned *col)
+{
+	char *text = pt_read_file(SHIPPED), *out, *at, *m, *p;
+	size_t n;
+
+	assert_non_null(text);
+	at = strstr(text, from);
+	assert_non_null(at);
+	n = strlen(text) - strlen(from) + strlen(edit) + 1;
+	out = malloc(n);
+	assert_non_null(out);
+	snprintf(out, n, "%.*s%s%s", (int)(at - text), text, edit,
+	    at + strlen(from));
+	free(text);
+	m = strstr(out, mark);
+	assert_non_null(m);
+	*line = 1;
+	*col = 1;
+	for (p = out; p < m; p++) {
+		if (*p == '\n') {
+			(*line)++;
+			*col = 1;
+		} else
+			(*col)++;
+	}
+	return out;
+}
+
+/* A trailing comma after the last key of robot: its own line, a hint. */
+static void
+test_trailing_comma_own_line(void **state)
+{
+	struct bad_case c = {"trailing_comma_shipped", NULL, NULL, false};
+	char msg[160];
+	unsigned line, col;
+	char *text;
+
+	(void)state;
+	text = shipped_edited("\"queue_length\": 32\n",
+	    "\"queue_length\": 32,\n", "32,\n", &line, &col);
+	/* Line 13 in the shipped file as of this test; computed anyway. */
+	snprintf(msg, sizeof(msg), ":%u:%u: syntax error: trailing comma "
+	    "before }: JSON allows none after the last key", line, col + 2);
+	c.text = text;
+	c.msg = msg;
+	check_bad_both(&c);
+	free(text);
+}
+
+/* A missing comma: the line of the value it should follow. */
+static void
+test_missing_comma_own_line(void **state)
+{
+	struct bad_case c = {"missing_comma_shipped", NULL, NULL, false};
+	char msg[160];
+	unsigned line, col;
+	char *text;
+
+	(void)state;
+	text = shipped_edited("\"max_frame_bytes\": 65536,\n",
+	    "\"max_frame_bytes\": 65536\n", "65536\n", &line, &col);
+	snprintf(msg, sizeof(msg), ":%u:%u: syntax error: missing comma after "
+	    "this value, before the next one", line, col + 5);
+	c.text = text;
+	c.msg = msg;
+	check_bad_both(&c);
+	free(text);
+}
+
+/* Trailing commas in lists and missing ones between sections. */
+static void
+test_comma_mistakes_more(void **state)
+{
+	static const struct bad_case cases[] = {
+		{"trailing_comma_list",
+		    "{\n"
+		    "  \"modbus\": {\n"
+		    "    \"unit_ids\": [1, 2,]\n"
+		    "  }\n"
+		    "}\n",
+		    ":3:22: syntax error: trailing comma before ]: JSON allows "
+		    "none after the last element", false},
+		{"trailing_comma_section",
+		    "{\n"
+		    "  \"log\": {\"level\": \"info\"},\n"
+		    "}\n",
+		    ":2:27: syntax error: trailing comma before }: JSON allows "
+		    "none after the last key", false},
+		{"missing_comma_sections",
+		    "{\n"
+		    "  \"robot\": {\n"
+		    "    \"host\": \"10.0.0.5\"\n"
+		    "  }\n"
+		    "  \"log\": {\"level\": \"info\"}\n"
+		    "}\n",
+		    ":4:4: syntax error: missing comma after this value, before "
+		    "the next one", false},
+		{"missing_comma_list",
+		    "{\"modbus\": {\"unit_ids\": [1 2]}}\n",
+		    ":1:27: syntax error: missing comma after this value, before "
+		    "the next one", false},
+	};
+	size_t i;
+
+	(void)state;
+	for (i = 0; i < sizeof(cases) / sizeof(cases[0]); i++)
+		check_bad_both(&cases[i]);
+}
+
+/* One spelling per level: "warn" and "WARNING" are refused, with a hint. */
+static void
+test_log_level_aliases_refused(void **state)
+{
+	static const struct bad_case cases[] = {
+		{"log_level_warn",
+		    "{\n  \"log\": {\n    \"level\": \"warn\"\n  }\n}\n",
+		    ":3: log.level: \"warn\" is not one of error, warning, "
+		    "notice, info, debug (did you mean \"warning\"?)", false},
+		{"log_level_upper",
+		    "{\n  \"log\": {\n    \"level\": \"DEBUG\"\n  }\n}\n",
+		    ":3: log.level: \"DEBUG\" is not one of error, warning, "
+		    "notice, info, debug (did you mean \"debug\"?)", false},
+	};
+	struct config cfg;
+	char err[256];
+
+	(void)state;
+	check_bad_both(&cases[0]);
+	check_bad_both(&cases[1]);
+	/* The documented name itself is taken. */
+	assert_int_equal(config_parse(NAME, "{\"log\": {\"level\": "
+	    "\"warning\"}}", &cfg, err, sizeof(err)), 0);
+	assert_int_equal(cfg.log.level, LOG_LVL_WARN);
+}
+
+/* Integer keys take integers written as integers: not 1e3, not 502.0. */
+static void
+test_integers_written_as_integers(void **state)
+{
+	static const struct bad_case cases[] = {
+		{"port_exponent",
+		    "{\n  \"robot\": {\n    \"command_port\": 1e3\n  }\n}\n",
+		    ":3: robot.command_port: expected an integer, got 1e3 (write "
+		    "integers as plain digits, e.g. 1000)", false},
+		{"port_decimal_point",
+		    "{\n  \"modbus\": {\n    \"port\": 502.0\n  }\n}\n",
+		    ":3: modbus.port: expected an integer, got 502.0 (write "
+		    "integers as plain digits, e.g. 502)", false},
+		{"timeout_exponent_upper",
+		    "{\n  \"robot\": {\n    \"feed_stale_ms\": 2E3\n  }\n}\n",
+		    ":3: robot.feed_stale_ms: expected an integer, got 2E3 "
+		    "(write integers as plain digits, e.g. 2000)", false},
+		{"unit_id_exponent",
+		    "{\n  \"modbus\": {\n    \"unit_ids\": [1, 2e0]\n  }\n}\n",
+		    ":3: modbus.unit_ids: unit ids are integers 0..255 in plain "
+		    "digits, got [1, 2e0]", false},
+	};
+	struct config cfg;
+	char err[256];
+	size_t i;
+
+	(void)state;
+	for (i = 0; i < sizeof(cases) / sizeof(cases[0]); i++)
+		check_bad_both(&cases[i]);
+	/* Plain digits, and a negative-looking key elsewhere, still pass. */
+	assert_int_equal(config_parse(NAME, "{\"robot\": {\"host\": "
+	    "\"10.0.0.1e3\", \"command_port\": 1000}, \"modbus\": "
+	    "{\"unit_ids\": [0, 255]}}", &cfg, err, sizeof(err)), 0);
+	assert_int_equal(cfg.robot.command_port, 1000);
+}
+
 int
 main(void)
 {
@@ -865,6 +1056,11 @@ main(void)
 		cmocka_unit_test(test_restart_keys),
 		cmocka_unit_test(test_take_reloadable),
 		cmocka_unit_test(test_cli_exit_codes),
+		cmocka_unit_test(test_trailing_comma_own_line),
+		cmocka_unit_test(test_missing_comma_own_line),
+		cmocka_unit_test(test_comma_mistakes_more),
+		cmocka_unit_test(test_log_level_aliases_refused),
+		cmocka_unit_test(test_integers_written_as_integers),
 	};
 	size_t n_fixed = sizeof(fixed) / sizeof(fixed[0]);
 	size_t n = 2 * N_BAD + n_fixed, i;

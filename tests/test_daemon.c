@@ -594,9 +594,10 @@ test_sighup_broken_config(void **state)
 	fprintf(cf, "{\n  \"log\": {\n    \"level\": \"info\",\n  }\n}\n");
 	assert_int_equal(fclose(cf), 0);
 	assert_int_equal(kill(f->daemon, SIGHUP), 0);
-	snprintf(want, sizeof(want), "configuration: %s:4:", f->cfg_path);
+	/* The trailing comma's own line (3), not the brace after it. */
+	snprintf(want, sizeof(want), "configuration: %s:3:20: syntax error: "
+	    "trailing comma before }", f->cfg_path);
 	wait_log(f, want, WAIT_MS);
-	wait_log(f, "syntax error", WAIT_MS);
 	require_daemon(f);
 	assert_int_equal(read_ir(f->mb, 7), 2);
 }
