@@ -27,7 +27,7 @@ deb: dist
 	mkdir -p $(DEB_DIR)
 	tar -C $(DEB_DIR) -xzf $(DIST_TARBALL)
 	cd $(DEB_DIR)/$(DIST_NAME) && dpkg-buildpackage -b --no-sign
-	lintian --fail-on error --info $(DEB_DIR)/jakabridge_$(VERSION)_$(DEB_ARCH).changes
+	lintian --fail-on error $(DEB_DIR)/jakabridge_$(VERSION)_$(DEB_ARCH).changes
 	@echo "deb: $(DEB_FILE)"
 
 deb-test:

@@ -14,6 +14,7 @@ JB_SYSCONF_DIR := /etc/jakabridge
 JB_BIN_DIR := $(PREFIX)/bin
 JB_DOC_DIR := $(PREFIX)/share/doc/jakabridge
 JB_MAN8_DIR := $(PREFIX)/share/man/man8
+JB_MAN1_DIR := $(PREFIX)/share/man/man1
 JB_UNITS := jakabridge.service jakabridge@.service
 # README.md's links say docs/...: the documents keep that layout.
 JB_DOCS := docs/register-map.md docs/commands.md docs/RELIABILITY.md \
@@ -23,7 +24,8 @@ JB_DOCS := docs/register-map.md docs/commands.md docs/RELIABILITY.md \
 
 install: all
 	$(INSTALL) -d $(DESTDIR)$(JB_BIN_DIR) $(DESTDIR)$(JB_DOC_DIR)/docs \
-	    $(DESTDIR)$(JB_MAN8_DIR) $(DESTDIR)$(SYSTEMD_UNIT_DIR)
+	    $(DESTDIR)$(JB_MAN8_DIR) $(DESTDIR)$(JB_MAN1_DIR) \
+	    $(DESTDIR)$(SYSTEMD_UNIT_DIR)
 	$(INSTALL) -d -m 0755 $(DESTDIR)$(JB_SYSCONF_DIR)
 	$(INSTALL) -m 0755 $(BUILD)/jakabridged $(BUILD)/jaka-mock \
 	    $(DESTDIR)$(JB_BIN_DIR)/
@@ -50,6 +52,7 @@ install: all
 	$(INSTALL) -m 0644 README.md etc/jakabridge.json $(DESTDIR)$(JB_DOC_DIR)/
 	$(INSTALL) -m 0644 $(JB_DOCS) $(DESTDIR)$(JB_DOC_DIR)/docs/
 	$(INSTALL) -m 0644 docs/jakabridged.8 $(DESTDIR)$(JB_MAN8_DIR)/
+	$(INSTALL) -m 0644 docs/jaka-mock.1 $(DESTDIR)$(JB_MAN1_DIR)/
 	@echo "installed. Next: edit $(JB_SYSCONF_DIR)/jakabridge.json," \
 	    "check it with '$(JB_BIN_DIR)/jakabridged --check-config'," \
 	    "then 'systemctl daemon-reload && systemctl enable --now jakabridge'"
@@ -59,6 +62,7 @@ uninstall:
 	rm -f $(DESTDIR)$(JB_BIN_DIR)/jakabridged $(DESTDIR)$(JB_BIN_DIR)/jaka-mock
 	rm -f $(addprefix $(DESTDIR)$(SYSTEMD_UNIT_DIR)/,$(JB_UNITS))
 	rm -f $(DESTDIR)$(JB_MAN8_DIR)/jakabridged.8
+	rm -f $(DESTDIR)$(JB_MAN1_DIR)/jaka-mock.1
 	rm -f $(addprefix $(DESTDIR)$(JB_DOC_DIR)/,$(JB_DOCS) README.md \
 	    jakabridge.json)
 	rmdir $(DESTDIR)$(JB_DOC_DIR)/docs $(DESTDIR)$(JB_DOC_DIR) \

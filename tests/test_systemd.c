@@ -404,6 +404,7 @@ test_make_install(void **state)
 		"/lib/systemd/system/jakabridge.service",
 		"/lib/systemd/system/jakabridge@.service",
 		"/opt/jb/share/man/man8/jakabridged.8",
+		"/opt/jb/share/man/man1/jaka-mock.1",
 		/* README.md links to docs/...: the same layout. */
 		"/opt/jb/share/doc/jakabridge/README.md",
 		"/opt/jb/share/doc/jakabridge/docs/register-map.md",
