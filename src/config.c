@@ -749,9 +749,12 @@ config_parse(const char *name, const char *text, struct config *c, char *err,
 		size_t n = strcspn(text + off, "\r\n");
 
 		const char *hint = NULL;
+		size_t at = 0;
 
-		if (config_syntax_mistake(text, &off, &hint) == 0) {
-			config_linecol(text, off, &line, &col);
+		/* Only a mistake at or before where cJSON stopped: an earlier
+		   error of another kind is reported as cJSON found it. */
+		if (config_syntax_mistake(text, &at, &hint) == 0 && at <= off) {
+			config_linecol(text, at, &line, &col);
 			snprintf(err, errlen, "%s:%u:%u: syntax error: %s", name,
 			    line, col, hint);
 			return -1;
