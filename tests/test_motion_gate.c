@@ -190,6 +190,10 @@ edit_gate(struct config *c, void *arg)
 	c->safety.heartbeat_action = HB_STOP_PROGRAM;
 	c->robot.feed_stale_ms = 300;
 	c->robot.command_timeout_ms = 3000;
+	/* The feed alone: in auto, get_data would take over a stale feed
+	   (and motion is then allowed again once it shows the arm at rest,
+	   which test_status_source covers). */
+	c->robot.status_source = SSRC_FEED;
 }
 
 static struct fx *
