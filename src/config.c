@@ -992,7 +992,8 @@ config_path_at(const char *text, size_t at, char *out, size_t outlen)
 	char keys[8][64];
 	bool is_obj[9] = {false}, expect_key[9] = {false};
 	int depth = 0, i;
-	size_t p = 0, n;
+	size_t p = 0, n, used;
+	int w;
 
 	memset(keys, 0, sizeof(keys));
 	while (p < at) {
@@ -1034,12 +1035,14 @@ config_path_at(const char *text, size_t at, char *out, size_t outlen)
 			p++;
 	}
 	out[0] = '\0';
-	for (i = 0; i < depth && i < 8; i++) {
+	for (i = 0, used = 0; i < depth && i < 8 && used < outlen; i++) {
 		if (!is_obj[i + 1] || keys[i][0] == '\0')
 			continue;
-		if (out[0] != '\0')
-			strncat(out, ".", outlen - strlen(out) - 1);
-		strncat(out, keys[i], outlen - strlen(out) - 1);
+		w = snprintf(out + used, outlen - used, "%s%s",
+		    used > 0 ? "." : "", keys[i]);
+		if (w < 0)
+			break;
+		used += (size_t)w;
 	}
 }
 
