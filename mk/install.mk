@@ -17,8 +17,7 @@ JB_MAN8_DIR := $(PREFIX)/share/man/man8
 JB_MAN1_DIR := $(PREFIX)/share/man/man1
 JB_UNITS := jakabridge.service jakabridge@.service
 # README.md's links say docs/...: the documents keep that layout.
-JB_DOCS := docs/register-map.md docs/commands.md docs/RELIABILITY.md \
-	docs/PERFORMANCE.md
+JB_DOCS := $(sort $(wildcard docs/*.md) docs/register-map.st)
 
 .PHONY: install uninstall
 

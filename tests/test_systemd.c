@@ -441,6 +441,24 @@ test_make_install(void **state)
 	for (i = 0; i < sizeof(files) / sizeof(files[0]); i++)
 		if (!exists(dest, files[i], NULL))
 			fail_msg("make install did not install %s", files[i]);
+	/* Every docs/ link of the README resolves in the installed doc
+	   directory (the README is installed beside docs/). */
+	{
+		char *readme = pt_read_file("README.md"), *p, path[256];
+		size_t n;
+
+		assert_non_null(readme);
+		for (p = readme; (p = strstr(p, "](docs/")) != NULL; p += n) {
+			p += 2;
+			n = strcspn(p, ")#");
+			snprintf(path, sizeof(path),
+			    "/opt/jb/share/doc/jakabridge/%.*s", (int)n, p);
+			if (!exists(dest, path, NULL))
+				fail_msg("README links to %.*s; make install "
+				    "did not install it", (int)n, p);
+		}
+		free(readme);
+	}
 	assert_true(exists(dest, "/opt/jb/bin/jakabridged", &mode));
 	assert_int_equal(mode, 0755);
 	/* A dynamic user reads the config: it must be world-readable. */
