@@ -59,7 +59,9 @@ mbt_start(struct tbridge **tbp, void (*edit)(struct config *c, void *arg),
 	modbus_t *mb;
 
 	*tbp = tb_start(edit, arg);
-	assert_true(tb_wait_ready(*tbp, 5000));
+	/* A bound, not a wait: ready returns at once; the sanitizer build
+	   on a loaded machine needs more than 5 s for the readback chain. */
+	assert_true(tb_wait_ready(*tbp, 20000));
 	mb = tb_client(*tbp);
 	assert_non_null(mb);
 	/* What a PLC program does once per connection. */
