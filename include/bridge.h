@@ -191,6 +191,9 @@ struct bridge {
 	bool fault_reset_high;		/* fault-reset coil as last written */
 	struct output_state dout[OUT_TYPES][OUT_MAX];
 	struct output_state aout[OUT_TYPES][OUT_MAX];
+	/* 1 + the highest output of each type the PLC wrote ([0] analog, [1]
+	   digital): outputs.c checks no further on every feed frame. */
+	uint16_t out_hi[2][OUT_TYPES];
 	struct feedctl fc;
 	struct safety sf;
 	struct motion mo;

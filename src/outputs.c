@@ -95,12 +95,15 @@ out_pending_row(struct bridge *b, const struct reg_def *d,
 	bool digital = d->wr == RW_DOUT, pending = false;
 	int bit = out_pending_bit(d);
 	struct output_state *o;
-	unsigned i;
+	unsigned i, n;
 	double v;
 
-	if (bit < 0)
+	if (bit < 0 || d->arg < 0 || d->arg >= OUT_TYPES)
 		return;
-	for (i = 0; i < d->count && !pending; i++) {
+	n = b->out_hi[digital][d->arg];
+	if (n > d->count)
+		n = d->count;
+	for (i = 0; i < n && !pending; i++) {
 		o = out_state(b, digital, (unsigned)d->arg, i);
 		if (o == NULL || !o->known)
 			continue;
@@ -185,6 +188,8 @@ out_want(struct bridge *b, const struct reg_def *d, unsigned i, double v,
 	o->want = v;
 	if (!o->known) {
 		o->known = true;
+		if (i + 1 > b->out_hi[digital][d->arg])
+			b->out_hi[digital][d->arg] = (uint16_t)(i + 1);
 		/* The first value the PLC writes: the robot may show it
 		   already. */
 		if (out_feed_value(d, s, i, &now) && out_same(digital, now, v))
@@ -279,12 +284,26 @@ outputs_write_check(struct bridge *b, const struct reg_def *d, uint16_t addr,
 	return 0;	/* count < 0: cannot tell yet; the robot says */
 }
 
+/*
+ * Every frame: the pending bits. Only the output rows (found once in the
+ * table), and in each only up to the highest output the PLC wrote: a
+ * block it never wrote is not pending, and a frame used to cost a walk
+ * over the whole table and some 1100 outputs for it.
+ */
 void
 outputs_on_feed(struct bridge *b, const struct feed_snapshot *s)
 {
+	static const struct reg_def *rows[32];
+	static size_t n = SIZE_MAX;
 	size_t r;
 
-	for (r = 0; r < regmap_rows_len; r++)
-		if (regmap_rows[r].wr == RW_DOUT || regmap_rows[r].wr == RW_AOUT)
-			out_pending_row(b, &regmap_rows[r], s);
+	if (n == SIZE_MAX) {
+		n = 0;
+		for (r = 0; r < regmap_rows_len && n < 32; r++)
+			if (regmap_rows[r].wr == RW_DOUT ||
+			    regmap_rows[r].wr == RW_AOUT)
+				rows[n++] = &regmap_rows[r];
+	}
+	for (r = 0; r < n; r++)
+		out_pending_row(b, rows[r], s);
 }

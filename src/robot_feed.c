@@ -104,13 +104,40 @@ rf_down_cb(struct robot_link *l, const char *why, bool was_up, void *arg)
 	rf_notify(rf);
 }
 
-/* Checks the age of the last frame a few times per stale period. */
+static void
+rf_arm_in(struct robot_feed *rf, uint64_t ms)
+{
+	struct timeval tv;
+
+	if (ms == 0)
+		ms = 1;
+	tv.tv_sec = (time_t)(ms / 1000);
+	tv.tv_usec = (suseconds_t)((ms % 1000) * 1000);
+	event_del(rf->stale_ev);
+	event_add(rf->stale_ev, &tv);
+}
+
+/* While not fresh: a few times per stale period, at most 100 ms apart. */
+static unsigned
+rf_poll_ms(const struct robot_feed *rf)
+{
+	unsigned ms = rf->stale_ms / 4 > 0 ? rf->stale_ms / 4 : 1;
+
+	return ms > 100 ? 100 : ms;
+}
+
+/*
+ * The age of the last frame, checked when it can first be too old: while
+ * frames arrive this wakes once per stale period (it used to wake every
+ * 100 ms, and the wakeups were most of what the feed cost beyond its
+ * frames), and it sees a stale feed the moment it is one.
+ */
 static void
 rf_stale_cb(evutil_socket_t fd, short what, void *arg)
 {
 	struct robot_feed *rf = arg;
 
-	uint64_t now = now_ms(), quiet = 5ull * rf->stale_ms;
+	uint64_t now = now_ms(), quiet = 5ull * rf->stale_ms, since;
 
 	(void)fd;
 	(void)what;
@@ -118,33 +145,28 @@ rf_stale_cb(evutil_socket_t fd, short what, void *arg)
 		quiet = 5000;
 	if (rf->fresh && now - rf->last_ms > rf->stale_ms)
 		rf_set_fresh(rf, false, "no frame within robot.feed_stale_ms");
+	if (rf->fresh) {
+		rf_arm_in(rf, rf->last_ms + rf->stale_ms + 1 - now);
+		return;
+	}
 	/*
 	 * Up but silent for long: reconnect, in case what wedged is this
 	 * connection (the controller restarts its feed on a new one).
 	 */
-	if (!rf->fresh && robot_link_state(rf->link) == LINK_UP &&
-	    now - (rf->last_ms > rf->reset_ms ? rf->last_ms : rf->reset_ms) >
-	    quiet) {
+	since = rf->last_ms > rf->reset_ms ? rf->last_ms : rf->reset_ms;
+	if (robot_link_state(rf->link) == LINK_UP && now - since > quiet) {
 		rf->reset_ms = now;
 		rf->st.silent_resets++;
 		robot_link_reset(rf->link, "no frame for a long time; "
 		    "reconnecting");
 	}
+	rf_arm_in(rf, rf_poll_ms(rf));
 }
 
 static void
 rf_arm_stale(struct robot_feed *rf)
 {
-	unsigned ms = rf->stale_ms / 4 > 0 ? rf->stale_ms / 4 : 1;
-	struct timeval tv = {(time_t)(ms / 1000),
-	    (suseconds_t)((ms % 1000) * 1000)};
-
-	if (ms > 100) {
-		tv.tv_sec = 0;
-		tv.tv_usec = 100000;
-	}
-	event_del(rf->stale_ev);
-	event_add(rf->stale_ev, &tv);
+	rf_arm_in(rf, rf_poll_ms(rf));
 }
 
 struct robot_feed *
@@ -171,7 +193,7 @@ robot_feed_new(struct event_base *base, struct evdns_base *dns,
 	/* Every feed frame starts so: a cut-off frame ends where it does. */
 	lo.resync = "{\"len\"";
 	rf->link = robot_link_new(base, dns, &lo, &cbs, rf);
-	rf->stale_ev = event_new(base, -1, EV_PERSIST, rf_stale_cb, rf);
+	rf->stale_ev = evtimer_new(base, rf_stale_cb, rf);
 	if (rf->link == NULL || rf->stale_ev == NULL) {
 		robot_feed_free(rf);
 		return NULL;

@@ -25,6 +25,8 @@
 
 /* A link that stayed up this long starts its next backoff from the floor. */
 #define LINK_STABLE_MS 5000
+/* One recv() takes a whole feed frame (8-9 KB) and then some. */
+#define LINK_RECV_BUF 32768
 
 struct robot_link {
 	struct event_base *base;
@@ -35,7 +37,9 @@ struct robot_link {
 	unsigned connect_timeout_ms, backoff_min_ms, backoff_max_ms;
 
 	enum link_state state;
-	struct bufferevent *bev;
+	struct bufferevent *bev;	/* connect, writes, write errors */
+	struct event *rd_ev;		/* reads, once up: see robot_link_recv_cb */
+	char *rbuf;			/* LINK_RECV_BUF bytes */
 	struct event *timer;		/* connect timeout or backoff */
 	struct jsplit js;
 	unsigned failures;		/* consecutive, for the backoff */
@@ -106,6 +110,10 @@ static void
 robot_link_close(struct robot_link *l)
 {
 	evtimer_del(l->timer);
+	if (l->rd_ev != NULL) {
+		event_free(l->rd_ev);
+		l->rd_ev = NULL;
+	}
 	if (l->bev != NULL) {
 		bufferevent_free(l->bev);
 		l->bev = NULL;
@@ -181,6 +189,57 @@ robot_link_read_cb(struct bufferevent *bev, void *arg)
 	l->st.split = l->js.st;
 }
 
+/*
+ * Reads once the link is up: one recv() into a buffer of the link's own,
+ * split in place. The bufferevent's read path costs an ioctl(FIONREAD)
+ * and a readv per read and reads at most 4096 bytes, so a feed frame of
+ * 8-9 KB took three wakeups and six system calls; this takes one of each.
+ */
+static void
+robot_link_recv_cb(evutil_socket_t fd, short what, void *arg)
+{
+	struct robot_link *l = arg;
+	char why[320];
+	ssize_t n;
+
+	(void)what;
+	n = recv(fd, l->rbuf, LINK_RECV_BUF, 0);
+	if (n > 0) {
+		l->st.bytes_in += (uint64_t)n;
+		if (jsplit_feed(&l->js, l->rbuf, (size_t)n, robot_link_frame_cb,
+		    l) == JSPLIT_STOPPED)
+			return;	/* the owner closed or reset us */
+		l->st.split = l->js.st;
+		return;
+	}
+	if (n == 0) {
+		robot_link_fail(l, "connection closed by the controller");
+		return;
+	}
+	if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)
+		return;
+	snprintf(why, sizeof(why), "%s", strerror(errno));
+	robot_link_fail(l, why);
+}
+
+/* From the bufferevent's reading to robot_link_recv_cb. */
+static void
+robot_link_take_reads(struct robot_link *l)
+{
+	evutil_socket_t fd = bufferevent_getfd(l->bev);
+
+	bufferevent_disable(l->bev, EV_READ);
+	l->rd_ev = event_new(l->base, fd, EV_READ | EV_PERSIST,
+	    robot_link_recv_cb, l);
+	if (l->rd_ev == NULL || event_add(l->rd_ev, NULL) == -1) {
+		/* Out of memory: the bufferevent reads, as it can. */
+		if (l->rd_ev != NULL)
+			event_free(l->rd_ev);
+		l->rd_ev = NULL;
+		bufferevent_enable(l->bev, EV_READ);
+	}
+}
+
 static void
 robot_link_write_cb(struct bufferevent *bev, void *arg)
 {
@@ -214,6 +273,7 @@ robot_link_event_cb(struct bufferevent *bev, short what, void *arg)
 	if (what & BEV_EVENT_CONNECTED) {
 		evtimer_del(l->timer);
 		robot_link_tune_socket(bufferevent_getfd(bev));
+		robot_link_take_reads(l);
 		l->up_since_ms = now_ms();
 		l->st.connects++;
 		robot_link_set_state(l, LINK_UP);
@@ -299,8 +359,12 @@ robot_link_new(struct event_base *base, struct evdns_base *dns,
 	l->rl_fail.interval_ms = 60000;
 	jsplit_init(&l->js, o->max_frame);
 	jsplit_set_resync(&l->js, o->resync);
+	l->rbuf = malloc(LINK_RECV_BUF);
 	l->timer = evtimer_new(base, robot_link_timer_cb, l);
-	if (l->timer == NULL) {
+	if (l->timer == NULL || l->rbuf == NULL) {
+		if (l->timer != NULL)
+			event_free(l->timer);
+		free(l->rbuf);
 		free(l);
 		return NULL;
 	}
@@ -315,6 +379,7 @@ robot_link_free(struct robot_link *l)
 	robot_link_close(l);
 	event_free(l->timer);
 	jsplit_free(&l->js);
+	free(l->rbuf);
 	free(l);
 }
 

@@ -171,6 +171,32 @@ sp_done(const struct cmd_result *res, void *arg)
 	bridge_apply_status(b, &sp->snap);
 }
 
+/*
+ * The feed is the source: when the next look is due. The feed tells of
+ * every change of its own (bridge_feed_state -> status_poll_changed), so
+ * only a feed that has never delivered needs a timer, at the moment it has
+ * been silent for robot.feed_stale_ms; otherwise one look a stale period.
+ * (It used to look every feed period, 125 wakeups a second at 8 ms.)
+ */
+static unsigned
+sp_watch_ms(const struct status_poll *sp)
+{
+	struct bridge *b = sp->b;
+	unsigned stale = b->cfg.robot.feed_stale_ms, p = sp_period(sp);
+	uint64_t age;
+
+	if (b->cfg.robot.status_source == SSRC_AUTO &&
+	    !robot_feed_fresh(b->rf)) {
+		age = robot_feed_age_ms(b->rf);
+		if (age == UINT64_MAX)
+			age = now_ms() - sp->start_ms;
+		if (age < stale)
+			return (unsigned)(stale - age) + 1;
+		return p;
+	}
+	return stale > p ? stale : p;
+}
+
 /* Sends a poll if one may go now; the delay until the next try. */
 static unsigned
 sp_poll(struct status_poll *sp)
@@ -178,8 +204,9 @@ sp_poll(struct status_poll *sp)
 	struct bridge *b = sp->b;
 	cJSON *req;
 
-	if (!sp->polling || b->stopping ||
-	    robot_cmd_state(b->rc) != LINK_UP)
+	if (!sp->polling)
+		return sp_watch_ms(sp);
+	if (b->stopping || robot_cmd_state(b->rc) != LINK_UP)
 		return sp_period(sp);
 	if (sp->in_flight)
 		return sp_period(sp);
@@ -246,7 +273,7 @@ status_poll_start(struct status_poll *sp)
 {
 	sp->start_ms = now_ms();
 	sp_evaluate(sp);
-	sp_arm(sp, sp_period(sp));
+	sp_arm(sp, sp->polling ? sp_period(sp) : sp_watch_ms(sp));
 }
 
 bool

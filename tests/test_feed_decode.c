@@ -473,6 +473,189 @@ test_mock_v15_profile(void **state)
 	mock_profile(MOCK_FW_1_5, "feed-frame-v1.5-len3208.json");
 }
 
+/*
+ * The scan (feed_decode without a cJSON tree) against the tree: one text
+ * decodes to the same snapshot, the same counts and the same verdict
+ * either way. Reference: cJSON_ParseWithLength + feed_decode_object, the
+ * decoder as it was.
+ */
+static struct feed_snapshot scan_snap, tree_snap;
+
+static void
+assert_scan_is_tree(const char *text, size_t len)
+{
+	struct feed_decode_stats a, b;
+	cJSON *root;
+	int rc;
+
+	memset(&scan_snap, 0, sizeof(scan_snap));
+	memset(&tree_snap, 0, sizeof(tree_snap));
+	memset(&a, 0, sizeof(a));
+	memset(&b, 0, sizeof(b));
+	rc = feed_decode(&scan_snap, text, len, &a);
+	root = cJSON_ParseWithLength(text, len);
+	if (root == NULL || !cJSON_IsObject(root)) {
+		if (rc != -1)
+			fail_msg("accepted what cJSON refuses: %.*s", (int)len,
+			    text);
+		assert_int_equal(a.bad_json, 1);
+		assert_int_equal(a.frames, 0);
+		cJSON_Delete(root);
+		return;
+	}
+	feed_decode_object(&tree_snap, root, &b);
+	cJSON_Delete(root);
+	if (rc != 0)
+		fail_msg("refused what cJSON reads: %.*s", (int)len, text);
+	if (memcmp(&a, &b, sizeof(a)) != 0)
+		fail_msg("counts differ (type errors %llu/%llu, unknown %llu/"
+		    "%llu, truncated %llu/%llu): %.*s",
+		    (unsigned long long)a.type_errors,
+		    (unsigned long long)b.type_errors,
+		    (unsigned long long)a.unknown_keys,
+		    (unsigned long long)b.unknown_keys,
+		    (unsigned long long)a.truncated,
+		    (unsigned long long)b.truncated, (int)len, text);
+	if (memcmp(&scan_snap, &tree_snap, sizeof(scan_snap)) != 0)
+		fail_msg("snapshots differ (present %llx/%llx): %.*s",
+		    (unsigned long long)scan_snap.present,
+		    (unsigned long long)tree_snap.present, (int)len, text);
+}
+
+/* Numbers of every form, where a scalar and an array element go. */
+static void
+test_scan_numbers(void **state)
+{
+	static const char *const nums[] = {"0", "-0", "1", "-1", "0.1",
+	    "1e5", "1E+2", "-1.5E-3", "2.5e-22", "00012", "0.000123",
+	    "123456789012345", "1234567890123456", "123456789012345.6",
+	    "9007199254740993", "0.30000000000000004",
+	    "0.10000000149011612", "1.7976931348623157e308", "1e400",
+	    "-1e400", "4e-320", "3.4028235e38", "3.5e38", "2147483647",
+	    "2147483648", "-2147483648.5", "1e22", "1e23", "12345e-30",
+	    "1.", ".5", "-", "1e", "1e+", "+1", "1-2", "1.2.3", "0x10",
+	    "1e5e", "--1", "1ee2", "true", "false", "null", "tru", "\"5\"",
+	    "\"x\"", "[]", "{}", "[1]"};
+	char buf[512];
+	size_t i;
+	int n;
+
+	(void)state;
+	for (i = 0; i < sizeof(nums) / sizeof(nums[0]); i++) {
+		n = snprintf(buf, sizeof(buf), "{\"len\": %s, \"rapidrate\": "
+		    "%s, \"task_state\": %s, \"enabled\": %s, "
+		    "\"joint_position\": [%s, 1, %s], \"din\": [0, %s], "
+		    "\"errcode\": %s, \"x\": %s}", nums[i], nums[i], nums[i],
+		    nums[i], nums[i], nums[i], nums[i], nums[i], nums[i]);
+		assert_true(n > 0 && (size_t)n < sizeof(buf));
+		assert_scan_is_tree(buf, (size_t)n);
+	}
+}
+
+/* Shapes around the numbers: duplicate keys, escapes, nesting, arrays
+   past their capacity, blanks cJSON skips. */
+static void
+test_scan_shapes(void **state)
+{
+	static const char *const frames[] = {
+	    "{}", " \t\r\n{ }", "{\"rapidrate\": 1, \"rapidrate\": \"x\"}",
+	    "{\"joint_position\": [1, 2], \"joint_position\": [1, true]}",
+	    "{\"joint_position\": [1, 2], \"joint_position\": 3}",
+	    "{\"ra\\u0070idrate\": 0.5}", "{\"a\\\"b\": [\"]\", {\"}\": 1}]}",
+	    "{\"joint_position\":[1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,16]}",
+	    "{\"din\": [0, 1, \"1\", 0]}", "{\"din\": [0, 1,]}",
+	    "{\"din\": [0 1]}", "{\"din\": [[0], 1]}", "{\"rapidrate\" 1}",
+	    "{\"rapidrate\": 1,}", "{\"rapidrate\": 1", "{\"rapidrate\": ",
+	    "{\"x\": [[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[1]]]]]]]]]]]]]]]]]]]"
+	    "]]]]]]]]]]]]]]]]}", "{\"x\": \"\\\"}\"}", "{\"x\": \"a",
+	    "{\"errmsg\": \"boom\", \"errcode\": \"0x10f0005\"}",
+	    "{\"errcode\": 17}", "{\x01\"rapidrate\"\x02:\x03 2\x04}",
+	    "{\"rapidrate\": 1} trailing", "[1, 2]", "\"x\"", "",
+	    "{\"\": 1}", "{\"len\": \"12\"}", "{\"enabled\": true}",
+	    "{\"enabled\": nul}", "{\"enabled\": falsey}",
+	    "{\"monitor_data\": []}", "{\"monitor_data\": [1, 2]}",
+	    "{\"monitor_data\": [1, 2, 3, 4, 5, []]}",
+	    "{\"monitor_data\": [1, 2, 3, 4, 5, [[1, 2], [3]], 7, 8]}",
+	    "{\"monitor_data\": [1, 2, 3, 4, 5, [[1], [2, 3]], 7]}",
+	    "{\"monitor_data\": [1, 2, 3, 4, 5, [[1], [2], [3], [4], [5], "
+	    "[6], [7]]]}",
+	    "{\"monitor_data\": [1, 2, 3, 4, 5, [[1, 2, 3, 4, 5, 6, 7, 8, 9, "
+	    "10, 11, 12]]]}",
+	    "{\"monitor_data\": [1, 2, 3, 4, 5, [], 1, 2, 3, 4, 5, 6, 7, 8, "
+	    "9, 10]}",
+	    "{\"monitor_data\": [1, 2, 3, 4, 5, 6]}",
+	    "{\"monitor_data\": [1, \"2\", 3, 4, 5, []]}",
+	    "{\"monitor_data\": [1, 2, 3, 4, 5, [[1, true]]]}",
+	    "{\"monitor_data\": [1, 2, 3, 4, 5, [1]]}",
+	    "{\"monitor_data\": [1, 2, 3, 4, 5, [[1], ]]}",
+	    "{\"monitor_data\": [1, 2, 3, 4, 1e39, []]}",
+	    "{\"monitor_data\": 5}", "{\"monitor_data\": [1, 2, 3, 4, 5, [",
+	    "{\"errmsg\": \"a\\nb\", \"errcode\": \"\"}",
+	    "{\"errcode\": \"zz\", \"errmsg\": 4}",
+	    "{\"errmsg\": \"0123456789012345678901234567890123456789012345"
+	    "678901234567890123456789012345678901234567890123456789012345678"
+	    "9012345678901234567890123456789\"}",
+	    "{\"rapidrate\": \" 7 \", \"task_state\": \"3\"}",
+	    "{\"errmsg\": \"unterminated}",
+	};
+	size_t i;
+
+	(void)state;
+	for (i = 0; i < sizeof(frames) / sizeof(frames[0]); i++)
+		assert_scan_is_tree(frames[i], strlen(frames[i]));
+}
+
+/* Real frames, and thousands of them broken at random: a byte changed
+   to one that matters to JSON, dropped, doubled, or the frame cut. */
+static void
+test_scan_mutated(void **state)
+{
+	static const char *const fixtures[] = {
+	    "feed-frame-full-len8979.json", "feed-frame-v1.5-len3208.json",
+	    "get_data-reply-len6838.json"};
+	static const char marks[] = "{}[],:\"\\ 0-.eE19tfnx\x01";
+	uint32_t rnd = 12345;
+	size_t f, len, n, at;
+	char *text, *m;
+	int i, k;
+
+	(void)state;
+	for (f = 0; f < sizeof(fixtures) / sizeof(fixtures[0]); f++) {
+		text = tu_fixture(fixtures[f], &len);
+		assert_scan_is_tree(text, len);
+		m = malloc(len + 8);
+		assert_non_null(m);
+		for (i = 0; i < 700; i++) {
+			memcpy(m, text, len);
+			n = len;
+			for (k = 0; k < 1 + i % 3; k++) {
+				rnd = rnd * 1103515245u + 12345u;
+				at = (rnd >> 8) % n;
+				switch ((rnd >> 4) % 4) {
+				case 0:
+					m[at] = marks[(rnd >> 20) %
+					    (sizeof(marks) - 1)];
+					break;
+				case 1:
+					memmove(m + at, m + at + 1, n - at - 1);
+					n--;
+					break;
+				case 2:
+					memmove(m + at + 1, m + at, n - at);
+					n++;
+					break;
+				default:
+					n = at + 1;
+					break;
+				}
+			}
+			assert_scan_is_tree(m, n);
+		}
+		free(m);
+		free(text);
+	}
+}
+
 int
 main(void)
 {
@@ -486,6 +669,9 @@ main(void)
 		cmocka_unit_test(test_reply_number),
 		cmocka_unit_test(test_mock_doc_profile),
 		cmocka_unit_test(test_mock_v15_profile),
+		cmocka_unit_test(test_scan_numbers),
+		cmocka_unit_test(test_scan_shapes),
+		cmocka_unit_test(test_scan_mutated),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
