@@ -551,6 +551,14 @@ fd_digit(char ch)
 	return ch >= '0' && ch <= '9';
 }
 
+/* What cJSON takes into a number. */
+static bool
+fd_numch(char ch)
+{
+	return fd_digit(ch) || ch == '+' || ch == '-' || ch == '.' ||
+	    ch == 'e' || ch == 'E';
+}
+
 /* Powers of ten a double holds exactly. */
 static const double fd_p10[] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7,
     1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19,
@@ -575,8 +583,13 @@ fd_scan_number(struct fd_scan *c, double *out)
 	char buf[64];
 	size_t len;
 
-	for (end = s; end < c->end && (fd_digit(*end) || *end == '+' ||
-	    *end == '-' || *end == '.' || *end == 'e' || *end == 'E'); end++)
+	/* One digit alone, the IO arrays' 0 and 1: most numbers of a frame. */
+	if (fd_digit(*s) && (s + 1 == c->end || !fd_numch(s[1]))) {
+		*out = *s - '0';
+		c->p = s + 1;
+		return FD_OK;
+	}
+	for (end = s; end < c->end && fd_numch(*end); end++)
 		;
 	len = (size_t)(end - s);
 	if (len == 0 || len >= sizeof(buf))
