@@ -6,7 +6,7 @@ DESTDIR ?=
 BUILD ?= build
 CC ?= cc
 PKG_CONFIG ?= pkg-config
-PKGS := libmodbus libevent libevent_pthreads libcjson libsystemd
+PKGS := libmodbus libevent libevent_pthreads libcjson libsystemd libssl libcrypto
 TEST_PKGS := cmocka
 
 # Strict warnings; -Wconversion also enables -Wsign-conversion for C.
@@ -30,7 +30,7 @@ COMMON_SRCS := src/log.c src/jsplit.c src/json_wire.c src/feed_fields.c
 DAEMON_SRCS := src/config.c src/acl.c src/cmd_table.c src/cmd_codec.c \
 	src/robot_link.c src/robot_cmd.c src/robot_feed.c src/feed_decode.c \
 	src/reply.c src/regmap_table.c src/regmap.c src/mbap.c src/mb_engine.c \
-	src/mb_server.c src/bridge.c src/mailbox.c src/actions.c src/feedctl.c \
+	src/mb_server.c src/mb_tls.c src/bridge.c src/mailbox.c src/actions.c src/feedctl.c \
 	src/safety.c src/print.c src/print_st.c src/programs.c src/devid.c \
 	src/motion.c src/outputs.c src/raw_check.c src/boot_id.c \
 	src/status_poll.c

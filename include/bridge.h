@@ -181,6 +181,7 @@ struct bridge {
 	struct regmap *rm;
 	struct mb_engine *eng;
 	struct mb_server *srv;
+	struct mb_tls *tls;		/* modbus.tls; NULL: off */
 	struct event *tick_ev;
 	uint64_t start_ms;
 	int32_t next_line_id;
@@ -219,6 +220,8 @@ void bridge_shutdown(struct bridge *b, unsigned bound_ms,
     void (*done)(void *arg), void *arg);
 void bridge_set_changed_cb(struct bridge *b, void (*fn)(void *), void *arg);
 uint16_t bridge_modbus_port(const struct bridge *b);
+/* The Modbus/TCP Security (TLS) port; 0 when modbus.tls is off. */
+uint16_t bridge_tls_port(const struct bridge *b);
 /* One line for systemd's STATUS=. */
 void bridge_status_line(struct bridge *b, char *buf, size_t len);
 /*

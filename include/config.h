@@ -17,6 +17,7 @@
 #define CONFIG_MAX_DENY	    32
 #define CONFIG_MAX_PROGRAMS 64	/* commands.programs entries */
 #define CONFIG_MAX_OUTPUTS 16	/* robot.outputs entries */
+#define CONFIG_MAX_ROLES 16	/* modbus.tls.roles entries */
 
 /* How a 32-bit value is laid over two registers (A = most significant). */
 enum word_order {
@@ -84,6 +85,21 @@ struct config {
 		struct acl allow;		/* empty: every host */
 		struct acl read_only;
 		enum word_order float_word_order;
+		/* false when the file gives modbus.port 0: TLS only. */
+		bool plain;
+		/* modbus.tls: Modbus/TCP Security, on when cert is given. */
+		struct config_tls {
+			char listen[64];	/* "": modbus.listen */
+			unsigned port;		/* 0 picks a free port (tests) */
+			char cert[256], key[256], ca[256], crl[256];
+			bool tls13;		/* min_version "1.3" */
+			bool require_role;
+			struct config_role {
+				char name[64];
+				bool write;	/* "rw"; false: "r" */
+			} roles[CONFIG_MAX_ROLES];
+			size_t n_roles;
+		} tls;
 	} modbus;
 
 	struct {

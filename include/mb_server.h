@@ -22,6 +22,7 @@
 #define JB_MB_SERVER_H
 
 #include <stdbool.h>
+#include <stddef.h>
 #include <stdint.h>
 
 #include "acl.h"
@@ -29,6 +30,7 @@
 struct event_base;
 struct mb_engine;
 struct mb_server;
+struct mb_tls;
 
 struct mb_server_opts {
 	const char *listen;		/* IPv4 or IPv6 address */
@@ -43,6 +45,16 @@ struct mb_server_opts {
 	   gave while its requests were answered (may be NULL). */
 	void (*closed)(void *arg, uint64_t client);
 	void *closed_arg;
+	/*
+	 * Modbus/TCP Security: a second listener whose clients speak the same
+	 * MBAP inside TLS (mb_tls.h), under the same framing, limits and
+	 * lists, one client table for both. A client's rights are the
+	 * read-only list's and its certificate role's together.
+	 */
+	struct mb_tls *tls;		/* NULL: no TLS listener */
+	const char *tls_listen;		/* NULL: listen */
+	uint16_t tls_port;		/* 0 picks a free port (tests) */
+	bool no_plain;			/* TLS only (modbus.port 0) */
 };
 
 struct mb_server_stats {
@@ -56,6 +68,8 @@ struct mb_server_stats {
 	uint64_t closed_slow;		/* did not read its responses */
 	uint64_t closed_bad_frame;	/* broken MBAP header */
 	uint64_t accept_paused;		/* out of file descriptors */
+	uint64_t tls_accepted;		/* TLS handshakes completed */
+	uint64_t refused_tls;		/* TLS handshake refused or failed */
 };
 
 struct mb_server *mb_server_new(struct event_base *base,
@@ -67,7 +81,15 @@ void mb_server_stop_accepting(struct mb_server *s);
 void mb_server_reconfigure(struct mb_server *s, const struct mb_server_opts *o);
 /* The id of the client whose request is being answered, 0 outside. */
 uint64_t mb_server_current_client(const struct mb_server *s);
-uint16_t mb_server_port(const struct mb_server *s);
+uint16_t mb_server_port(const struct mb_server *s);	/* 0: none */
+uint16_t mb_server_tls_port(const struct mb_server *s);	/* 0: none */
+/*
+ * Who a client is, for log lines: its address, and for a TLS client the
+ * certificate subject and role ("10.0.0.5:50123 \"CN=plc1\" role
+ * operator"); "-" for id 0 or a client gone.
+ */
+const char *mb_server_client_name(const struct mb_server *s, uint64_t id,
+    char *buf, size_t len);
 unsigned mb_server_clients(const struct mb_server *s);
 const struct mb_server_stats *mb_server_stats(const struct mb_server *s);
 

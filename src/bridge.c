@@ -16,6 +16,7 @@
 #include "log.h"
 #include "mb_engine.h"
 #include "mb_server.h"
+#include "mb_tls.h"
 #include "status_poll.h"
 
 #define BRIDGE_TICK_MS 50
@@ -475,6 +476,10 @@ bridge_server_opts(const struct config *c, struct mb_server_opts *o)
 	o->allow = &c->modbus.allow;
 	o->read_only = &c->modbus.read_only;
 	o->closed = bridge_client_closed;
+	o->no_plain = !c->modbus.plain;
+	o->tls_listen = c->modbus.tls.listen[0] != '\0' ? c->modbus.tls.listen :
+	    NULL;
+	o->tls_port = (uint16_t)c->modbus.tls.port;
 }
 
 struct bridge *
@@ -533,8 +538,18 @@ bridge_new(struct event_base *base, const struct config *cfg)
 	b->eng = mb_engine_new(b->rm, &hooks, b);
 	if (b->eng == NULL)
 		goto fail;
+	if (cfg->modbus.tls.cert[0] != '\0') {
+		char err[512];
+
+		if ((b->tls = mb_tls_new(&cfg->modbus.tls, err,
+		    sizeof(err))) == NULL) {
+			log_warnx("%s", err);
+			goto fail;
+		}
+	}
 	bridge_server_opts(&b->cfg, &so);
 	so.closed_arg = b;
+	so.tls = b->tls;
 	b->srv = mb_server_new(base, b->eng, &so);
 	if (b->srv == NULL)
 		goto fail;
@@ -567,6 +582,7 @@ bridge_free(struct bridge *b)
 	if (b == NULL)
 		return;
 	mb_server_free(b->srv);
+	mb_tls_free(b->tls);
 	mb_engine_free(b->eng);
 	robot_cmd_free(b->rc);		/* cancels a poll in flight first */
 	robot_feed_free(b->rf);
@@ -590,6 +606,26 @@ bridge_start(struct bridge *b)
 		robot_feed_start(b->rf);
 	status_poll_start(b->sp);
 	return 0;
+}
+
+/* The TLS files again; bad ones are refused and the ones in use kept. */
+static void
+bridge_tls_reload(struct bridge *b, const struct config *cfg)
+{
+	const struct config_tls *n = &cfg->modbus.tls, *r = &b->cfg.modbus.tls;
+	char err[512];
+
+	if ((n->cert[0] != '\0') != (b->tls != NULL) ||
+	    strcmp(n->listen, r->listen) != 0 || n->port != r->port)
+		log_warnx("reload: modbus.tls switched on or off, or its listen "
+		    "or port changed: that needs a restart");
+	if (b->tls == NULL || n->cert[0] == '\0')
+		return;
+	if (mb_tls_reload(b->tls, r, err, sizeof(err)) == -1)
+		log_warnx("reload: %s; keeping the certificates in use", err);
+	else
+		log_notice("reload: modbus.tls certificates, key, CA%s loaded",
+		    r->crl[0] != '\0' ? " and CRL" : "");
 }
 
 void
@@ -623,8 +659,10 @@ bridge_reload(struct bridge *b, const struct config *cfg)
 			regmap_apply_feed(b->rm, s);
 		regmap_set_fresh(b->rm, status_poll_fresh(b->sp));
 	}
+	bridge_tls_reload(b, cfg);
 	bridge_server_opts(&b->cfg, &so);
 	so.closed_arg = b;
+	so.tls = b->tls;
 	mb_server_reconfigure(b->srv, &so);
 	if (b->cfg.safety.heartbeat_timeout_ms == 0)
 		b->sf.state = SS_OFF;
@@ -656,6 +694,12 @@ uint16_t
 bridge_modbus_port(const struct bridge *b)
 {
 	return mb_server_port(b->srv);
+}
+
+uint16_t
+bridge_tls_port(const struct bridge *b)
+{
+	return mb_server_tls_port(b->srv);
 }
 
 void

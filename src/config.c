@@ -41,6 +41,7 @@ enum ck_type {
 	CK_DENY,	/* a list of cmdNames */
 	CK_PROGRAMS,	/* an object: program number -> program name */
 	CK_OUTPUTS,	/* an object: output feed key -> count */
+	CK_TLS,		/* modbus.tls: an object of its own keys */
 };
 
 static const char *const wo_names[] = {"ABCD", "CDAB", "BADC", "DCBA", NULL};
@@ -117,8 +118,9 @@ static const struct ck config_keys[] = {
 	{CK_STR, OFF(modbus.listen), SZ(modbus.listen), 0, 0,
 	    NULL, {"modbus.listen", "string", "\"0.0.0.0\"",
 	    "IPv4 or IPv6 address", false, "Address the Modbus server binds."}},
-	{CK_UINT, OFF(modbus.port), 0, 1, 65535, NULL, {"modbus.port", "integer", "502", "1..65535", false,
-	    "Modbus TCP port (502 needs CAP_NET_BIND_SERVICE)."}},
+	{CK_UINT, OFF(modbus.port), 0, 0, 65535, NULL, {"modbus.port", "integer", "502", "0..65535", false,
+	    "Modbus TCP port (502 needs CAP_NET_BIND_SERVICE); 0 switches "
+	    "plain Modbus TCP off (TLS only, needs modbus.tls)."}},
 	{CK_UNITS, 0, 0, 0, 255, NULL, {"modbus.unit_ids", "\"any\" or list", "\"any\"", "0..255", true,
 	    "Unit ids answered; others get exception 0x0B."}},
 	{CK_UINT, OFF(modbus.max_clients), 0, 1, 1000,
@@ -147,6 +149,16 @@ static const struct ck config_keys[] = {
 	    0, wo_names, {"modbus.float_word_order", "string", "\"ABCD\"",
 	    "ABCD, CDAB, BADC, DCBA", true,
 	    "Register layout of every 32-bit value (float and integer)."}},
+	{CK_TLS, OFF(modbus.tls), 0, 0, 0, NULL, {"modbus.tls", "object",
+	    "{\"listen\": \"\", \"port\": 802, \"cert\": \"\", \"key\": \"\", "
+	    "\"ca\": \"\", \"crl\": \"\", \"min_version\": \"1.2\", "
+	    "\"roles\": {\"operator\": \"rw\", \"viewer\": \"r\"}, "
+	    "\"require_role\": true}", "see Modbus/TCP Security", true,
+	    "Modbus/TCP Security (mbaps) listener: listen, port (802), cert, "
+	    "key, ca, crl, min_version (\"1.2\", \"1.3\"), roles (role -> "
+	    "\"r\" or \"rw\"), require_role. On when cert is given. The "
+	    "files are read again on every reload; listen and port need a "
+	    "restart."}},
 	{CK_DENY, 0, 0, 0, 0, NULL, {"commands.deny",
 	    "list of cmdName", "[\"shutdown\"]", "cmdNames of the protocol",
 	    true, "Commands the bridge refuses: the mailbox rejects them (error denied), an action coil reports them failed."}},
@@ -181,6 +193,17 @@ static const struct ck config_keys[] = {
 static const char *const config_sections[] = {"robot", "modbus", "commands",
     "safety", "log"};
 
+static void
+config_tls_defaults(struct config_tls *t)
+{
+	t->port = 802;
+	t->require_role = true;
+	snprintf(t->roles[0].name, sizeof(t->roles[0].name), "operator");
+	t->roles[0].write = true;
+	snprintf(t->roles[1].name, sizeof(t->roles[1].name), "viewer");
+	t->n_roles = 2;
+}
+
 void
 config_defaults(struct config *c)
 {
@@ -204,6 +227,8 @@ config_defaults(struct config *c)
 	c->modbus.max_clients_per_host = 4;
 	c->modbus.frame_timeout_ms = 3000;
 	c->modbus.float_word_order = WO_ABCD;
+	c->modbus.plain = true;
+	config_tls_defaults(&c->modbus.tls);
 	snprintf(c->commands.deny[0], sizeof(c->commands.deny[0]), "shutdown");
 	c->commands.n_deny = 1;
 	c->commands.motion_timeout_ms = 300000;
@@ -660,6 +685,138 @@ config_output_count(const struct config *c, const char *key)
 	return -1;
 }
 
+static bool config_is_address(const char *s);
+
+/* A path key of modbus.tls: "" or a file name. */
+static int
+config_tls_path(struct config_ctx *x, const char *path, const cJSON *v,
+    char *dst, size_t size)
+{
+	if (!cJSON_IsString(v))
+		return config_fail(x, path, "expected a file name, got %s",
+		    config_type_of(v));
+	if (strlen(v->valuestring) >= size)
+		return config_fail(x, path, "longer than %zu characters",
+		    size - 1);
+	snprintf(dst, size, "%s", v->valuestring);
+	return 0;
+}
+
+/* modbus.tls.roles: {"operator": "rw", "viewer": "r"}. */
+static int
+config_tls_roles(struct config_ctx *x, const cJSON *v, struct config_tls *t)
+{
+	const char *path = "modbus.tls.roles";
+	const cJSON *e;
+
+	if (!cJSON_IsObject(v))
+		return config_fail(x, path, "expected an object of role: \"r\" "
+		    "or \"rw\", got %s", config_type_of(v));
+	t->n_roles = 0;
+	cJSON_ArrayForEach(e, v) {
+		struct config_role *r;
+
+		if (e->string[0] == '\0' ||
+		    strlen(e->string) >= sizeof(r->name))
+			return config_fail(x, path, "role names are 1..%zu "
+			    "characters", sizeof(r->name) - 1);
+		if (!cJSON_IsString(e) || (strcmp(e->valuestring, "r") != 0 &&
+		    strcmp(e->valuestring, "rw") != 0))
+			return config_fail(x, path, "%s: expected \"r\" (read "
+			    "only) or \"rw\" (read and write), got %s%s%s",
+			    e->string, cJSON_IsString(e) ? "\"" : "",
+			    cJSON_IsString(e) ? e->valuestring :
+			    config_type_of(e), cJSON_IsString(e) ? "\"" : "");
+		if (cJSON_GetObjectItemCaseSensitive(v, e->string) != e)
+			return config_fail(x, path, "%s given twice", e->string);
+		if (t->n_roles >= CONFIG_MAX_ROLES)
+			return config_fail(x, path, "at most %d roles",
+			    CONFIG_MAX_ROLES);
+		r = &t->roles[t->n_roles++];
+		snprintf(r->name, sizeof(r->name), "%s", e->string);
+		r->write = strcmp(e->valuestring, "rw") == 0;
+	}
+	return 0;
+}
+
+/* modbus.tls: an object of its own keys, each checked here. */
+static int
+config_set_tls(struct config_ctx *x, const struct ck *k, const cJSON *v,
+    struct config *c)
+{
+	static const char *const keys = "listen, port, cert, key, ca, crl, "
+	    "min_version, roles, require_role";
+	struct config_tls *t = &c->modbus.tls;
+	const cJSON *e, *dup;
+	char path[96];
+	double d;
+
+	if (!cJSON_IsObject(v))
+		return config_fail(x, k->doc.path, "expected an object (%s), "
+		    "got %s", keys, config_type_of(v));
+	cJSON_ArrayForEach(e, v) {
+		snprintf(path, sizeof(path), "modbus.tls.%.60s", e->string);
+		for (dup = e->next; dup != NULL; dup = dup->next)
+			if (strcmp(dup->string, e->string) == 0)
+				return config_fail(x, path, "key given twice");
+		if (strcmp(e->string, "listen") == 0) {
+			if (config_tls_path(x, path, e, t->listen,
+			    sizeof(t->listen)) == -1)
+				return -1;
+		} else if (strcmp(e->string, "port") == 0) {
+			if (!cJSON_IsNumber(e) || !json_number(e, &d) ||
+			    d != floor(d) || d < 1 || d > 65535)
+				return config_fail(x, path, "expected an integer "
+				    "1..65535");
+			t->port = (unsigned)d;
+		} else if (strcmp(e->string, "cert") == 0) {
+			if (config_tls_path(x, path, e, t->cert,
+			    sizeof(t->cert)) == -1)
+				return -1;
+		} else if (strcmp(e->string, "key") == 0) {
+			if (config_tls_path(x, path, e, t->key,
+			    sizeof(t->key)) == -1)
+				return -1;
+		} else if (strcmp(e->string, "ca") == 0) {
+			if (config_tls_path(x, path, e, t->ca,
+			    sizeof(t->ca)) == -1)
+				return -1;
+		} else if (strcmp(e->string, "crl") == 0) {
+			if (config_tls_path(x, path, e, t->crl,
+			    sizeof(t->crl)) == -1)
+				return -1;
+		} else if (strcmp(e->string, "min_version") == 0) {
+			if (!cJSON_IsString(e) ||
+			    (strcmp(e->valuestring, "1.2") != 0 &&
+			    strcmp(e->valuestring, "1.3") != 0))
+				return config_fail(x, path, "expected \"1.2\" or "
+				    "\"1.3\" (TLS versions before 1.2 are not "
+				    "allowed by Modbus/TCP Security)");
+			t->tls13 = strcmp(e->valuestring, "1.3") == 0;
+		} else if (strcmp(e->string, "roles") == 0) {
+			if (config_tls_roles(x, e, t) == -1)
+				return -1;
+		} else if (strcmp(e->string, "require_role") == 0) {
+			if (!cJSON_IsBool(e))
+				return config_fail(x, path, "expected true or "
+				    "false, got %s", config_type_of(e));
+			t->require_role = cJSON_IsTrue(e);
+		} else
+			return config_fail(x, path, "unknown key (known in "
+			    "modbus.tls: %s)", keys);
+	}
+	if (t->cert[0] == '\0' && t->key[0] == '\0' && t->ca[0] == '\0')
+		return 0;	/* off */
+	if (t->cert[0] == '\0' || t->key[0] == '\0' || t->ca[0] == '\0')
+		return config_fail(x, k->doc.path, "cert, key and ca are all "
+		    "needed (the server's certificate, its private key and the "
+		    "CA clients are checked against)");
+	if (t->listen[0] != '\0' && !config_is_address(t->listen))
+		return config_fail(x, "modbus.tls.listen", "\"%s\" is not an "
+		    "IPv4 or IPv6 address", t->listen);
+	return 0;
+}
+
 /* Applies one key's JSON value after checking its type and range. */
 static int
 config_set(struct config_ctx *x, const struct ck *k, const cJSON *v,
@@ -713,8 +870,19 @@ config_set(struct config_ctx *x, const struct ck *k, const cJSON *v,
 		return config_set_programs(x, k, v, c);
 	case CK_OUTPUTS:
 		return config_set_outputs(x, k, v, c);
+	case CK_TLS:
+		return config_set_tls(x, k, v, c);
 	}
 	return -1;
+}
+
+static bool
+config_is_address(const char *s)
+{
+	struct sockaddr_in6 sin6;
+
+	return inet_pton(AF_INET, s, &sin6) == 1 ||
+	    inet_pton(AF_INET6, s, &sin6) == 1;
 }
 
 /* Of two keys a rule concerns, the one the file gives (for its line). */
@@ -758,6 +926,10 @@ config_cross_check(struct config_ctx *x, const struct config *c)
 	    inet_pton(AF_INET6, c->modbus.listen, &sin6) != 1)
 		return config_fail(x, "modbus.listen", "\"%s\" is not an IPv4 "
 		    "or IPv6 address", c->modbus.listen);
+	if (c->modbus.port == 0 && c->modbus.tls.cert[0] == '\0')
+		return config_fail(x, "modbus.port", "0 switches plain Modbus "
+		    "TCP off, and modbus.tls is off too: nothing would listen "
+		    "(give modbus.tls cert, key and ca)");
 	return 0;
 }
 
@@ -977,6 +1149,7 @@ config_parse(const char *name, const char *text, struct config *c, char *err,
 		}
 	}
 	rc = config_cross_check(&x, c);
+	c->modbus.plain = c->modbus.port != 0;
 out:
 	cJSON_Delete(root);
 	return rc;
@@ -1171,6 +1344,33 @@ config_load(const char *path, struct config *c, char *err, size_t errlen)
 	return rc;
 }
 
+/* modbus.tls as JSON text, one key a line (as the shipped file). */
+static void
+config_tls_value(const struct config_tls *t, struct sbuf *b)
+{
+	size_t i;
+
+	sbuf_adds(b, "{\n      \"listen\": ");
+	json_wire_string(b, t->listen);
+	sbuf_printf(b, ",\n      \"port\": %u,\n      \"cert\": ", t->port);
+	json_wire_string(b, t->cert);
+	sbuf_adds(b, ",\n      \"key\": ");
+	json_wire_string(b, t->key);
+	sbuf_adds(b, ",\n      \"ca\": ");
+	json_wire_string(b, t->ca);
+	sbuf_adds(b, ",\n      \"crl\": ");
+	json_wire_string(b, t->crl);
+	sbuf_printf(b, ",\n      \"min_version\": \"%s\",\n      "
+	    "\"roles\": {", t->tls13 ? "1.3" : "1.2");
+	for (i = 0; i < t->n_roles; i++) {
+		sbuf_adds(b, i > 0 ? ", " : "");
+		json_wire_string(b, t->roles[i].name);
+		sbuf_adds(b, t->roles[i].write ? ": \"rw\"" : ": \"r\"");
+	}
+	sbuf_printf(b, "},\n      \"require_role\": %s\n    }",
+	    t->require_role ? "true" : "false");
+}
+
 /* One key's value as JSON text. */
 static void
 config_value(const struct config *c, const struct ck *k, struct sbuf *b)
@@ -1241,6 +1441,9 @@ config_value(const struct config *c, const struct ck *k, struct sbuf *b)
 			sbuf_printf(b, ": %u", c->robot.outputs[i].count);
 		}
 		sbuf_adds(b, "}");
+		break;
+	case CK_TLS:
+		config_tls_value(&c->modbus.tls, b);
 		break;
 	case CK_PROGRAMS:
 		sbuf_adds(b, "{");
@@ -1359,6 +1562,20 @@ config_take_reloadable(struct config *run, const struct config *c)
 			    sizeof(run->commands.programs));
 			run->commands.n_programs = c->commands.n_programs;
 			break;
+		case CK_TLS: {
+			/* The listener's address and port stay (a restart
+			   moves them): the rest, files included, reloads. */
+			struct config_tls t = c->modbus.tls;
+
+			if (run->modbus.tls.cert[0] == '\0' ||
+			    t.cert[0] == '\0')
+				break;	/* on or off: at a restart */
+			memcpy(t.listen, run->modbus.tls.listen,
+			    sizeof(t.listen));
+			t.port = run->modbus.tls.port;
+			run->modbus.tls = t;
+			break;
+		}
 		}
 	}
 	snprintf(run->path, sizeof(run->path), "%s", c->path);

@@ -22,6 +22,14 @@
  * every few seconds held a connection for ever. The table is never locked
  * by such clients: a full table evicts the least useful connection (see
  * mb_server.h) for a new one.
+ *
+ * Modbus/TCP Security clients (mb_tls.c) are clients of the same table
+ * with a different transport: SSL_read/SSL_write over the same
+ * non-blocking socket instead of recv/send, the answer built into a
+ * buffer (mb_engine_handle) and written as one record. The handshake
+ * counts as a request for the frame clock: one that stalls is closed
+ * after frame_timeout_ms, like a half-sent frame. The plaintext goes
+ * through the same framing (mb_client_input) and the same checks.
  */
 #include <sys/ioctl.h>
 #include <sys/queue.h>
@@ -41,10 +49,12 @@
 #include <event2/event.h>
 #include <event2/listener.h>
 #include <modbus.h>	/* EMBBADDATA */
+#include <openssl/err.h>
 
 #include "log.h"
 #include "mb_engine.h"
 #include "mb_server.h"
+#include "mb_tls.h"
 #include "mbap.h"
 
 #define MB_OUT_MAX	  (64u * 1024u)	/* unread responses before a drop */
@@ -60,7 +70,11 @@ struct mb_client {
 	struct event *rd_ev;	/* persistent: no re-arm per read */
 	struct sockaddr_storage addr;
 	char peer[INET6_ADDRSTRLEN + 8];
-	bool read_only;
+	bool read_only;		/* the list's and the role's together */
+	SSL *ssl;		/* NULL: plain Modbus TCP */
+	bool hs_done;		/* the TLS handshake completed */
+	struct event *wr_ev;	/* TLS: the socket took no more bytes */
+	struct mb_tls_peer tp;	/* TLS: subject and role */
 	uint64_t requests;
 	uint64_t connected_ms;
 	uint64_t last_request_ms; /* last whole request, or connected_ms */
@@ -75,7 +89,10 @@ TAILQ_HEAD(mb_clients, mb_client);
 struct mb_server {
 	struct event_base *base;
 	struct mb_engine *engine;
-	struct evconnlistener *lst;
+	struct evconnlistener *lst;	/* plain; NULL: TLS only */
+	struct evconnlistener *tls_lst;	/* NULL: no TLS */
+	struct mb_tls *tls;
+	uint16_t tls_port;
 	struct event *resume_ev;
 	struct mb_clients clients;
 	unsigned n_clients;
@@ -88,7 +105,7 @@ struct mb_server {
 	uint16_t port;
 	uint64_t request_seq;
 	struct mb_server_stats st;
-	struct log_ratelimit rl_refuse, rl_emfile, rl_evict;
+	struct log_ratelimit rl_refuse, rl_emfile, rl_evict, rl_tls;
 	uint64_t next_id;
 	uint64_t current;	/* client whose request is being answered */
 	void (*closed)(void *arg, uint64_t client);
@@ -146,6 +163,34 @@ mb_client_send_failed(struct mb_client *c)
 }
 
 /*
+ * TLS: the answer into a buffer, then one record. 0, or -1 with errno
+ * EAGAIN when the socket did not take it (the client does not read).
+ */
+static int
+mb_client_tls_answer(struct mb_client *c, const uint8_t *adu, size_t len)
+{
+	uint8_t rsp[MBAP_MAX_ADU + 8];
+	size_t n;
+	int w, e;
+
+	n = mb_engine_handle(c->srv->engine, adu, len, c->read_only, rsp,
+	    sizeof(rsp));
+	if (n == 0)
+		return 0;
+	ERR_clear_error();
+	w = SSL_write(c->ssl, rsp, (int)n);
+	if (w == (int)n)
+		return 0;
+	e = SSL_get_error(c->ssl, w);
+	ERR_clear_error();
+	if (e == SSL_ERROR_WANT_WRITE || e == SSL_ERROR_WANT_READ)
+		errno = EAGAIN;
+	else if (e != SSL_ERROR_SYSCALL || errno == 0)
+		errno = ECONNRESET;
+	return -1;
+}
+
+/*
  * Answers every whole request in the input buffer, in place. Returns how
  * many bytes they took, or -1 when the client was closed.
  */
@@ -171,8 +216,9 @@ mb_client_frames(struct mb_client *c, size_t *answered)
 		c->last_request_ms = now_ms();
 		c->last_request_seq = ++s->request_seq;
 		s->current = c->id;
-		if (mb_engine_handle_to(s->engine, c->fd, c->in + off, adu_len,
-		    c->read_only) == -1) {
+		if ((c->ssl != NULL ? mb_client_tls_answer(c, c->in + off,
+		    adu_len) : mb_engine_handle_to(s->engine, c->fd, c->in + off,
+		    adu_len, c->read_only)) == -1) {
 			s->current = 0;
 			mb_client_send_failed(c);
 			return -1;
@@ -184,32 +230,21 @@ mb_client_frames(struct mb_client *c, size_t *answered)
 	return (ssize_t)off;
 }
 
-/* Bytes arrived: one recv, then every whole request is answered. */
-static void
-mb_client_read_cb(evutil_socket_t fd, short what, void *arg)
+/*
+ * n bytes of the stream (plaintext for TLS) arrived at the end of the
+ * input buffer: every whole request is answered, both clocks kept. The
+ * one framing path of both transports. Returns -1 when it closed c.
+ */
+static int
+mb_client_input(struct mb_client *c, size_t n)
 {
-	struct mb_client *c = arg;
 	struct mb_server *s = c->srv;
 	size_t answered = 0;
-	ssize_t n, used;
-	char why[96];
+	ssize_t used;
 
-	(void)what;
-	n = recv(fd, c->in + c->in_len, sizeof(c->in) - c->in_len, 0);
-	if (n == 0) {
-		mb_client_close(c, "closed by the client");
-		return;
-	}
-	if (n == -1) {
-		if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)
-			return;
-		snprintf(why, sizeof(why), "%s", strerror(errno));
-		mb_client_close(c, why);
-		return;
-	}
-	c->in_len += (size_t)n;
+	c->in_len += n;
 	if ((used = mb_client_frames(c, &answered)) == -1)
-		return;
+		return -1;
 	/* A partial frame moves down; the buffer always has room for it,
 	   as a frame is at most MBAP_MAX_ADU bytes. */
 	if (used > 0) {
@@ -229,10 +264,129 @@ mb_client_read_cb(evutil_socket_t fd, short what, void *arg)
 	 * queue; look at it when one read brought several requests (a
 	 * client that waits for each answer never gets here).
 	 */
-	if (answered > 1 && mb_unsent(fd) > MB_OUT_MAX) {
+	if (answered > 1 && mb_unsent(c->fd) > MB_OUT_MAX) {
 		s->st.closed_slow++;
 		mb_client_close(c, "does not read its responses");
+		return -1;
 	}
+	return 0;
+}
+
+/* TLS: the handshake done, who the client is and what it may do. */
+static void
+mb_client_tls_verified(struct mb_client *c)
+{
+	struct mb_server *s = c->srv;
+
+	c->hs_done = true;
+	c->frame_start_ms = 0;
+	c->read_only = (s->read_only.n > 0 &&
+	    acl_match(&s->read_only, (struct sockaddr *)&c->addr)) ||
+	    !c->tp.write;
+	s->st.tls_accepted++;
+	log_info("modbus: TLS client %s: \"%s\" role %s%s (%s)", c->peer,
+	    c->tp.subject, c->tp.role[0] != '\0' ? c->tp.role : "(none)",
+	    c->read_only ? ", read-only" : "", SSL_get_version(c->ssl));
+}
+
+/*
+ * TLS bytes arrived (or the socket took some): the handshake, then every
+ * record OpenSSL can decrypt. SSL_read until it wants the socket again:
+ * a record it holds whole raises no more read events.
+ */
+static void
+mb_client_tls_io(struct mb_client *c)
+{
+	struct mb_server *s = c->srv;
+	bool want_write;
+	char why[256];
+	int n, e;
+
+	if (!c->hs_done) {
+		n = mb_tls_handshake(c->ssl, &want_write);
+		if (n == 0) {
+			if (want_write)
+				event_add(c->wr_ev, NULL);
+			return;
+		}
+		if (n == -1) {
+			s->st.refused_tls++;
+			log_limited(&s->rl_tls, LOG_LVL_WARN, "modbus: TLS "
+			    "client %s refused: %s", c->peer, c->tp.why);
+			snprintf(why, sizeof(why), "TLS refused: %s", c->tp.why);
+			mb_client_close(c, why);
+			return;
+		}
+		mb_client_tls_verified(c);
+	}
+	for (;;) {
+		ERR_clear_error();
+		n = SSL_read(c->ssl, c->in + c->in_len,
+		    (int)(sizeof(c->in) - c->in_len));
+		if (n > 0) {
+			if (mb_client_input(c, (size_t)n) == -1)
+				return;
+			continue;
+		}
+		e = SSL_get_error(c->ssl, n);
+		if (e == SSL_ERROR_WANT_READ)
+			break;
+		if (e == SSL_ERROR_WANT_WRITE) {
+			event_add(c->wr_ev, NULL);
+			break;
+		}
+		if (e == SSL_ERROR_ZERO_RETURN ||
+		    (e == SSL_ERROR_SYSCALL && ERR_peek_error() == 0))
+			snprintf(why, sizeof(why), "closed by the client");
+		else {
+			snprintf(why, sizeof(why), "TLS: ");
+			ERR_error_string_n(ERR_get_error(), why + 5,
+			    sizeof(why) - 5);
+		}
+		ERR_clear_error();
+		mb_client_close(c, why);
+		return;
+	}
+	/* Part of a record and no part of a request: the frame clock runs
+	   too, so a record sent a byte a minute does not hold the slot. */
+	if (c->in_len == 0 && c->frame_start_ms == 0 && SSL_has_pending(c->ssl))
+		c->frame_start_ms = now_ms();
+}
+
+static void
+mb_client_tls_write_cb(evutil_socket_t fd, short what, void *arg)
+{
+	(void)fd;
+	(void)what;
+	mb_client_tls_io(arg);
+}
+
+/* Bytes arrived: one recv, then every whole request is answered. */
+static void
+mb_client_read_cb(evutil_socket_t fd, short what, void *arg)
+{
+	struct mb_client *c = arg;
+	ssize_t n;
+	char why[96];
+
+	(void)what;
+	if (c->ssl != NULL) {
+		mb_client_tls_io(c);
+		return;
+	}
+	n = recv(fd, c->in + c->in_len, sizeof(c->in) - c->in_len, 0);
+	if (n == 0) {
+		mb_client_close(c, "closed by the client");
+		return;
+	}
+	if (n == -1) {
+		if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)
+			return;
+		snprintf(why, sizeof(why), "%s", strerror(errno));
+		mb_client_close(c, why);
+		return;
+	}
+	mb_client_input(c, (size_t)n);
 }
 
 static void
@@ -248,13 +402,25 @@ mb_client_close(struct mb_client *c, const char *why)
 		s->current = 0;
 	if (c->rd_ev != NULL)
 		event_free(c->rd_ev);
+	if (c->wr_ev != NULL)
+		event_free(c->wr_ev);
+	if (c->ssl != NULL) {
+		/* close_notify if the socket takes it; never waits. */
+		if (c->hs_done)
+			SSL_shutdown(c->ssl);
+		SSL_free(c->ssl);
+		ERR_clear_error();
+	}
 	evutil_closesocket(c->fd);
 	if (s->closed != NULL)
 		s->closed(s->closed_arg, c->id);
 	free(c);
-	if (s->lst != NULL && s->resume_ev != NULL &&
-	    !evtimer_pending(s->resume_ev, NULL))
-		evconnlistener_enable(s->lst);
+	if (s->resume_ev != NULL && !evtimer_pending(s->resume_ev, NULL)) {
+		if (s->lst != NULL)
+			evconnlistener_enable(s->lst);
+		if (s->tls_lst != NULL)
+			evconnlistener_enable(s->tls_lst);
+	}
 }
 
 /* Closes the clients past the frame or idle timeout. */
@@ -345,17 +511,16 @@ mb_evict_victim(struct mb_server *s)
 	return v;
 }
 
+/* A new connection on either listener: the same checks for both. */
 static void
-mb_accept_cb(struct evconnlistener *l, evutil_socket_t fd,
-    struct sockaddr *sa, int salen, void *arg)
+mb_accept(struct mb_server *s, evutil_socket_t fd, struct sockaddr *sa,
+    int salen, bool tls)
 {
-	struct mb_server *s = arg;
 	struct mb_client *c;
 	char peer[INET6_ADDRSTRLEN + 8];
 	unsigned same_host = 0;
 	int one = 1;
 
-	(void)l;
 	mb_peer_name(sa, peer, sizeof(peer));
 	if (s->allow.n > 0 && !acl_match(&s->allow, sa)) {
 		s->st.refused_acl++;
@@ -419,9 +584,21 @@ mb_accept_cb(struct evconnlistener *l, evutil_socket_t fd,
 	c->fd = fd;
 	c->rd_ev = event_new(s->base, fd, EV_READ | EV_PERSIST,
 	    mb_client_read_cb, c);
-	if (c->rd_ev == NULL || event_add(c->rd_ev, NULL) == -1) {
+	if (tls) {
+		c->ssl = mb_tls_accept(s->tls, fd, &c->tp);
+		c->wr_ev = event_new(s->base, fd, EV_WRITE,
+		    mb_client_tls_write_cb, c);
+		/* The handshake must be done within the frame timeout. */
+		c->frame_start_ms = c->connected_ms;
+		c->read_only = true;	/* until the role says otherwise */
+	}
+	if (c->rd_ev == NULL || event_add(c->rd_ev, NULL) == -1 ||
+	    (tls && (c->ssl == NULL || c->wr_ev == NULL))) {
 		if (c->rd_ev != NULL)
 			event_free(c->rd_ev);
+		if (c->wr_ev != NULL)
+			event_free(c->wr_ev);
+		SSL_free(c->ssl);
 		evutil_closesocket(fd);
 		free(c);
 		return;
@@ -430,7 +607,24 @@ mb_accept_cb(struct evconnlistener *l, evutil_socket_t fd,
 	s->n_clients++;
 	s->st.accepted++;
 	log_info("modbus: client %s connected%s (%u of %u)", peer,
-	    c->read_only ? " read-only" : "", s->n_clients, s->max_clients);
+	    tls ? " over TLS" : c->read_only ? " read-only" : "",
+	    s->n_clients, s->max_clients);
+}
+
+static void
+mb_accept_cb(struct evconnlistener *l, evutil_socket_t fd,
+    struct sockaddr *sa, int salen, void *arg)
+{
+	(void)l;
+	mb_accept(arg, fd, sa, salen, false);
+}
+
+static void
+mb_accept_tls_cb(struct evconnlistener *l, evutil_socket_t fd,
+    struct sockaddr *sa, int salen, void *arg)
+{
+	(void)l;
+	mb_accept(arg, fd, sa, salen, true);
 }
 
 static void
@@ -440,7 +634,10 @@ mb_resume_cb(evutil_socket_t fd, short what, void *arg)
 
 	(void)fd;
 	(void)what;
-	evconnlistener_enable(s->lst);
+	if (s->lst != NULL)
+		evconnlistener_enable(s->lst);
+	if (s->tls_lst != NULL)
+		evconnlistener_enable(s->tls_lst);
 }
 
 /* accept() failed: out of descriptors pauses accepting for a while. */
@@ -457,7 +654,11 @@ mb_accept_error_cb(struct evconnlistener *l, void *arg)
 		log_limited(&s->rl_emfile, LOG_LVL_WARN, "modbus: accept: %s; "
 		    "pausing new connections for %d ms",
 		    evutil_socket_error_to_string(err), MB_ACCEPT_PAUSE_MS);
-		evconnlistener_disable(l);
+		(void)l;
+		if (s->lst != NULL)
+			evconnlistener_disable(s->lst);
+		if (s->tls_lst != NULL)
+			evconnlistener_disable(s->tls_lst);
 		evtimer_add(s->resume_ev, &tv);
 	} else
 		log_warnx("modbus: accept: %s",
@@ -479,14 +680,51 @@ mb_server_set_opts(struct mb_server *s, const struct mb_server_opts *o)
 	s->closed_arg = o->closed_arg;
 }
 
-struct mb_server *
-mb_server_new(struct event_base *base, struct mb_engine *engine,
-    const struct mb_server_opts *o)
+/* A listener on addr:port; *bound gets the port it took. */
+static struct evconnlistener *
+mb_listen(struct mb_server *s, const char *addr, uint16_t port,
+    evconnlistener_cb cb, uint16_t *bound, const char *what)
 {
 	struct sockaddr_storage ss;
 	struct sockaddr_in *sin = (struct sockaddr_in *)&ss;
 	struct sockaddr_in6 *sin6 = (struct sockaddr_in6 *)&ss;
+	struct evconnlistener *l;
 	socklen_t slen;
+
+	memset(&ss, 0, sizeof(ss));
+	if (inet_pton(AF_INET, addr, &sin->sin_addr) == 1) {
+		sin->sin_family = AF_INET;
+		sin->sin_port = htons(port);
+		slen = sizeof(*sin);
+	} else if (inet_pton(AF_INET6, addr, &sin6->sin6_addr) == 1) {
+		sin6->sin6_family = AF_INET6;
+		sin6->sin6_port = htons(port);
+		slen = sizeof(*sin6);
+	} else {
+		log_warnx("modbus: bad listen address %s", addr);
+		return NULL;
+	}
+	l = evconnlistener_new_bind(s->base, cb, s, LEV_OPT_CLOSE_ON_FREE |
+	    LEV_OPT_REUSEABLE | LEV_OPT_CLOSE_ON_EXEC, 64,
+	    (struct sockaddr *)&ss, (int)slen);
+	if (l == NULL) {
+		log_warn("modbus: cannot listen on %s port %u%s", addr, port,
+		    what);
+		return NULL;
+	}
+	evconnlistener_set_error_cb(l, mb_accept_error_cb);
+	slen = sizeof(ss);
+	getsockname(evconnlistener_get_fd(l), (struct sockaddr *)&ss, &slen);
+	*bound = ntohs(ss.ss_family == AF_INET6 ? sin6->sin6_port :
+	    sin->sin_port);
+	log_notice("modbus: listening on %s port %u%s", addr, *bound, what);
+	return l;
+}
+
+struct mb_server *
+mb_server_new(struct event_base *base, struct mb_engine *engine,
+    const struct mb_server_opts *o)
+{
 	struct mb_server *s;
 
 	s = calloc(1, sizeof(*s));
@@ -499,40 +737,28 @@ mb_server_new(struct event_base *base, struct mb_engine *engine,
 	s->rl_refuse.interval_ms = 10000;
 	s->rl_emfile.interval_ms = 10000;
 	s->rl_evict.interval_ms = 10000;
-	memset(&ss, 0, sizeof(ss));
-	if (inet_pton(AF_INET, o->listen, &sin->sin_addr) == 1) {
-		sin->sin_family = AF_INET;
-		sin->sin_port = htons(o->port);
-		slen = sizeof(*sin);
-	} else if (inet_pton(AF_INET6, o->listen, &sin6->sin6_addr) == 1) {
-		sin6->sin6_family = AF_INET6;
-		sin6->sin6_port = htons(o->port);
-		slen = sizeof(*sin6);
-	} else {
-		log_warnx("modbus: bad listen address %s", o->listen);
-		free(s);
-		return NULL;
-	}
+	s->rl_tls.interval_ms = 10000;
 	s->resume_ev = evtimer_new(base, mb_resume_cb, s);
 	s->sweep_ev = event_new(base, -1, EV_PERSIST, mb_sweep_cb, s);
-	s->lst = evconnlistener_new_bind(base, mb_accept_cb, s,
-	    LEV_OPT_CLOSE_ON_FREE | LEV_OPT_REUSEABLE | LEV_OPT_CLOSE_ON_EXEC,
-	    64, (struct sockaddr *)&ss, (int)slen);
-	if (s->lst == NULL || s->resume_ev == NULL || s->sweep_ev == NULL) {
-		log_warn("modbus: cannot listen on %s port %u", o->listen,
-		    o->port);
-		mb_server_free(s);
-		return NULL;
+	if (s->resume_ev == NULL || s->sweep_ev == NULL)
+		goto fail;
+	if (!o->no_plain && (s->lst = mb_listen(s, o->listen, o->port,
+	    mb_accept_cb, &s->port, "")) == NULL)
+		goto fail;
+	s->tls = o->tls;
+	if (o->tls != NULL && (s->tls_lst = mb_listen(s, o->tls_listen !=
+	    NULL ? o->tls_listen : o->listen, o->tls_port, mb_accept_tls_cb,
+	    &s->tls_port, " (Modbus/TCP Security, TLS)")) == NULL)
+		goto fail;
+	if (s->lst == NULL && s->tls_lst == NULL) {
+		log_warnx("modbus: neither plain nor TLS listener");
+		goto fail;
 	}
-	evconnlistener_set_error_cb(s->lst, mb_accept_error_cb);
 	mb_sweep_arm(s);
-	slen = sizeof(ss);
-	getsockname(evconnlistener_get_fd(s->lst), (struct sockaddr *)&ss,
-	    &slen);
-	s->port = ntohs(ss.ss_family == AF_INET6 ? sin6->sin6_port :
-	    sin->sin_port);
-	log_notice("modbus: listening on %s port %u", o->listen, s->port);
 	return s;
+fail:
+	mb_server_free(s);
+	return NULL;
 }
 
 void
@@ -547,6 +773,8 @@ mb_server_free(struct mb_server *s)
 		mb_client_close(c, "bridge stopping");
 	if (s->lst != NULL)
 		evconnlistener_free(s->lst);
+	if (s->tls_lst != NULL)
+		evconnlistener_free(s->tls_lst);
 	if (s->resume_ev != NULL)
 		event_free(s->resume_ev);
 	if (s->sweep_ev != NULL)
@@ -560,6 +788,10 @@ mb_server_stop_accepting(struct mb_server *s)
 	if (s->lst != NULL) {
 		evconnlistener_free(s->lst);
 		s->lst = NULL;
+	}
+	if (s->tls_lst != NULL) {
+		evconnlistener_free(s->tls_lst);
+		s->tls_lst = NULL;
 	}
 }
 
@@ -577,8 +809,9 @@ mb_server_reconfigure(struct mb_server *s, const struct mb_server_opts *o)
 			mb_client_close(c, "no longer in modbus.allow");
 			continue;
 		}
-		c->read_only = s->read_only.n > 0 &&
-		    acl_match(&s->read_only, (struct sockaddr *)&c->addr);
+		c->read_only = (s->read_only.n > 0 &&
+		    acl_match(&s->read_only, (struct sockaddr *)&c->addr)) ||
+		    (c->ssl != NULL && !c->tp.write);
 	}
 }
 
@@ -592,6 +825,34 @@ uint16_t
 mb_server_port(const struct mb_server *s)
 {
 	return s->port;
+}
+
+uint16_t
+mb_server_tls_port(const struct mb_server *s)
+{
+	return s->tls_port;
+}
+
+const char *
+mb_server_client_name(const struct mb_server *s, uint64_t id, char *buf,
+    size_t len)
+{
+	const struct mb_client *c;
+
+	snprintf(buf, len, "-");
+	if (id == 0)
+		return buf;
+	TAILQ_FOREACH(c, &s->clients, entry)
+		if (c->id == id) {
+			if (c->ssl != NULL)
+				snprintf(buf, len, "%s \"%s\" role %s", c->peer,
+				    c->tp.subject, c->tp.role[0] != '\0' ?
+				    c->tp.role : "(none)");
+			else
+				snprintf(buf, len, "%s", c->peer);
+			break;
+		}
+	return buf;
 }
 
 unsigned

@@ -100,7 +100,7 @@ static const struct bad_case bad_cases[] = {
 	    ":4: modbus.prot: unknown key (known in modbus: listen, port, "
 	    "unit_ids, max_clients, max_clients_per_host, idle_timeout_s, "
 	    "frame_timeout_ms, allow, read_only, "
-	    "float_word_order)", false},
+	    "float_word_order, tls)", false},
 	{"unknown_key_robot",
 	    "{\n"
 	    "  \"robot\": {\n"
@@ -176,7 +176,7 @@ static const struct bad_case bad_cases[] = {
 	    "    \"port\": 70000\n"
 	    "  }\n"
 	    "}\n",
-	    ":3: modbus.port: 70000 is out of range (1..65535)", false},
+	    ":3: modbus.port: 70000 is out of range (0..65535)", false},
 	{"out_of_range_low",
 	    "{\n"
 	    "  \"robot\": {\n"
@@ -720,7 +720,18 @@ static const char *const full_config =
     "    \"frame_timeout_ms\": 1500,\n"
     "    \"allow\": [\"192.168.10.0/24\", \"10.1.2.3/32\"],\n"
     "    \"read_only\": [\"192.168.10.128/25\"],\n"
-    "    \"float_word_order\": \"CDAB\"\n"
+    "    \"float_word_order\": \"CDAB\",\n"
+    "    \"tls\": {\n"
+    "      \"listen\": \"::1\",\n"
+    "      \"port\": 1802,\n"
+    "      \"cert\": \"/etc/jakabridge/tls/server.crt\",\n"
+    "      \"key\": \"/etc/jakabridge/tls/server.key\",\n"
+    "      \"ca\": \"/etc/jakabridge/tls/ca.crt\",\n"
+    "      \"crl\": \"/etc/jakabridge/tls/ca.crl\",\n"
+    "      \"min_version\": \"1.3\",\n"
+    "      \"roles\": {\"engineer\": \"rw\", \"scada\": \"r\"},\n"
+    "      \"require_role\": false\n"
+    "    }\n"
     "  },\n"
     "  \"commands\": {\n"
     "    \"deny\": [\"shutdown\", \"power_off\"],\n"

@@ -586,7 +586,7 @@ test_sighup_broken_config(void **state)
 	assert_int_equal(kill(f->daemon, SIGHUP), 0);
 	snprintf(want, sizeof(want), "reload refused, keeping the running "
 	    "configuration: %s:3: modbus.port: 70000 is out of range "
-	    "(1..65535)", f->cfg_path);
+	    "(0..65535)", f->cfg_path);
 	wait_log(f, want, WAIT_MS);
 	require_daemon(f);
 	assert_false(log_has(f, "reload: configuration"));

@@ -1,0 +1,58 @@
+/*
+ * mb_tls.h: Modbus/TCP Security (MB-TCP-Security, "mbaps") for the Modbus
+ * server: the TLS context (server certificate and key, the CA clients are
+ * checked against, an optional CRL), mutual authentication, and the role
+ * carried in the client certificate (extension 1.3.6.1.4.1.50316.802.1, a
+ * UTF8String) mapped to the rights the plain server knows (read only or
+ * read/write). Framing, limits and access checks stay in mb_server.c: TLS
+ * is only the transport of a client there.
+ */
+#ifndef JB_MB_TLS_H
+#define JB_MB_TLS_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include <openssl/ssl.h>
+
+struct config_tls;
+struct mb_tls;
+
+#define MB_TLS_ROLE_OID "1.3.6.1.4.1.50316.802.1"
+
+/* Who is at the other end of a TLS connection, once verified. */
+struct mb_tls_peer {
+	char subject[192];	/* the client certificate's subject */
+	char role[64];		/* "" when the certificate has none */
+	bool write;		/* the role's rights: read/write */
+	char why[224];		/* why the handshake was refused */
+};
+
+/*
+ * Loads the certificate, key, CA and CRL of t. NULL with a message in err
+ * when one cannot be used (unreadable, key not matching, expired).
+ */
+struct mb_tls *mb_tls_new(const struct config_tls *t, char *err,
+    size_t errlen);
+void mb_tls_free(struct mb_tls *tls);
+/*
+ * Loads the files of t again (SIGHUP) and takes t's roles. On error keeps
+ * the context in use and returns -1 with a message in err. Connections
+ * already established keep the context they were made with.
+ */
+int mb_tls_reload(struct mb_tls *tls, const struct config_tls *t, char *err,
+    size_t errlen);
+/* A server-side TLS connection on non-blocking socket fd; NULL on error.
+   peer is filled during the handshake and must outlive the SSL. */
+SSL *mb_tls_accept(struct mb_tls *tls, int fd, struct mb_tls_peer *peer);
+/*
+ * Advances the handshake: 1 when done (peer filled), 0 when it waits for
+ * the socket (*want_write: for it to take bytes, else to bring some), -1
+ * when refused (peer->why says why).
+ */
+int mb_tls_handshake(SSL *ssl, bool *want_write);
+/* The role of a DER certificate's role extension into role; 0, or -1
+   when it has none or it is not a UTF8String (fuzz target, tests). */
+int mb_tls_cert_role(X509 *cert, char *role, size_t len);
+
+#endif

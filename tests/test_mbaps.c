@@ -1,0 +1,910 @@
+/*
+ * test_mbaps.c: Modbus/TCP Security (mb_tls.c under mb_server.c) against a
+ * real bridge and the real mock over loopback, with certificates made at
+ * test time by scripts/mbaps-pki and a TLS client written on OpenSSL here:
+ * roles and rights, the refusals at the handshake, the framing and limits
+ * of the plain server over TLS (split records, a stalled handshake, a bad
+ * header), TLS only, and SIGHUP reloads of the certificates and the CRL.
+ */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/time.h>
+
+#include <errno.h>
+#include <poll.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+#include <modbus.h>
+#include <openssl/err.h>
+#include <openssl/ssl.h>
+#include <openssl/x509v3.h>
+
+#include "bridge.h"
+#include "config.h"
+#include "log.h"
+#include "mb_server.h"
+#include "mb_tls.h"
+#include "mock.h"
+#include "util.h"
+
+/* Another client must be answered within this while one misbehaves (the
+   bound of the half-frame tests, test_modbus_slow.c). */
+#define GOOD_BOUND_MS 500
+
+static char pki[128], other[128];	/* the site's CA, a stranger's CA */
+
+/* ---------------------------------------------------------------------- */
+/* The PKI, made once by the helper */
+
+static void
+pki_run(const char *fmt, ...)
+{
+	char cmd[1024];
+	va_list ap;
+	int rc;
+
+	va_start(ap, fmt);
+	vsnprintf(cmd, sizeof(cmd), fmt, ap);
+	va_end(ap);
+	rc = system(cmd);
+	if (rc != 0)
+		fail_msg("%s: exit %d", cmd, rc);
+}
+
+static void
+copy_file(const char *from, const char *to)
+{
+	char *t = pt_read_file(from);
+
+	assert_non_null(t);
+	pt_write_file(to, t);
+	free(t);
+}
+
+static int
+group_setup(void **state)
+{
+	const char *h = "scripts/mbaps-pki";
+
+	(void)state;
+	if (pt_tmpdir_make("mbaps") == -1)
+		return -1;
+	snprintf(pki, sizeof(pki), "%s/pki", pt_tmpdir());
+	snprintf(other, sizeof(other), "%s/other", pt_tmpdir());
+	pki_run("%s ca %s >/dev/null", h, pki);
+	pki_run("%s server %s localhost 127.0.0.1 >/dev/null", h, pki);
+	pki_run("cp %s/server.crt %s/srv1.crt && cp %s/server.key %s/srv1.key",
+	    pki, pki, pki, pki);
+	pki_run("%s server %s localhost 127.0.0.1 >/dev/null", h, pki);
+	pki_run("cp %s/server.crt %s/srv2.crt && cp %s/server.key %s/srv2.key",
+	    pki, pki, pki, pki);
+	pki_run("%s client %s op operator >/dev/null", h, pki);
+	pki_run("%s client %s op2 operator >/dev/null", h, pki);
+	pki_run("%s client %s viewer viewer >/dev/null", h, pki);
+	pki_run("%s client %s norole - >/dev/null", h, pki);
+	pki_run("%s client %s janitor janitor >/dev/null", h, pki);
+	pki_run("%s client %s expired operator --startdate 20200101000000Z "
+	    "--enddate 20200102000000Z >/dev/null", h, pki);
+	pki_run("%s client %s revoked operator >/dev/null", h, pki);
+	pki_run("%s revoke %s revoked >/dev/null", h, pki);
+	pki_run("cp %s/ca.crl %s/crl1.crl", pki, pki);
+	pki_run("%s ca %s --cn 'another CA' >/dev/null", h, other);
+	pki_run("%s client %s stranger operator >/dev/null", h, other);
+	return 0;
+}
+
+/* ---------------------------------------------------------------------- */
+/* The bridge */
+
+struct tls_cfg {
+	bool tls_only;
+	bool no_require_role;
+	unsigned per_host;
+	unsigned frame_timeout_ms;
+};
+
+static void
+tls_edit(struct config *c, void *arg)
+{
+	const struct tls_cfg *t = arg;
+	struct config_tls *x = &c->modbus.tls;
+
+	x->port = 0;
+	snprintf(x->cert, sizeof(x->cert), "%s/live.crt", pki);
+	snprintf(x->key, sizeof(x->key), "%s/live.key", pki);
+	snprintf(x->ca, sizeof(x->ca), "%s/ca.crt", pki);
+	snprintf(x->crl, sizeof(x->crl), "%s/live.crl", pki);
+	if (t != NULL) {
+		c->modbus.plain = !t->tls_only;
+		x->require_role = !t->no_require_role;
+		if (t->per_host > 0)
+			c->modbus.max_clients_per_host = t->per_host;
+		if (t->frame_timeout_ms > 0)
+			c->modbus.frame_timeout_ms = t->frame_timeout_ms;
+	}
+}
+
+/* The files the bridge is configured with: srv1 and the first CRL. */
+static void
+lay_out_live(void)
+{
+	char a[300], b[300];
+
+	snprintf(a, sizeof(a), "%s/srv1.crt", pki);
+	snprintf(b, sizeof(b), "%s/live.crt", pki);
+	copy_file(a, b);
+	snprintf(a, sizeof(a), "%s/srv1.key", pki);
+	snprintf(b, sizeof(b), "%s/live.key", pki);
+	copy_file(a, b);
+	chmod(b, 0600);
+	snprintf(a, sizeof(a), "%s/crl1.crl", pki);
+	snprintf(b, sizeof(b), "%s/live.crl", pki);
+	copy_file(a, b);
+}
+
+static struct tbridge *
+tls_bridge(const struct tls_cfg *t)
+{
+	struct tbridge *tb;
+
+	lay_out_live();
+	tb = tb_start(tls_edit, (void *)(uintptr_t)t);
+	assert_non_null(tb);
+	assert_true(tb_wait_ready(tb, 5000));
+	return tb;
+}
+
+static void
+tls_port_cb(struct tbridge *tb, void *arg)
+{
+	*(uint16_t *)arg = bridge_tls_port(tb->b);
+}
+
+static uint16_t
+tls_port(struct tbridge *tb)
+{
+	uint16_t p = 0;
+
+	tb_call(tb, tls_port_cb, &p);
+	assert_true(p != 0);
+	return p;
+}
+
+static void
+stats_cb(struct tbridge *tb, void *arg)
+{
+	*(struct mb_server_stats *)arg = *mb_server_stats(tb->b->srv);
+}
+
+static struct mb_server_stats
+stats(struct tbridge *tb)
+{
+	struct mb_server_stats st;
+
+	tb_call(tb, stats_cb, &st);
+	return st;
+}
+
+/* Waits until the server counted n refused TLS handshakes. */
+static bool
+wait_refused(struct tbridge *tb, uint64_t n, unsigned ms)
+{
+	uint64_t end = tu_now_ms() + ms;
+
+	while (stats(tb).refused_tls < n)
+		if (tu_now_ms() > end)
+			return false;
+		else
+			tu_sleep_ms(5);
+	return true;
+}
+
+/* The commands the mock received, recorded in the loop thread. */
+struct rec {
+	char names[64][40];
+	unsigned n;
+};
+static struct rec rec;
+
+static void
+rec_hook(const char *cmdname, void *arg)
+{
+	(void)arg;
+	if (rec.n < 64)
+		snprintf(rec.names[rec.n++], sizeof(rec.names[0]), "%s", cmdname);
+}
+
+static void
+rec_cb(struct tbridge *tb, void *arg)
+{
+	(void)arg;
+	memset(&rec, 0, sizeof(rec));
+	mock_set_command_hook(tb->m, rec_hook, NULL);
+}
+
+static void
+rec_copy_cb(struct tbridge *tb, void *arg)
+{
+	(void)tb;
+	*(struct rec *)arg = rec;
+}
+
+static struct rec
+rec_get(struct tbridge *tb)
+{
+	struct rec r;
+
+	tb_call(tb, rec_copy_cb, &r);
+	return r;
+}
+
+static bool
+rec_has(struct tbridge *tb, const char *name, unsigned ms)
+{
+	uint64_t end = tu_now_ms() + ms;
+	struct rec r;
+	unsigned i;
+
+	do {
+		r = rec_get(tb);
+		for (i = 0; i < r.n; i++)
+			if (strcmp(r.names[i], name) == 0)
+				return true;
+		tu_sleep_ms(5);
+	} while (tu_now_ms() < end);
+	return false;
+}
+
+/* ---------------------------------------------------------------------- */
+/* A TLS client on OpenSSL, blocking with 2 s timeouts */
+
+struct tcl {
+	int fd;
+	SSL_CTX *ctx;
+	SSL *ssl;
+	int hs;		/* SSL_connect's result */
+	uint16_t tid;
+};
+
+static void
+set_timeouts(int fd, unsigned ms)
+{
+	struct timeval tv = {(time_t)(ms / 1000),
+	    (suseconds_t)((ms % 1000) * 1000)};
+
+	setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
+	setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof(tv));
+}
+
+/*
+ * Connects and handshakes as client `name` of CA dir (NULL: no client
+ * certificate); max_ver 0: any version the defaults allow.
+ */
+static struct tcl *
+tcl_open(uint16_t port, const char *dir, const char *name, int max_ver)
+{
+	struct tcl *t = calloc(1, sizeof(*t));
+	char crt[300], key[300], ca[300];
+
+	assert_non_null(t);
+	t->ctx = SSL_CTX_new(TLS_client_method());
+	assert_non_null(t->ctx);
+	snprintf(ca, sizeof(ca), "%s/ca.crt", pki);
+	assert_int_equal(SSL_CTX_load_verify_locations(t->ctx, ca, NULL), 1);
+	SSL_CTX_set_verify(t->ctx, SSL_VERIFY_PEER, NULL);
+	if (name != NULL) {
+		snprintf(crt, sizeof(crt), "%s/%s.crt", dir, name);
+		snprintf(key, sizeof(key), "%s/%s.key", dir, name);
+		assert_int_equal(SSL_CTX_use_certificate_file(t->ctx, crt,
+		    SSL_FILETYPE_PEM), 1);
+		assert_int_equal(SSL_CTX_use_PrivateKey_file(t->ctx, key,
+		    SSL_FILETYPE_PEM), 1);
+	}
+	if (max_ver != 0) {
+		/* What an old client offers: OpenSSL's defaults forbid it. */
+		SSL_CTX_set_security_level(t->ctx, 0);
+		SSL_CTX_set_cipher_list(t->ctx, "DEFAULT:@SECLEVEL=0");
+		SSL_CTX_set_min_proto_version(t->ctx, TLS1_VERSION);
+		SSL_CTX_set_max_proto_version(t->ctx, max_ver);
+	}
+	t->fd = tu_connect(port, 2000);
+	assert_true(t->fd >= 0);
+	set_timeouts(t->fd, 2000);
+	t->ssl = SSL_new(t->ctx);
+	SSL_set_fd(t->ssl, t->fd);
+	SSL_set_tlsext_host_name(t->ssl, "localhost");
+	t->hs = SSL_connect(t->ssl);
+	ERR_clear_error();
+	return t;
+}
+
+static void
+tcl_close(struct tcl *t)
+{
+	if (t == NULL)
+		return;
+	SSL_free(t->ssl);
+	SSL_CTX_free(t->ctx);
+	close(t->fd);
+	free(t);
+}
+
+/*
+ * Sends one request PDU (unit 1) and reads the answer's PDU into rsp;
+ * its length, or -1 when the connection gave none.
+ */
+static int
+tcl_req(struct tcl *t, const uint8_t *pdu, size_t len, uint8_t *rsp,
+    size_t cap)
+{
+	uint8_t adu[300], hdr[7];
+	size_t n, got;
+	int r;
+
+	t->tid++;
+	adu[0] = (uint8_t)(t->tid >> 8);
+	adu[1] = (uint8_t)t->tid;
+	adu[2] = adu[3] = 0;
+	adu[4] = (uint8_t)((len + 1) >> 8);
+	adu[5] = (uint8_t)(len + 1);
+	adu[6] = 1;
+	memcpy(adu + 7, pdu, len);
+	if (t->hs != 1 || SSL_write(t->ssl, adu, (int)(len + 7)) != (int)(len + 7))
+		goto fail;
+	for (got = 0; got < 7; got += (size_t)r)
+		if ((r = SSL_read(t->ssl, hdr + got, (int)(7 - got))) <= 0)
+			goto fail;
+	n = ((size_t)hdr[4] << 8 | hdr[5]) - 1;
+	if (hdr[0] != adu[0] || hdr[1] != adu[1] || n > cap)
+		fail_msg("answer header %02x%02x len %zu", hdr[0], hdr[1], n);
+	for (got = 0; got < n; got += (size_t)r)
+		if ((r = SSL_read(t->ssl, rsp + got, (int)(n - got))) <= 0)
+			goto fail;
+	return (int)n;
+fail:
+	ERR_clear_error();
+	return -1;
+}
+
+/* FC 4, one register at addr: the answer's PDU length (4), or -1. */
+static int
+tcl_read_ir(struct tcl *t, uint16_t addr, uint16_t *v)
+{
+	uint8_t pdu[5] = {4, (uint8_t)(addr >> 8), (uint8_t)addr, 0, 1};
+	uint8_t rsp[260];
+	int n = tcl_req(t, pdu, sizeof(pdu), rsp, sizeof(rsp));
+
+	if (n == 4 && rsp[0] == 4 && v != NULL)
+		*v = (uint16_t)(rsp[2] << 8 | rsp[3]);
+	return n;
+}
+
+/* Whether the request gets exception exc. */
+static void
+expect_exception(struct tcl *t, const uint8_t *pdu, size_t len, uint8_t exc)
+{
+	uint8_t rsp[260];
+	int n = tcl_req(t, pdu, len, rsp, sizeof(rsp));
+
+	if (n != 2 || rsp[0] != (pdu[0] | 0x80) || rsp[1] != exc)
+		fail_msg("FC %02x: got %d bytes %02x %02x, expected exception "
+		    "%02x", pdu[0], n, n > 0 ? rsp[0] : 0, n > 1 ? rsp[1] : 0,
+		    exc);
+}
+
+/* The client is refused: no handshake, or no answer after it. */
+static void
+expect_refused(struct tbridge *tb, uint16_t port, const char *dir,
+    const char *name, int max_ver, uint64_t *refused)
+{
+	struct tcl *t = tcl_open(port, dir, name, max_ver);
+
+	/* TLS 1.3: the client's handshake ends before the server checked its
+	   certificate; the refusal comes as an alert on the first read. */
+	if (tcl_read_ir(t, 76, NULL) != -1)
+		fail_msg("client %s (max version %x) was answered", name != NULL
+		    ? name : "(no certificate)", max_ver);
+	(*refused)++;
+	if (!wait_refused(tb, *refused, 2000))
+		fail_msg("client %s: the server did not count the refusal",
+		    name != NULL ? name : "(no certificate)");
+	tcl_close(t);
+}
+
+/* ---------------------------------------------------------------------- */
+/* Tests */
+
+/* An operator reads and writes; a write reaches the robot. The plain
+   listener serves beside it. */
+static void
+test_operator_reads_writes(void **state)
+{
+	static const struct tls_cfg cfg = {.per_host = 16};
+	struct tbridge *tb = tls_bridge(&cfg);
+	uint8_t wr[] = {5, 0, 0, 0xff, 0}, rd[] = {1, 0, 0, 0, 1}, rsp[260];
+	struct tcl *t;
+	uint16_t boot[2];
+	modbus_t *mb;
+	uint64_t t0;
+
+	(void)state;
+	tb_call(tb, rec_cb, NULL);
+	t = tcl_open(tls_port(tb), pki, "op", 0);
+	assert_int_equal(t->hs, 1);
+	assert_int_equal(tcl_read_ir(t, 76, &boot[0]), 4);
+	assert_true(boot[0] != 0 || tcl_read_ir(t, 77, &boot[1]) == 4);
+	/* FC 5 robot.dout[0] = 1: echoed, then sent to the robot. */
+	assert_int_equal(tcl_req(t, wr, sizeof(wr), rsp, sizeof(rsp)), 5);
+	assert_memory_equal(rsp, wr, 5);
+	assert_true(rec_has(tb, "set_digital_output", 2000));
+	/* The coil reads what the feed reports: 1 once the robot set it. */
+	t0 = tu_now_ms();
+	do {
+		assert_int_equal(tcl_req(t, rd, sizeof(rd), rsp, sizeof(rsp)),
+		    3);
+	} while ((rsp[2] & 1) == 0 && tu_now_ms() - t0 < 2000 &&
+	    (tu_sleep_ms(10), true));
+	assert_int_equal(rsp[2] & 1, 1);
+	/* Plain Modbus TCP beside it. */
+	mb = tb_client(tb);
+	assert_non_null(mb);
+	assert_true(mbt_read_ir(mb, 76) == boot[0]);
+	modbus_close(mb);
+	modbus_free(mb);
+	assert_int_equal(stats(tb).tls_accepted, 1);
+	tcl_close(t);
+	tb_stop(tb);
+}
+
+/* A viewer reads; every write path gets exception 01, nothing moves. */
+static void
+test_viewer_writes_refused(void **state)
+{
+	static const struct tls_cfg cfg = {.per_host = 16};
+	static const uint8_t writes[][32] = {
+		{5, 0x00, 0x00, 0xff, 0x00},			/* robot.dout */
+		{5, 0x01, 0x2c, 0xff, 0x00},			/* power_on */
+		{15, 0x01, 0x2c, 0x00, 0x09, 0x02, 0xff, 0x01},	/* actions */
+		{6, 0x10, 0x04, 0x00, 0x07},			/* heartbeat */
+		{16, 0x00, 0x00, 0x00, 0x02, 0x04, 0, 1, 0, 1},	/* mailbox */
+		{16, 0x00, 0xc8, 0x00, 0x02, 0x04, 0, 9, 0, 2},	/* raw */
+		{16, 0x10, 0x78, 0x00, 0x01, 0x02, 0, 50},	/* speed */
+		{23, 0, 0, 0, 1, 0, 0, 0, 1, 2, 0, 3},		/* FC 23 */
+	};
+	static const size_t lens[] = {5, 5, 8, 5, 10, 10, 8, 12};
+	struct tbridge *tb = tls_bridge(&cfg);
+	uint8_t rd[] = {3, 0, 0, 0, 2}, rsp[260], before[8];
+	struct tcl *v, *op;
+	uint8_t wr1[] = {5, 0, 1, 0xff, 0};
+	struct rec r;
+	size_t i;
+
+	(void)state;
+	tb_call(tb, rec_cb, NULL);
+	v = tcl_open(tls_port(tb), pki, "viewer", 0);
+	assert_int_equal(v->hs, 1);
+	assert_int_equal(tcl_req(v, rd, sizeof(rd), rsp, sizeof(rsp)), 6);
+	memcpy(before, rsp, 6);
+	for (i = 0; i < sizeof(lens) / sizeof(lens[0]); i++)
+		expect_exception(v, writes[i], lens[i], 0x01);
+	/* The mailbox head did not change. */
+	assert_int_equal(tcl_req(v, rd, sizeof(rd), rsp, sizeof(rsp)), 6);
+	assert_memory_equal(rsp, before, 6);
+	/* An operator's write after them reaches the robot: it is the only
+	   command the viewer's session was followed by. */
+	op = tcl_open(tls_port(tb), pki, "op", 0);
+	assert_int_equal(tcl_req(op, wr1, sizeof(wr1), rsp, sizeof(rsp)), 5);
+	assert_true(rec_has(tb, "set_digital_output", 2000));
+	r = rec_get(tb);
+	for (i = 0; i < r.n; i++)
+		if (strcmp(r.names[i], "set_digital_output") != 0 &&
+		    strcmp(r.names[i], "get_data") != 0)
+			fail_msg("the robot got %s", r.names[i]);
+	tcl_close(op);
+	tcl_close(v);
+	tb_stop(tb);
+}
+
+/* Each refusal case is refused at the handshake, and counted. */
+static void
+test_refused_at_handshake(void **state)
+{
+	static const struct tls_cfg cfg = {.per_host = 16};
+	struct tbridge *tb = tls_bridge(&cfg);
+	uint16_t port = tls_port(tb);
+	uint64_t n = 0;
+	struct tcl *t;
+
+	(void)state;
+	expect_refused(tb, port, pki, NULL, 0, &n);		/* no cert */
+	expect_refused(tb, port, other, "stranger", 0, &n);	/* other CA */
+	expect_refused(tb, port, pki, "expired", 0, &n);
+	expect_refused(tb, port, pki, "revoked", 0, &n);	/* CRL */
+	expect_refused(tb, port, pki, "norole", 0, &n);	/* require_role */
+	expect_refused(tb, port, pki, "janitor", 0, &n);	/* unknown role */
+	expect_refused(tb, port, pki, "op", TLS1_1_VERSION, &n);
+	expect_refused(tb, port, pki, "op", TLS1_VERSION, &n);
+	/* TLS 1.2 is allowed, and the good client still gets in. */
+	t = tcl_open(port, pki, "op", TLS1_2_VERSION);
+	assert_int_equal(t->hs, 1);
+	assert_string_equal(SSL_get_version(t->ssl), "TLSv1.2");
+	assert_int_equal(tcl_read_ir(t, 76, NULL), 4);
+	tcl_close(t);
+	assert_int_equal(stats(tb).refused_tls, n);
+	tb_stop(tb);
+}
+
+/* require_role false: a certificate without the role reads and writes. */
+static void
+test_no_role_allowed(void **state)
+{
+	static const struct tls_cfg cfg = {.no_require_role = true};
+	struct tbridge *tb = tls_bridge(&cfg);
+	uint8_t wr[] = {5, 0, 0, 0xff, 0}, rsp[260];
+	struct tcl *t;
+
+	(void)state;
+	t = tcl_open(tls_port(tb), pki, "norole", 0);
+	assert_int_equal(tcl_req(t, wr, sizeof(wr), rsp, sizeof(rsp)), 5);
+	tcl_close(t);
+	/* A role that is not configured stays refused. */
+	t = tcl_open(tls_port(tb), pki, "janitor", 0);
+	assert_int_equal(tcl_read_ir(t, 76, NULL), -1);
+	tcl_close(t);
+	tb_stop(tb);
+}
+
+/* TLS only: no plain listener, TLS serves. */
+static void
+test_tls_only(void **state)
+{
+	static const struct tls_cfg cfg = {.tls_only = true};
+	struct tbridge *tb = tls_bridge(&cfg);
+	struct tcl *t;
+
+	(void)state;
+	assert_int_equal(tb->modbus_port, 0);
+	t = tcl_open(tls_port(tb), pki, "op", 0);
+	assert_int_equal(tcl_read_ir(t, 76, NULL), 4);
+	tcl_close(t);
+	tb_stop(tb);
+}
+
+/* A plain client answered within the bound (it must be). */
+static void
+good_client_ok(modbus_t *mb)
+{
+	uint64_t t0 = tu_now_ms();
+	uint16_t v;
+
+	assert_int_equal(modbus_read_input_registers(mb, 76, 1, &v), 1);
+	if (tu_now_ms() - t0 > GOOD_BOUND_MS)
+		fail_msg("good client answered after %llu ms",
+		    (unsigned long long)(tu_now_ms() - t0));
+}
+
+/*
+ * A request whose TLS record arrives a byte at a time, another client
+ * answered between every two bytes; then the request is answered.
+ */
+static void
+test_record_split_every_byte(void **state)
+{
+	static const struct tls_cfg cfg = {.per_host = 16};
+	struct tbridge *tb = tls_bridge(&cfg);
+	uint8_t adu[] = {0, 9, 0, 0, 0, 6, 1, 4, 0, 76, 0, 1}, rec_bytes[256];
+	uint8_t rsp[64];
+	struct tcl *t;
+	modbus_t *mb;
+	BIO *mem;
+	int n, i, got;
+
+	(void)state;
+	mb = tb_client(tb);
+	assert_non_null(mb);
+	t = tcl_open(tls_port(tb), pki, "op", 0);
+	assert_int_equal(t->hs, 1);
+	/* The record into memory, then onto the socket by hand. */
+	mem = BIO_new(BIO_s_mem());
+	SSL_set0_wbio(t->ssl, mem);
+	assert_int_equal(SSL_write(t->ssl, adu, sizeof(adu)), sizeof(adu));
+	n = BIO_read(mem, rec_bytes, sizeof(rec_bytes));
+	assert_true(n > (int)sizeof(adu));
+	for (i = 0; i < n; i++) {
+		assert_int_equal(send(t->fd, rec_bytes + i, 1, 0), 1);
+		good_client_ok(mb);
+	}
+	for (got = 0; got < 11; got += n)
+		assert_true((n = SSL_read(t->ssl, rsp + got, 11 - got)) > 0);
+	assert_int_equal(rsp[1], 9);
+	assert_int_equal(rsp[7], 4);
+	modbus_close(mb);
+	modbus_free(mb);
+	tcl_close(t);
+	tb_stop(tb);
+}
+
+/* Whether fd was closed by the peer within ms. */
+static bool
+closed_within(int fd, unsigned ms)
+{
+	struct pollfd p = {fd, POLLIN, 0};
+	char b[512];
+
+	while (poll(&p, 1, (int)ms) == 1) {
+		ssize_t r = recv(fd, b, sizeof(b), 0);
+
+		if (r <= 0)
+			return true;	/* EOF or reset */
+	}
+	return false;
+}
+
+/*
+ * A handshake that stalls (half a ClientHello, then nothing) delays no
+ * other client and is closed after the frame timeout; a connection that
+ * sends nothing at all too.
+ */
+static void
+test_stalled_handshake(void **state)
+{
+	static const struct tls_cfg cfg = {.per_host = 16,
+	    .frame_timeout_ms = 400};
+	struct tbridge *tb = tls_bridge(&cfg);
+	uint16_t port = tls_port(tb);
+	/* A TLS record header announcing 300 bytes, and 10 of them. */
+	static const uint8_t half[] = {0x16, 0x03, 0x01, 0x01, 0x2c, 0x01, 0x00,
+	    0x01, 0x28, 0x03, 0x03, 0, 0, 0, 0};
+	struct tcl *t;
+	modbus_t *mb;
+	int s1, s2;
+	uint64_t t0;
+
+	(void)state;
+	s1 = tu_connect(port, 2000);
+	s2 = tu_connect(port, 2000);
+	assert_true(s1 >= 0 && s2 >= 0);
+	assert_int_equal(tu_send_all(s1, half, sizeof(half)), 0);
+	mb = tb_client(tb);
+	good_client_ok(mb);
+	t0 = tu_now_ms();
+	t = tcl_open(port, pki, "op", 0);
+	assert_int_equal(tcl_read_ir(t, 76, NULL), 4);
+	if (tu_now_ms() - t0 > GOOD_BOUND_MS)
+		fail_msg("TLS client served after %llu ms",
+		    (unsigned long long)(tu_now_ms() - t0));
+	assert_true(closed_within(s1, 2000));
+	assert_true(closed_within(s2, 2000));
+	assert_true(stats(tb).closed_frame_timeout >= 2);
+	/* The good ones stay. */
+	assert_int_equal(tcl_read_ir(t, 76, NULL), 4);
+	good_client_ok(mb);
+	close(s1);
+	close(s2);
+	modbus_close(mb);
+	modbus_free(mb);
+	tcl_close(t);
+	tb_stop(tb);
+}
+
+/* The plain framing applies inside TLS: pipelined requests in one record
+   are answered in order; a broken MBAP header closes the connection. */
+static void
+test_framing_inside_tls(void **state)
+{
+	static const struct tls_cfg cfg = {.per_host = 16};
+	struct tbridge *tb = tls_bridge(&cfg);
+	uint8_t two[24] = {0, 1, 0, 0, 0, 6, 1, 4, 0, 76, 0, 1,
+	    0, 2, 0, 0, 0, 6, 1, 4, 0, 77, 0, 1};
+	uint8_t bad[] = {0, 3, 0, 7, 0, 6, 1, 4, 0, 76, 0, 1};	/* proto 7 */
+	uint8_t rsp[64];
+	struct tcl *t;
+	int n, got;
+
+	(void)state;
+	t = tcl_open(tls_port(tb), pki, "op", 0);
+	assert_int_equal(SSL_write(t->ssl, two, sizeof(two)), sizeof(two));
+	for (got = 0; got < 22; got += n)
+		assert_true((n = SSL_read(t->ssl, rsp + got, 22 - got)) > 0);
+	assert_int_equal(rsp[1], 1);
+	assert_int_equal(rsp[12], 2);
+	assert_int_equal(SSL_write(t->ssl, bad, sizeof(bad)), sizeof(bad));
+	assert_true(SSL_read(t->ssl, rsp, sizeof(rsp)) <= 0);
+	assert_int_equal(stats(tb).closed_bad_frame, 1);
+	tcl_close(t);
+	tb_stop(tb);
+}
+
+static void
+reload_cb(struct tbridge *tb, void *arg)
+{
+	struct config cfg = tb->b->cfg;
+
+	(void)arg;
+	bridge_reload(tb->b, &cfg);
+}
+
+/* The serial number of the certificate the server presents. */
+static long
+server_serial(uint16_t port)
+{
+	struct tcl *t = tcl_open(port, pki, "op", 0);
+	X509 *x;
+	long s;
+
+	assert_int_equal(t->hs, 1);
+	x = SSL_get1_peer_certificate(t->ssl);
+	assert_non_null(x);
+	s = ASN1_INTEGER_get(X509_get0_serialNumber(x));
+	X509_free(x);
+	tcl_close(t);
+	return s;
+}
+
+static long
+file_serial(const char *name)
+{
+	char path[300];
+	X509 *x;
+	FILE *f;
+	long s;
+
+	snprintf(path, sizeof(path), "%s/%s", pki, name);
+	f = fopen(path, "r");
+	assert_non_null(f);
+	x = PEM_read_X509(f, NULL, NULL, NULL);
+	fclose(f);
+	assert_non_null(x);
+	s = ASN1_INTEGER_get(X509_get0_serialNumber(x));
+	X509_free(x);
+	return s;
+}
+
+/*
+ * SIGHUP: a new certificate and key are taken, a broken one is refused
+ * and the one in use kept, a new CRL revokes; an established connection
+ * stays through all of it.
+ */
+static void
+test_reload_certificates(void **state)
+{
+	static const struct tls_cfg cfg = {.per_host = 16};
+	struct tbridge *tb = tls_bridge(&cfg);
+	uint16_t port = tls_port(tb);
+	char a[300], b[300];
+	struct tcl *kept, *t;
+
+	(void)state;
+	kept = tcl_open(port, pki, "op2", 0);
+	assert_int_equal(tcl_read_ir(kept, 76, NULL), 4);
+	assert_int_equal(server_serial(port), file_serial("srv1.crt"));
+	/* New certificate and key. */
+	snprintf(a, sizeof(a), "%s/srv2.crt", pki);
+	snprintf(b, sizeof(b), "%s/live.crt", pki);
+	copy_file(a, b);
+	snprintf(a, sizeof(a), "%s/srv2.key", pki);
+	snprintf(b, sizeof(b), "%s/live.key", pki);
+	copy_file(a, b);
+	tb_call(tb, reload_cb, NULL);
+	assert_int_equal(server_serial(port), file_serial("srv2.crt"));
+	assert_int_equal(tcl_read_ir(kept, 76, NULL), 4);
+	/* A broken certificate, then a key of another certificate: refused,
+	   srv2 stays in use. */
+	snprintf(b, sizeof(b), "%s/live.crt", pki);
+	pt_write_file(b, "-----BEGIN CERTIFICATE-----\nnot one\n");
+	tb_call(tb, reload_cb, NULL);
+	assert_int_equal(server_serial(port), file_serial("srv2.crt"));
+	snprintf(a, sizeof(a), "%s/srv1.crt", pki);
+	copy_file(a, b);	/* srv1.crt with srv2.key */
+	tb_call(tb, reload_cb, NULL);
+	assert_int_equal(server_serial(port), file_serial("srv2.crt"));
+	assert_int_equal(tcl_read_ir(kept, 76, NULL), 4);
+	/* A new CRL revoking op: op is refused, op2 (established) stays. */
+	pki_run("scripts/mbaps-pki revoke %s op >/dev/null && cp %s/ca.crl "
+	    "%s/live.crl && cp %s/srv2.crt %s/live.crt", pki, pki, pki, pki,
+	    pki);
+	tb_call(tb, reload_cb, NULL);
+	t = tcl_open(port, pki, "op", 0);
+	assert_int_equal(tcl_read_ir(t, 76, NULL), -1);
+	tcl_close(t);
+	assert_int_equal(tcl_read_ir(kept, 76, NULL), 4);
+	tcl_close(kept);
+	/* Undo the revocation for the other tests. */
+	pki_run("cp %s/crl1.crl %s/live.crl", pki, pki);
+	tb_stop(tb);
+}
+
+/* The role extension: read back as it was written, or none. */
+static void
+test_cert_role(void **state)
+{
+	const char *names[] = {"op", "viewer", "norole", "janitor"};
+	const char *roles[] = {"operator", "viewer", NULL, "janitor"};
+	char path[300], role[64];
+	size_t i;
+
+	(void)state;
+	for (i = 0; i < 4; i++) {
+		FILE *f;
+		X509 *x;
+
+		snprintf(path, sizeof(path), "%s/%s.crt", pki, names[i]);
+		f = fopen(path, "r");
+		assert_non_null(f);
+		x = PEM_read_X509(f, NULL, NULL, NULL);
+		fclose(f);
+		assert_non_null(x);
+		if (roles[i] == NULL)
+			assert_int_equal(mb_tls_cert_role(x, role,
+			    sizeof(role)), -1);
+		else {
+			assert_int_equal(mb_tls_cert_role(x, role,
+			    sizeof(role)), 0);
+			assert_string_equal(role, roles[i]);
+		}
+		X509_free(x);
+	}
+}
+
+/* Files mb_tls refuses: a key of another certificate, no CA, an expired
+   certificate; the good ones load. */
+static void
+test_bad_files_refused_at_start(void **state)
+{
+	char err[512];
+	struct config c;
+	struct mb_tls *tls;
+
+	(void)state;
+	config_defaults(&c);
+	tls_edit(&c, NULL);
+	lay_out_live();
+	snprintf(c.modbus.tls.key, sizeof(c.modbus.tls.key), "%s/op.key", pki);
+	assert_null(mb_tls_new(&c.modbus.tls, err, sizeof(err)));
+	assert_non_null(strstr(err, "modbus.tls.key"));
+	tls_edit(&c, NULL);
+	snprintf(c.modbus.tls.ca, sizeof(c.modbus.tls.ca), "%s/nope.crt", pki);
+	assert_null(mb_tls_new(&c.modbus.tls, err, sizeof(err)));
+	assert_non_null(strstr(err, "modbus.tls.ca"));
+	tls_edit(&c, NULL);
+	snprintf(c.modbus.tls.cert, sizeof(c.modbus.tls.cert), "%s/expired.crt",
+	    pki);
+	snprintf(c.modbus.tls.key, sizeof(c.modbus.tls.key), "%s/expired.key",
+	    pki);
+	assert_null(mb_tls_new(&c.modbus.tls, err, sizeof(err)));
+	assert_non_null(strstr(err, "expired"));
+	tls_edit(&c, NULL);
+	tls = mb_tls_new(&c.modbus.tls, err, sizeof(err));
+	if (tls == NULL)
+		fail_msg("%s", err);
+	mb_tls_free(tls);
+}
+
+int
+main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_cert_role),
+		cmocka_unit_test(test_bad_files_refused_at_start),
+		cmocka_unit_test(test_operator_reads_writes),
+		cmocka_unit_test(test_viewer_writes_refused),
+		cmocka_unit_test(test_refused_at_handshake),
+		cmocka_unit_test(test_no_role_allowed),
+		cmocka_unit_test(test_tls_only),
+		cmocka_unit_test(test_record_split_every_byte),
+		cmocka_unit_test(test_stalled_handshake),
+		cmocka_unit_test(test_framing_inside_tls),
+		cmocka_unit_test(test_reload_certificates),
+	};
+
+	return cmocka_run_group_tests(tests, group_setup, pt_tmpdir_teardown);
+}
