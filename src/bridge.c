@@ -113,6 +113,17 @@ bridge_submit(struct bridge *b, cJSON *req, unsigned flags,
 	   is treated as a motion too (the gate is asked). */
 	if (c == NULL || (c->flags & CMD_MOTION))
 		flags |= RC_MOTION;
+	/* Who asked: the Modbus client (its certificate and role over TLS),
+	   at most once a second. */
+	if (bridge_current_client(b) != 0) {
+		char who[320];
+
+		b->rl_ident.interval_ms = 1000;
+		log_limited(&b->rl_ident, LOG_LVL_NOTICE, "command %s for %s",
+		    cJSON_IsString(name) ? name->valuestring : "?",
+		    mb_server_client_name(b->srv, bridge_current_client(b), who,
+		    sizeof(who)));
+	}
 	return robot_cmd_submit(b->rc, req, flags, 0, done, arg);
 }
 

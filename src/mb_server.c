@@ -105,7 +105,7 @@ struct mb_server {
 	uint16_t port;
 	uint64_t request_seq;
 	struct mb_server_stats st;
-	struct log_ratelimit rl_refuse, rl_emfile, rl_evict, rl_tls;
+	struct log_ratelimit rl_refuse, rl_emfile, rl_evict, rl_tls, rl_ro;
 	uint64_t next_id;
 	uint64_t current;	/* client whose request is being answered */
 	void (*closed)(void *arg, uint64_t client);
@@ -191,6 +191,23 @@ mb_client_tls_answer(struct mb_client *c, const uint8_t *adu, size_t len)
 }
 
 /*
+ * A read-only client's write (the engine answers it with exception 01):
+ * who tried, in the log, at most once a second.
+ */
+static void
+mb_client_log_refused(struct mb_client *c, const uint8_t *adu, size_t len)
+{
+	struct mb_request r;
+	char who[320];
+
+	if (mbap_parse(adu, len, &r) == 0 && r.write)
+		log_limited(&c->srv->rl_ro, LOG_LVL_WARN, "modbus: write "
+		    "refused (function 0x%02x at %u), client is read-only: %s",
+		    r.fc, r.fc == 0x17 ? r.waddr : r.addr,
+		    mb_server_client_name(c->srv, c->id, who, sizeof(who)));
+}
+
+/*
  * Answers every whole request in the input buffer, in place. Returns how
  * many bytes they took, or -1 when the client was closed.
  */
@@ -216,6 +233,8 @@ mb_client_frames(struct mb_client *c, size_t *answered)
 		c->last_request_ms = now_ms();
 		c->last_request_seq = ++s->request_seq;
 		s->current = c->id;
+		if (c->read_only)
+			mb_client_log_refused(c, c->in + off, adu_len);
 		if ((c->ssl != NULL ? mb_client_tls_answer(c, c->in + off,
 		    adu_len) : mb_engine_handle_to(s->engine, c->fd, c->in + off,
 		    adu_len, c->read_only)) == -1) {
@@ -336,7 +355,9 @@ mb_client_tls_io(struct mb_client *c)
 			break;
 		}
 		if (e == SSL_ERROR_ZERO_RETURN ||
-		    (e == SSL_ERROR_SYSCALL && ERR_peek_error() == 0))
+		    (e == SSL_ERROR_SYSCALL && ERR_peek_error() == 0) ||
+		    ERR_GET_REASON(ERR_peek_error()) ==
+		    SSL_R_UNEXPECTED_EOF_WHILE_READING)
 			snprintf(why, sizeof(why), "closed by the client");
 		else {
 			snprintf(why, sizeof(why), "TLS: ");
@@ -738,6 +759,7 @@ mb_server_new(struct event_base *base, struct mb_engine *engine,
 	s->rl_emfile.interval_ms = 10000;
 	s->rl_evict.interval_ms = 10000;
 	s->rl_tls.interval_ms = 10000;
+	s->rl_ro.interval_ms = 1000;
 	s->resume_ev = evtimer_new(base, mb_resume_cb, s);
 	s->sweep_ev = event_new(base, -1, EV_PERSIST, mb_sweep_cb, s);
 	if (s->resume_ev == NULL || s->sweep_ev == NULL)

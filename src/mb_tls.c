@@ -20,6 +20,7 @@
  */
 #include <sys/stat.h>
 
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -255,6 +256,10 @@ mb_tls_new(const struct config_tls *t, char *err, size_t errlen)
 		snprintf(err, errlen, "modbus.tls: out of memory");
 		return NULL;
 	}
+	/* OpenSSL writes with write(2), which raises SIGPIPE when a client
+	   has gone: that must never end the bridge. (main.c ignores it too;
+	   this covers the programs that link the server: tests, bench.) */
+	signal(SIGPIPE, SIG_IGN);
 	mb_tls_take_roles(tls, t);
 	if ((tls->ctx = mb_tls_ctx_new(tls, t, err, errlen)) == NULL) {
 		free(tls);

@@ -17,6 +17,7 @@
 
 #include <errno.h>
 #include <poll.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -264,6 +265,58 @@ rec_has(struct tbridge *tb, const char *name, unsigned ms)
 	return false;
 }
 
+/* The log lines of the bridge (its loop thread writes them). */
+static pthread_mutex_t log_mu = PTHREAD_MUTEX_INITIALIZER;
+static char log_text[65536];
+
+static void
+log_hook(int level, const char *line, void *arg)
+{
+	size_t n;
+
+	(void)level;
+	(void)arg;
+	pthread_mutex_lock(&log_mu);
+	n = strlen(log_text);
+	if (n + strlen(line) + 2 < sizeof(log_text))
+		snprintf(log_text + n, sizeof(log_text) - n, "%s\n", line);
+	pthread_mutex_unlock(&log_mu);
+}
+
+static void
+log_clear(void)
+{
+	pthread_mutex_lock(&log_mu);
+	log_text[0] = '\0';
+	pthread_mutex_unlock(&log_mu);
+}
+
+/* Whether a line of the log holds both a and b, within ms. */
+static bool
+log_has(const char *a, const char *b, unsigned ms)
+{
+	uint64_t end = tu_now_ms() + ms;
+	char line[1024];
+	bool found = false;
+
+	do {
+		const char *p, *eol;
+
+		pthread_mutex_lock(&log_mu);
+		for (p = log_text; !found && *p != '\0'; p = eol + 1) {
+			if ((eol = strchr(p, '\n')) == NULL)
+				break;
+			snprintf(line, sizeof(line), "%.*s", (int)(eol - p), p);
+			found = strstr(line, a) != NULL &&
+			    strstr(line, b) != NULL;
+		}
+		pthread_mutex_unlock(&log_mu);
+		if (!found)
+			tu_sleep_ms(5);
+	} while (!found && tu_now_ms() < end);
+	return found;
+}
+
 /* ---------------------------------------------------------------------- */
 /* A TLS client on OpenSSL, blocking with 2 s timeouts */
 
@@ -437,6 +490,7 @@ test_operator_reads_writes(void **state)
 	uint64_t t0;
 
 	(void)state;
+	log_clear();
 	tb_call(tb, rec_cb, NULL);
 	t = tcl_open(tls_port(tb), pki, "op", 0);
 	assert_int_equal(t->hs, 1);
@@ -446,6 +500,9 @@ test_operator_reads_writes(void **state)
 	assert_int_equal(tcl_req(t, wr, sizeof(wr), rsp, sizeof(rsp)), 5);
 	assert_memory_equal(rsp, wr, 5);
 	assert_true(rec_has(tb, "set_digital_output", 2000));
+	/* Who asked for it, in the log. */
+	assert_true(log_has("command set_digital_output for 127.0.0.1:",
+	    "\"CN=op\" role operator", 2000));
 	/* The coil reads what the feed reports: 1 once the robot set it. */
 	t0 = tu_now_ms();
 	do {
@@ -494,8 +551,13 @@ test_viewer_writes_refused(void **state)
 	assert_int_equal(v->hs, 1);
 	assert_int_equal(tcl_req(v, rd, sizeof(rd), rsp, sizeof(rsp)), 6);
 	memcpy(before, rsp, 6);
+	log_clear();
 	for (i = 0; i < sizeof(lens) / sizeof(lens[0]); i++)
 		expect_exception(v, writes[i], lens[i], 0x01);
+	/* Who tried, in the log (once: the rest within the second are
+	   counted, not logged). */
+	assert_true(log_has("write refused (function 0x05 at 0), client is "
+	    "read-only: 127.0.0.1:", "\"CN=viewer\" role viewer", 2000));
 	/* The mailbox head did not change. */
 	assert_int_equal(tcl_req(v, rd, sizeof(rd), rsp, sizeof(rsp)), 6);
 	assert_memory_equal(rsp, before, 6);
@@ -889,6 +951,85 @@ test_bad_files_refused_at_start(void **state)
 	mb_tls_free(tls);
 }
 
+/* ---------------------------------------------------------------------- */
+/* Clients not written here (tests/mbaps_interop.py) */
+
+#define PY "/usr/bin/python3"	/* Debian's: the one with python3-pymodbus */
+
+/*
+ * Runs the interop client mode as name expecting expect; skips (with the
+ * reason printed) when the client is not installed.
+ */
+static void
+interop(struct tbridge *tb, const char *mode, const char *name,
+    const char *expect)
+{
+	char port[8], out[300], *text, m[16], n[32], e[16];
+	char py[] = PY, script[] = "tests/mbaps_interop.py";
+	char *argv[] = {py, script, m, port, pki, n, e, NULL};
+	int rc;
+
+	snprintf(m, sizeof(m), "%s", mode);
+	snprintf(n, sizeof(n), "%s", name);
+	snprintf(e, sizeof(e), "%s", expect);
+	snprintf(port, sizeof(port), "%u", tls_port(tb));
+	snprintf(out, sizeof(out), "%s/interop.out", pt_tmpdir());
+	rc = pt_run(argv, out, NULL, NULL, 20000);
+	text = pt_read_file(out);
+	if (rc == 77) {
+		print_message("SKIP %s: %s", mode, text != NULL ? text : "");
+		free(text);
+		tb_stop(tb);
+		skip();
+	}
+	if (rc != 0)
+		fail_msg("%s as %s (expected %s): exit %d: %s", mode, name,
+		    expect, rc, text != NULL ? text : "");
+	free(text);
+}
+
+static void
+interop_all(const char *mode)
+{
+	static const struct tls_cfg cfg = {.per_host = 16};
+	struct tbridge *tb;
+
+	if (access(PY, X_OK) != 0) {
+		print_message("SKIP %s: no %s\n", mode, PY);
+		skip();
+	}
+	tb = tls_bridge(&cfg);
+	interop(tb, mode, "op", "rw");
+	interop(tb, mode, "viewer", "r");
+	interop(tb, mode, "-", "refused");
+	interop(tb, mode, "norole", "refused");
+	tb_stop(tb);
+}
+
+/* Python's ssl module with plain MBAP. */
+static void
+test_interop_python_ssl(void **state)
+{
+	(void)state;
+	interop_all("ssl");
+}
+
+/* openssl s_client, MBAP over its stdin and stdout. */
+static void
+test_interop_s_client(void **state)
+{
+	(void)state;
+	interop_all("s_client");
+}
+
+/* pymodbus 3.0: AsyncModbusTlsClient with ModbusSocketFramer. */
+static void
+test_interop_pymodbus(void **state)
+{
+	(void)state;
+	interop_all("pymodbus");
+}
+
 int
 main(void)
 {
@@ -904,7 +1045,11 @@ main(void)
 		cmocka_unit_test(test_stalled_handshake),
 		cmocka_unit_test(test_framing_inside_tls),
 		cmocka_unit_test(test_reload_certificates),
+		cmocka_unit_test(test_interop_python_ssl),
+		cmocka_unit_test(test_interop_s_client),
+		cmocka_unit_test(test_interop_pymodbus),
 	};
 
+	log_set_hook(log_hook, NULL);
 	return cmocka_run_group_tests(tests, group_setup, pt_tmpdir_teardown);
 }
