@@ -27,8 +27,17 @@ install: all
 	    $(DESTDIR)$(JB_MAN8_DIR) $(DESTDIR)$(JB_MAN1_DIR) \
 	    $(DESTDIR)$(SYSTEMD_UNIT_DIR)
 	$(INSTALL) -d -m 0755 $(DESTDIR)$(JB_SYSCONF_DIR)
+	@# Modbus/TCP Security: keys readable by the group jakabridge-tls only
+	@# (the units run with it). The group is made when installing for real
+	@# as root; a staged install (DESTDIR, the .deb) leaves it to postinst.
+	$(INSTALL) -d -m 0750 $(DESTDIR)$(JB_SYSCONF_DIR)/tls
+	@if [ -z "$(DESTDIR)" ] && [ "$$(id -u)" = 0 ]; then \
+	    getent group jakabridge-tls >/dev/null || \
+	        groupadd --system jakabridge-tls || exit 1; \
+	    chgrp jakabridge-tls $(JB_SYSCONF_DIR)/tls; \
+	fi
 	$(INSTALL) -m 0755 $(BUILD)/jakabridged $(BUILD)/jaka-mock \
-	    $(DESTDIR)$(JB_BIN_DIR)/
+	    scripts/mbaps-pki $(DESTDIR)$(JB_BIN_DIR)/
 	@# The units run $(PREFIX)/bin/jakabridged, not the source's default.
 	@for u in $(JB_UNITS); do \
 	    echo "sed ExecStart=$(JB_BIN_DIR) systemd/$$u > $(DESTDIR)$(SYSTEMD_UNIT_DIR)/$$u"; \
@@ -59,7 +68,8 @@ install: all
 
 # Leaves /etc/jakabridge/jakabridge.json (and instance configs) alone.
 uninstall:
-	rm -f $(DESTDIR)$(JB_BIN_DIR)/jakabridged $(DESTDIR)$(JB_BIN_DIR)/jaka-mock
+	rm -f $(DESTDIR)$(JB_BIN_DIR)/jakabridged $(DESTDIR)$(JB_BIN_DIR)/jaka-mock \
+	    $(DESTDIR)$(JB_BIN_DIR)/mbaps-pki
 	rm -f $(addprefix $(DESTDIR)$(SYSTEMD_UNIT_DIR)/,$(JB_UNITS))
 	rm -f $(DESTDIR)$(JB_MAN8_DIR)/jakabridged.8
 	rm -f $(DESTDIR)$(JB_MAN1_DIR)/jaka-mock.1
@@ -68,6 +78,7 @@ uninstall:
 	rmdir $(DESTDIR)$(JB_DOC_DIR)/docs $(DESTDIR)$(JB_DOC_DIR) \
 	    2>/dev/null || true
 	rm -f $(DESTDIR)$(JB_SYSCONF_DIR)/jakabridge.json.dist
+	rmdir $(DESTDIR)$(JB_SYSCONF_DIR)/tls 2>/dev/null || true
 	@if [ -d $(DESTDIR)$(JB_SYSCONF_DIR) ]; then \
 	    echo "uninstall: kept $(DESTDIR)$(JB_SYSCONF_DIR) (the site's" \
 	        "configuration); remove it by hand if no longer needed"; \

@@ -446,6 +446,18 @@ test_make_install(void **state)
 	/* A dynamic user reads the config: it must be world-readable. */
 	assert_true(exists(dest, "/etc/jakabridge/jakabridge.json", &mode));
 	assert_int_equal(mode, 0644);
+	/* The TLS key's directory: not world-readable; the units run with
+	   the group that may read it. */
+	assert_true(exists(dest, "/etc/jakabridge/tls", &mode));
+	assert_int_equal(mode, 0750);
+	assert_true(exists(dest, "/opt/jb/bin/mbaps-pki", &mode));
+	assert_int_equal(mode, 0755);
+	text = read_at(dest, "/lib/systemd/system/jakabridge.service");
+	assert_non_null(strstr(text, "\nGroup=jakabridge-tls\n"));
+	free(text);
+	text = read_at(dest, "/lib/systemd/system/jakabridge@.service");
+	assert_non_null(strstr(text, "\nGroup=jakabridge-tls\n"));
+	free(text);
 	shipped = pt_read_file(SHIPPED);
 	text = read_at(dest, "/etc/jakabridge/jakabridge.json");
 	assert_string_equal(text, shipped);
