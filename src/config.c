@@ -1208,11 +1208,14 @@ config_path_at(const char *text, size_t at, char *out, size_t outlen)
 	}
 	out[0] = '\0';
 	for (i = 0; i < depth && i < 8; i++) {
+		size_t l = strlen(out);
+
 		if (!is_obj[i + 1] || keys[i][0] == '\0')
 			continue;
-		if (out[0] != '\0')
-			strncat(out, ".", outlen - strlen(out) - 1);
-		strncat(out, keys[i], outlen - strlen(out) - 1);
+		/* snprintf, not strncat: fortified builds (the .deb) misread
+		   the bound of strncat here once config.c grew. */
+		snprintf(out + l, outlen - l, "%s%.63s", l > 0 ? "." : "",
+		    keys[i]);
 	}
 }
 
