@@ -61,7 +61,8 @@ install: all
 	$(INSTALL) -m 0644 README.md etc/jakabridge.json $(DESTDIR)$(JB_DOC_DIR)/
 	$(INSTALL) -m 0644 $(JB_DOCS) $(DESTDIR)$(JB_DOC_DIR)/docs/
 	$(INSTALL) -m 0644 docs/jakabridged.8 $(DESTDIR)$(JB_MAN8_DIR)/
-	$(INSTALL) -m 0644 docs/jaka-mock.1 $(DESTDIR)$(JB_MAN1_DIR)/
+	$(INSTALL) -m 0644 docs/jaka-mock.1 docs/mbaps-pki.1 \
+	    $(DESTDIR)$(JB_MAN1_DIR)/
 	@echo "installed. Next: edit $(JB_SYSCONF_DIR)/jakabridge.json," \
 	    "check it with '$(JB_BIN_DIR)/jakabridged --check-config'," \
 	    "then 'systemctl daemon-reload && systemctl enable --now jakabridge'"
@@ -72,7 +73,8 @@ uninstall:
 	    $(DESTDIR)$(JB_BIN_DIR)/mbaps-pki
 	rm -f $(addprefix $(DESTDIR)$(SYSTEMD_UNIT_DIR)/,$(JB_UNITS))
 	rm -f $(DESTDIR)$(JB_MAN8_DIR)/jakabridged.8
-	rm -f $(DESTDIR)$(JB_MAN1_DIR)/jaka-mock.1
+	rm -f $(DESTDIR)$(JB_MAN1_DIR)/jaka-mock.1 \
+	    $(DESTDIR)$(JB_MAN1_DIR)/mbaps-pki.1
 	rm -f $(addprefix $(DESTDIR)$(JB_DOC_DIR)/,$(JB_DOCS) README.md \
 	    jakabridge.json)
 	rmdir $(DESTDIR)$(JB_DOC_DIR)/docs $(DESTDIR)$(JB_DOC_DIR) \
