@@ -25,8 +25,8 @@ else
 FUZZ_BUILD ?= build/fuzz
 endif
 FUZZ_SECONDS ?= 60
-FUZZ_TARGETS ?= jsplit feed_decode reply modbus config codec
-FUZZ_PKGS := libmodbus libevent libcjson
+FUZZ_TARGETS ?= jsplit feed_decode reply modbus config codec tls
+FUZZ_PKGS := libmodbus libevent libcjson libssl libcrypto
 
 FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=undefined \
 	-fno-omit-frame-pointer
@@ -42,7 +42,8 @@ FUZZ_LDLIBS := $(shell $(PKG_CONFIG) --libs $(FUZZ_PKGS) 2>/dev/null) -lm
 FUZZ_LIB_SRCS := src/jsplit.c src/feed_decode.c src/feed_fields.c \
 	src/reply.c src/mbap.c src/mb_engine.c src/regmap.c \
 	src/regmap_table.c src/log.c src/config.c src/acl.c src/cmd_table.c \
-	src/cmd_codec.c src/json_wire.c src/raw_check.c
+	src/cmd_codec.c src/json_wire.c src/raw_check.c src/mb_server.c \
+	src/mb_tls.c
 FUZZ_LIB_OBJS := $(FUZZ_LIB_SRCS:%.c=$(FUZZ_BUILD)/obj/%.o)
 FUZZ_LIB := $(FUZZ_BUILD)/libjbfuzz.a
 FUZZ_BINS := $(FUZZ_TARGETS:%=$(FUZZ_BUILD)/fuzz_%)
