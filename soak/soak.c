@@ -22,7 +22,12 @@
  *   - a fault injector on the mock's control port that applies a random
  *     fault every 1-3 s, clears it, and measures how long the bridge's
  *     status registers take to show the mock's true state again;
- *   - a sampler of the daemon's VmRSS and open descriptors.
+ *   - a sampler of the daemon's VmRSS and open descriptors;
+ *   - a TLS share (--tls-clients, 2): Modbus/TCP Security clients with
+ *     certificates made by scripts/mbaps-pki, polling over TLS from
+ *     127.0.0.5 and handshaking anew every 100 requests; every request
+ *     must be answered within --latency-ms, SIGHUP faults included (the
+ *     daemon re-reads its certificates then).
  *
  * It prints the figures and PASS or FAIL; the exit status is 0 on PASS,
  * 1 on FAIL, 2 when it could not start. See soak/README.md.
@@ -57,6 +62,8 @@
 
 #include <cjson/cJSON.h>
 #include <modbus.h>
+#include <openssl/err.h>
+#include <openssl/ssl.h>
 
 #include "bridge.h"
 #include "regmap.h"
@@ -130,6 +137,8 @@ static struct opts {
 	const char *log_level;
 	unsigned long seed;
 	int verbose;
+	unsigned tls_clients;	/* the TLS share */
+	const char *pki_helper;
 } O = {
 	.seconds = 60,
 	.clients = 4,
@@ -152,6 +161,8 @@ static struct opts {
 	.queue_length = 8,
 	.motion_timeout_ms = 15000,
 	.log_level = "info",
+	.tls_clients = 2,
+	.pki_helper = "scripts/mbaps-pki",
 };
 
 /* ---- time, randomness, failures ----------------------------------------- */
@@ -2702,13 +2713,211 @@ start_mock(void)
 	return -1;
 }
 
+/* ---- the TLS share ------------------------------------------------------ */
+
+static uint16_t g_tls_port;
+
+static struct tls_share {
+	pthread_t th[8];
+	SSL_CTX *ctx;
+	atomic_ullong requests, answered, failed, handshakes, hs_failed;
+	atomic_ullong max_us;
+	pthread_mutex_t mu;
+	struct hist h;
+} T = {.mu = PTHREAD_MUTEX_INITIALIZER};
+
+/* The CA, the bridge's certificate and an operator's, in the workdir. */
+static int
+tls_make_pki(void)
+{
+	char cmd[1024];
+
+	snprintf(cmd, sizeof(cmd), "%s ca '%s/pki' >/dev/null && %s server "
+	    "'%s/pki' 127.0.0.1 >/dev/null && %s client '%s/pki' soak "
+	    "operator >/dev/null", O.pki_helper, g_workdir, O.pki_helper,
+	    g_workdir, O.pki_helper, g_workdir);
+	if (system(cmd) != 0) {
+		fprintf(stderr, "soak: %s failed (--tls-clients 0 runs "
+		    "without the TLS share)\n", O.pki_helper);
+		return -1;
+	}
+	return 0;
+}
+
+static SSL *
+tls_open(int *fdp)
+{
+	struct timeval tv = {3, 0};
+	SSL *ssl;
+	int fd = tcp_connect_from("127.0.0.5", g_tls_port, 2000);
+
+	atomic_fetch_add(&T.handshakes, 1);
+	if (fd == -1) {
+		atomic_fetch_add(&T.hs_failed, 1);
+		return NULL;
+	}
+	setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
+	setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof(tv));
+	ssl = SSL_new(T.ctx);
+	if (ssl == NULL || SSL_set_fd(ssl, fd) != 1 || SSL_connect(ssl) != 1) {
+		ERR_clear_error();
+		SSL_free(ssl);
+		close(fd);
+		atomic_fetch_add(&T.hs_failed, 1);
+		return NULL;
+	}
+	*fdp = fd;
+	return ssl;
+}
+
+/* One FC 4 read of 2 registers at 76 (bridge.boot_id) over TLS. */
+static bool
+tls_request(SSL *ssl, uint16_t tid)
+{
+	uint8_t req[12] = {(uint8_t)(tid >> 8), (uint8_t)tid, 0, 0, 0, 6, 1, 4,
+	    0, 76, 0, 2}, rsp[13];
+	int got = 0, r;
+
+	if (SSL_write(ssl, req, sizeof(req)) != (int)sizeof(req))
+		return false;
+	while (got < (int)sizeof(rsp)) {
+		r = SSL_read(ssl, rsp + got, (int)sizeof(rsp) - got);
+		if (r <= 0)
+			return false;
+		got += r;
+	}
+	return rsp[0] == req[0] && rsp[1] == req[1] && rsp[7] == 4 &&
+	    rsp[8] == 4;
+}
+
+static void *
+tls_main(void *arg)
+{
+	uintptr_t me = (uintptr_t)arg;
+	SSL *ssl = NULL;
+	int fd = -1;
+	uint16_t tid = (uint16_t)(me << 12);
+	unsigned n = 0;
+
+	while (running()) {
+		uint64_t t0, us;
+
+		if (ssl == NULL && (ssl = tls_open(&fd)) == NULL) {
+			if (running())
+				failf("tls %lu: handshake with the bridge "
+				    "failed", (unsigned long)me);
+			sleep_ms(200);
+			continue;
+		}
+		t0 = mono_us();
+		atomic_fetch_add(&T.requests, 1);
+		if (!tls_request(ssl, ++tid)) {
+			ERR_clear_error();
+			if (running()) {
+				atomic_fetch_add(&T.failed, 1);
+				failf("tls %lu: request %u not answered",
+				    (unsigned long)me, n);
+			}
+			SSL_free(ssl);
+			close(fd);
+			ssl = NULL;
+			continue;
+		}
+		us = mono_us() - t0;
+		atomic_fetch_add(&T.answered, 1);
+		pthread_mutex_lock(&T.mu);
+		hist_add(&T.h, us);
+		pthread_mutex_unlock(&T.mu);
+		if (us > atomic_load(&T.max_us))
+			atomic_store(&T.max_us, us);
+		if (us > (uint64_t)O.latency_ms * 1000u)
+			failf("tls %lu: answered after %llu ms", (unsigned long)me,
+			    (unsigned long long)(us / 1000));
+		if (++n % 100 == 0) {	/* handshake churn */
+			SSL_shutdown(ssl);
+			SSL_free(ssl);
+			close(fd);
+			ssl = NULL;
+		}
+		sleep_ms(O.pace_ms * 3);
+	}
+	if (ssl != NULL) {
+		SSL_free(ssl);
+		close(fd);
+	}
+	return NULL;
+}
+
+static int
+tls_start(void)
+{
+	char path[600];
+	uintptr_t i;
+
+	if (O.tls_clients == 0)
+		return 0;
+	T.ctx = SSL_CTX_new(TLS_client_method());
+	if (T.ctx == NULL)
+		return -1;
+	snprintf(path, sizeof(path), "%s/pki/ca.crt", g_workdir);
+	if (SSL_CTX_load_verify_locations(T.ctx, path, NULL) != 1)
+		return -1;
+	SSL_CTX_set_verify(T.ctx, SSL_VERIFY_PEER, NULL);
+	snprintf(path, sizeof(path), "%s/pki/soak.crt", g_workdir);
+	if (SSL_CTX_use_certificate_file(T.ctx, path, SSL_FILETYPE_PEM) != 1)
+		return -1;
+	snprintf(path, sizeof(path), "%s/pki/soak.key", g_workdir);
+	if (SSL_CTX_use_PrivateKey_file(T.ctx, path, SSL_FILETYPE_PEM) != 1)
+		return -1;
+	for (i = 0; i < O.tls_clients; i++)
+		pthread_create(&T.th[i], NULL, tls_main, (void *)i);
+	return 0;
+}
+
+static void
+tls_join(void)
+{
+	unsigned i;
+
+	for (i = 0; i < O.tls_clients; i++)
+		pthread_join(T.th[i], NULL);
+	SSL_CTX_free(T.ctx);
+}
+
+static void
+tls_report(void)
+{
+	if (O.tls_clients == 0)
+		return;
+	printf("tls:       %u clients, %llu requests, %llu answered, %llu "
+	    "failed; %llu handshakes (%llu failed); p50 %.2f ms, p99 %.2f ms, "
+	    "max %.2f ms\n", O.tls_clients,
+	    (unsigned long long)atomic_load(&T.requests),
+	    (unsigned long long)atomic_load(&T.answered),
+	    (unsigned long long)atomic_load(&T.failed),
+	    (unsigned long long)atomic_load(&T.handshakes),
+	    (unsigned long long)atomic_load(&T.hs_failed),
+	    (double)hist_quantile(&T.h, 0.5) / 1000.0,
+	    (double)hist_quantile(&T.h, 0.99) / 1000.0,
+	    (double)atomic_load(&T.max_us) / 1000.0);
+	if (atomic_load(&T.answered) == 0)
+		failf("tls: no request answered");
+}
+
 static int
 write_config(const char *path)
 {
 	FILE *f = fopen(path, "w");
+	char tls_block[1536] = "";
 
 	if (f == NULL)
 		return -1;
+	if (O.tls_clients > 0)
+		snprintf(tls_block, sizeof(tls_block), ",\n"
+		    "    \"tls\": {\"port\": %u, \"cert\": \"%s/pki/server.crt\", "
+		    "\"key\": \"%s/pki/server.key\", \"ca\": \"%s/pki/ca.crt\", "
+		    "\"crl\": \"%s/pki/ca.crl\"}", g_tls_port, g_workdir,
+		    g_workdir, g_workdir, g_workdir);
 	fprintf(f,
 	    "{\n"
 	    "  \"robot\": {\n"
@@ -2734,7 +2943,7 @@ write_config(const char *path)
 	    "    \"frame_timeout_ms\": %u,\n"
 	    "    \"allow\": [],\n"
 	    "    \"read_only\": [],\n"
-	    "    \"float_word_order\": \"ABCD\"\n"
+	    "    \"float_word_order\": \"ABCD\"%s\n"
 	    "  },\n"
 	    "  \"commands\": {\n"
 	    "    \"deny\": [\"shutdown\"],\n"
@@ -2751,7 +2960,8 @@ write_config(const char *path)
 	    "}\n", g_cmd_port, g_feed_port, O.command_timeout_ms,
 	    O.feed_period_ms, O.feed_period_ms * 10u < 500u ? 500u :
 	    O.feed_period_ms * 10u, O.queue_length, g_mb_port,
-	    LORIS_CAP, LORIS_FRAME_MS, O.motion_timeout_ms, O.log_level);
+	    LORIS_CAP, LORIS_FRAME_MS, tls_block, O.motion_timeout_ms,
+	    O.log_level);
 	return fclose(f) == 0 ? 0 : -1;
 }
 
@@ -2765,6 +2975,9 @@ start_daemon(void)
 	snprintf(cfg, sizeof(cfg), "%s/jakabridge.json", g_workdir);
 	snprintf(log, sizeof(log), "%s/daemon.log", g_workdir);
 	g_mb_port = free_port();
+	if (O.tls_clients > 0 && (tls_make_pki() == -1 ||
+	    (g_tls_port = free_port()) == 0))
+		return -1;
 	if (g_mb_port == 0 || write_config(cfg) == -1) {
 		fprintf(stderr, "soak: cannot write %s\n", cfg);
 		return -1;
@@ -3076,6 +3289,8 @@ usage(FILE *f)
 	    "  --seed N             random seed (time)\n"
 	    "  --workdir DIR        keep config and logs there\n"
 	    "  --keep               keep the work directory after a PASS\n"
+	    "  --tls-clients N      Modbus/TCP Security clients, 0..8 (2)\n"
+	    "  --pki-helper PATH    scripts/mbaps-pki, for their certificates\n"
 	    "  -v                   narrate faults (-vv: more)\n"
 	    "fault kinds:");
 	for (i = 0; i < F__N; i++)
@@ -3169,6 +3384,8 @@ parse_args(int argc, char **argv)
 		{"seed", required_argument, NULL, 'e'},
 		{"workdir", required_argument, NULL, 'w'},
 		{"keep", no_argument, NULL, 'k'},
+		{"tls-clients", required_argument, NULL, 'T'},
+		{"pki-helper", required_argument, NULL, 'K'},
 		{"help", no_argument, NULL, 'h'},
 		{NULL, 0, NULL, 0},
 	};
@@ -3206,6 +3423,14 @@ parse_args(int argc, char **argv)
 			break;
 		case 'n':
 			O.clients = (unsigned)strtoul(optarg, NULL, 10);
+			break;
+		case 'T':
+			O.tls_clients = (unsigned)strtoul(optarg, NULL, 10);
+			if (O.tls_clients > 8)
+				O.tls_clients = 8;
+			break;
+		case 'K':
+			O.pki_helper = optarg;
 			break;
 		case 'p':
 			O.feed_period_ms = (unsigned)strtoul(optarg, NULL, 10);
@@ -3414,6 +3639,8 @@ main(int argc, char **argv)
 	pthread_create(&B.th, NULL, bad_main, NULL);
 	pthread_create(&L.th, NULL, loris_main, NULL);
 	pthread_create(&I.th, NULL, inj_main, NULL);
+	if (tls_start() == -1)
+		failf("tls: cannot set up the clients' context");
 
 
 	next_sample = mono_ms();
@@ -3465,6 +3692,7 @@ main(int argc, char **argv)
 	pthread_join(B.th, NULL);
 	pthread_join(L.th, NULL);
 	pthread_join(I.th, NULL);
+	tls_join();
 
 	if (M.csv != NULL)
 		fclose(M.csv);
@@ -3729,6 +3957,7 @@ main(int argc, char **argv)
 		}
 
 		/* Resources: the second half may not outgrow the first. */
+		tls_report();
 		half = n_samples > 0 ? (samples[0].t_ms +
 		    samples[n_samples - 1].t_ms) / 2u : 0;
 		if (n_samples > 0) {
