@@ -18,7 +18,7 @@ BENCH_LOAD_BASELINE_SECONDS ?= 10 # the same polling on the baseline server
 BENCH_LOAD_PERIOD_MS ?= 10	# each client: two FC 4 reads of 125 per period
 BENCH_FEED_PERIOD_MS ?= 8	# feed period during the load run
 
-BENCH_PROGS := baseline_server limit_server bench_modbus bench_cmd bench_feed \
+BENCH_PROGS := baseline_server limit_server bench_modbus bench_cmd bench_feed bench_tls \
 	echo freeport syscost
 BENCH_BINS := $(BENCH_PROGS:%=$(BUILD)/bench/%)
 BENCH_UTIL_OBJ := $(BUILD)/bench/bench_util.o
