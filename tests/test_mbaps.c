@@ -111,6 +111,10 @@ struct tls_cfg {
 	bool no_require_role;
 	unsigned per_host;
 	unsigned frame_timeout_ms;
+	unsigned idle_s;
+	unsigned max_clients;
+	const char *allow;	/* one network for modbus.allow */
+	const char *read_only;	/* one for modbus.read_only */
 };
 
 static void
@@ -131,6 +135,20 @@ tls_edit(struct config *c, void *arg)
 			c->modbus.max_clients_per_host = t->per_host;
 		if (t->frame_timeout_ms > 0)
 			c->modbus.frame_timeout_ms = t->frame_timeout_ms;
+		if (t->idle_s > 0)
+			c->modbus.idle_timeout_s = t->idle_s;
+		if (t->max_clients > 0)
+			c->modbus.max_clients = t->max_clients;
+		if (t->allow != NULL) {
+			assert_int_equal(acl_parse(t->allow,
+			    &c->modbus.allow.e[0]), 0);
+			c->modbus.allow.n = 1;
+		}
+		if (t->read_only != NULL) {
+			assert_int_equal(acl_parse(t->read_only,
+			    &c->modbus.read_only.e[0]), 0);
+			c->modbus.read_only.n = 1;
+		}
 	}
 }
 
@@ -786,6 +804,182 @@ test_framing_inside_tls(void **state)
 	tb_stop(tb);
 }
 
+/* The plain server's lists and limits hold over TLS: modbus.allow. */
+static void
+test_allow_list_over_tls(void **state)
+{
+	static const struct tls_cfg cfg = {.allow = "10.0.0.0/8"};
+	struct tbridge *tb = tls_bridge(&cfg);
+	struct tcl *t;
+
+	(void)state;
+	t = tcl_open(tls_port(tb), pki, "op", 0);
+	assert_int_equal(tcl_read_ir(t, 76, NULL), -1);
+	tcl_close(t);
+	assert_int_equal(stats(tb).refused_acl, 1);
+	assert_int_equal(stats(tb).tls_accepted, 0);
+	tb_stop(tb);
+}
+
+/* modbus.read_only beats the role: an operator on a read-only host. */
+static void
+test_read_only_list_over_tls(void **state)
+{
+	static const struct tls_cfg cfg = {.read_only = "127.0.0.1/32"};
+	static const uint8_t wr[] = {5, 0, 0, 0xff, 0};
+	struct tbridge *tb = tls_bridge(&cfg);
+	struct tcl *t;
+
+	(void)state;
+	t = tcl_open(tls_port(tb), pki, "op", 0);
+	assert_int_equal(tcl_read_ir(t, 76, NULL), 4);
+	expect_exception(t, wr, sizeof(wr), 0x01);
+	tcl_close(t);
+	tb_stop(tb);
+}
+
+/* modbus.max_clients_per_host counts plain and TLS connections together. */
+static void
+test_per_host_cap_over_tls(void **state)
+{
+	static const struct tls_cfg cfg = {.per_host = 2};
+	struct tbridge *tb = tls_bridge(&cfg);
+	struct tcl *a, *b;
+	modbus_t *mb;
+
+	(void)state;
+	mb = tb_client(tb);
+	assert_non_null(mb);
+	a = tcl_open(tls_port(tb), pki, "op", 0);
+	assert_int_equal(tcl_read_ir(a, 76, NULL), 4);
+	b = tcl_open(tls_port(tb), pki, "op", 0);
+	assert_int_equal(tcl_read_ir(b, 76, NULL), -1);
+	assert_int_equal(stats(tb).refused_host, 1);
+	good_client_ok(mb);
+	tcl_close(b);
+	tcl_close(a);
+	modbus_close(mb);
+	modbus_free(mb);
+	tb_stop(tb);
+}
+
+/* Idle means no whole request, over TLS too. */
+static void
+test_idle_over_tls(void **state)
+{
+	static const struct tls_cfg cfg = {.per_host = 16, .idle_s = 1};
+	struct tbridge *tb = tls_bridge(&cfg);
+	struct tcl *t;
+	uint64_t t0;
+
+	(void)state;
+	t = tcl_open(tls_port(tb), pki, "op", 0);
+	assert_int_equal(tcl_read_ir(t, 76, NULL), 4);
+	t0 = tu_now_ms();
+	assert_true(closed_within(t->fd, 3000));
+	assert_true(tu_now_ms() - t0 >= 800);
+	assert_int_equal(stats(tb).closed_idle, 1);
+	tcl_close(t);
+	tb_stop(tb);
+}
+
+/* A full table evicts the TLS connection that never completed anything
+   (a stalled handshake) for a new client. */
+static void
+test_eviction_over_tls(void **state)
+{
+	static const struct tls_cfg cfg = {.per_host = 16, .max_clients = 2};
+	struct tbridge *tb = tls_bridge(&cfg);
+	struct tcl *a, *b;
+	int stall;
+
+	(void)state;
+	a = tcl_open(tls_port(tb), pki, "op", 0);
+	assert_int_equal(tcl_read_ir(a, 76, NULL), 4);
+	stall = tu_connect(tls_port(tb), 2000);
+	assert_true(stall >= 0);
+	b = tcl_open(tls_port(tb), pki, "op2", 0);
+	assert_int_equal(tcl_read_ir(b, 76, NULL), 4);
+	assert_true(closed_within(stall, 2000));
+	assert_int_equal(stats(tb).evicted, 1);
+	assert_int_equal(tcl_read_ir(a, 76, NULL), 4);
+	close(stall);
+	tcl_close(b);
+	tcl_close(a);
+	tb_stop(tb);
+}
+
+/* A TLS client that pipelines without reading is dropped, as a plain one;
+   another client is served meanwhile. */
+static void
+test_slow_reader_over_tls(void **state)
+{
+	static const struct tls_cfg cfg = {.per_host = 16};
+	struct tbridge *tb = tls_bridge(&cfg);
+	uint8_t burst[120 * 12];
+	struct tcl *t;
+	modbus_t *mb;
+	uint64_t end;
+	int i, w = 0;
+
+	(void)state;
+	for (i = 0; i < 120; i++) {
+		uint8_t req[12] = {(uint8_t)(i >> 8), (uint8_t)i, 0, 0, 0, 6,
+		    1, 3, 0, 10, 0, 125};
+
+		memcpy(burst + 12 * i, req, 12);
+	}
+	mb = tb_client(tb);
+	t = tcl_open(tls_port(tb), pki, "op", 0);
+	assert_int_equal(t->hs, 1);
+	/* Writes until the bridge drops it (each burst answers 30 KB). */
+	end = tu_now_ms() + 10000;
+	while (stats(tb).closed_slow == 0 && tu_now_ms() < end) {
+		if (SSL_write(t->ssl, burst, sizeof(burst)) <= 0) {
+			ERR_clear_error();
+			break;
+		}
+		w++;
+		if (w % 8 == 0)
+			good_client_ok(mb);
+	}
+	end = tu_now_ms() + 3000;
+	while (stats(tb).closed_slow == 0 && tu_now_ms() < end)
+		tu_sleep_ms(5);
+	assert_int_equal(stats(tb).closed_slow, 1);
+	good_client_ok(mb);
+	modbus_close(mb);
+	modbus_free(mb);
+	tcl_close(t);
+	tb_stop(tb);
+}
+
+/* A record trickled after the handshake (no request byte decrypted yet)
+   runs the frame clock. */
+static void
+test_partial_record_frame_timeout(void **state)
+{
+	static const struct tls_cfg cfg = {.per_host = 16,
+	    .frame_timeout_ms = 400};
+	static const uint8_t hdr[] = {0x17, 0x03, 0x03, 0x00, 0x40, 1, 2, 3};
+	struct tbridge *tb = tls_bridge(&cfg);
+	struct tcl *t;
+	uint64_t t0;
+
+	(void)state;
+	t = tcl_open(tls_port(tb), pki, "op", 0);
+	assert_int_equal(tcl_read_ir(t, 76, NULL), 4);
+	t0 = tu_now_ms();
+	assert_int_equal(tu_send_all(t->fd, hdr, sizeof(hdr)), 0);
+	assert_true(closed_within(t->fd, 3000));
+	if (tu_now_ms() - t0 > 1500)
+		fail_msg("closed after %llu ms (frame timeout 400 ms)",
+		    (unsigned long long)(tu_now_ms() - t0));
+	assert_int_equal(stats(tb).closed_frame_timeout, 1);
+	tcl_close(t);
+	tb_stop(tb);
+}
+
 static void
 reload_cb(struct tbridge *tb, void *arg)
 {
@@ -1044,6 +1238,13 @@ main(void)
 		cmocka_unit_test(test_record_split_every_byte),
 		cmocka_unit_test(test_stalled_handshake),
 		cmocka_unit_test(test_framing_inside_tls),
+		cmocka_unit_test(test_allow_list_over_tls),
+		cmocka_unit_test(test_read_only_list_over_tls),
+		cmocka_unit_test(test_per_host_cap_over_tls),
+		cmocka_unit_test(test_idle_over_tls),
+		cmocka_unit_test(test_eviction_over_tls),
+		cmocka_unit_test(test_slow_reader_over_tls),
+		cmocka_unit_test(test_partial_record_frame_timeout),
 		cmocka_unit_test(test_reload_certificates),
 		cmocka_unit_test(test_interop_python_ssl),
 		cmocka_unit_test(test_interop_s_client),
