@@ -25,7 +25,7 @@ struct mb_tls_peer {
 	char subject[192];	/* the client certificate's subject */
 	char role[64];		/* "" when the certificate has none */
 	bool write;		/* the role's rights: read/write */
-	char why[224];		/* why the handshake was refused */
+	char why[384];		/* why the handshake was refused */
 };
 
 /*

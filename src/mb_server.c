@@ -318,7 +318,7 @@ mb_client_tls_io(struct mb_client *c)
 {
 	struct mb_server *s = c->srv;
 	bool want_write;
-	char why[256];
+	char why[416];
 	int n, e;
 
 	if (!c->hs_done) {

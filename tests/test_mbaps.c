@@ -35,6 +35,7 @@
 #include "mb_server.h"
 #include "mb_tls.h"
 #include "mock.h"
+#include "regmap.h"
 #include "util.h"
 
 /* Another client must be answered within this while one misbehaves (the
@@ -980,6 +981,75 @@ test_partial_record_frame_timeout(void **state)
 	tb_stop(tb);
 }
 
+/* FC 16 of n registers at addr over TLS: answered with the echo. */
+static void
+tcl_write_regs(struct tcl *t, uint16_t addr, const uint16_t *v, int n)
+{
+	uint8_t pdu[6 + 2 * 123], rsp[16];
+	int i;
+
+	pdu[0] = 16;
+	pdu[1] = (uint8_t)(addr >> 8);
+	pdu[2] = (uint8_t)addr;
+	pdu[3] = 0;
+	pdu[4] = (uint8_t)n;
+	pdu[5] = (uint8_t)(2 * n);
+	for (i = 0; i < n; i++) {
+		pdu[6 + 2 * i] = (uint8_t)(v[i] >> 8);
+		pdu[7 + 2 * i] = (uint8_t)v[i];
+	}
+	assert_int_equal(tcl_req(t, pdu, (size_t)(6 + 2 * n), rsp,
+	    sizeof(rsp)), 5);
+	assert_int_equal(rsp[0], 16);
+}
+
+/*
+ * The motion gate knows TLS clients by the same ids: a continuous jog
+ * started over TLS (the raw passthrough) stops when that TLS connection
+ * closes.
+ */
+static void
+test_jog_stops_with_its_tls_client(void **state)
+{
+	static const struct tls_cfg cfg = {.per_host = 16};
+	static const char jog[] = "{\"cmdName\":\"jog\",\"jog_mode\":1,"
+	    "\"coord_map\":1,\"jnum\":0,\"jogvel\":10}";
+	struct tbridge *tb = tls_bridge(&cfg);
+	uint16_t text[RAW_TEXT_REGS], boot[2], one;
+	uint8_t rd[] = {4, 0, 76, 0, 2}, rsp[16];
+	struct tcl *t;
+	modbus_t *mb;
+	int n, k;
+
+	(void)state;
+	mb = tb_client(tb);
+	assert_non_null(mb);
+	mbt_power_on_enable(mb);
+	tb_call(tb, rec_cb, NULL);
+	t = tcl_open(tls_port(tb), pki, "op", 0);
+	assert_int_equal(tcl_req(t, rd, sizeof(rd), rsp, sizeof(rsp)), 6);
+	boot[0] = (uint16_t)(rsp[2] << 8 | rsp[3]);
+	boot[1] = (uint16_t)(rsp[4] << 8 | rsp[5]);
+	memset(text, 0, sizeof(text));
+	n = mbt_put_str(text, jog, strlen(jog)) + 1;
+	for (k = 0; k < n; k += 120)
+		tcl_write_regs(t, (uint16_t)(HR_RAW_TEXT + k), &text[k],
+		    n - k > 120 ? 120 : n - k);
+	one = (uint16_t)strlen(jog);
+	tcl_write_regs(t, HR_RAW_LEN, &one, 1);
+	tcl_write_regs(t, HR_RAW_BOOT_ID, boot, 2);
+	one = 1;
+	tcl_write_regs(t, HR_RAW_SEQ, &one, 1);
+	assert_true(rec_has(tb, "jog", 2000));
+	assert_true(mbt_wait_moving(tb, true, 2000));
+	tcl_close(t);
+	assert_true(rec_has(tb, "stop_program", 2000));
+	assert_true(mbt_wait_moving(tb, false, 2000));
+	modbus_close(mb);
+	modbus_free(mb);
+	tb_stop(tb);
+}
+
 static void
 reload_cb(struct tbridge *tb, void *arg)
 {
@@ -1245,6 +1315,7 @@ main(void)
 		cmocka_unit_test(test_eviction_over_tls),
 		cmocka_unit_test(test_slow_reader_over_tls),
 		cmocka_unit_test(test_partial_record_frame_timeout),
+		cmocka_unit_test(test_jog_stops_with_its_tls_client),
 		cmocka_unit_test(test_reload_certificates),
 		cmocka_unit_test(test_interop_python_ssl),
 		cmocka_unit_test(test_interop_s_client),
