@@ -23,17 +23,25 @@ LDLIBS += $(shell $(PKG_CONFIG) --libs $(PKGS) 2>/dev/null) -lm
 TEST_CFLAGS := $(shell $(PKG_CONFIG) --cflags $(TEST_PKGS) 2>/dev/null)
 TEST_LDLIBS := $(shell $(PKG_CONFIG) --libs $(TEST_PKGS) 2>/dev/null) -lpthread
 
+# The layers (docs/ARCHITECTURE.md): src/util (no project dependency),
+# src/robot (the controller's two links), src/modbus (the Modbus TCP front
+# end and its register map), src/bridge (the logic between them),
+# src/daemon (configuration, command line, wiring), src/mock.
 # Modules shared by the daemon, the mock and the tests.
-COMMON_SRCS := src/log.c src/jsplit.c src/json_wire.c src/feed_fields.c
+COMMON_SRCS := src/util/log.c src/robot/jsplit.c src/util/json_wire.c \
+	src/robot/feed_fields.c
 
 # The daemon's modules (everything but main.c), also linked into tests.
-DAEMON_SRCS := src/config.c src/acl.c src/cmd_table.c src/cmd_codec.c \
-	src/robot_link.c src/robot_cmd.c src/robot_feed.c src/feed_decode.c \
-	src/reply.c src/regmap_table.c src/regmap.c src/mbap.c src/mb_engine.c \
-	src/mb_server.c src/bridge.c src/mailbox.c src/actions.c src/feedctl.c \
-	src/safety.c src/print.c src/print_st.c src/programs.c src/devid.c \
-	src/motion.c src/outputs.c src/raw_check.c src/boot_id.c \
-	src/status_poll.c
+DAEMON_SRCS := src/daemon/config.c src/modbus/acl.c src/robot/cmd_table.c \
+	src/bridge/cmd_codec.c src/robot/robot_link.c src/robot/robot_cmd.c \
+	src/robot/robot_feed.c src/robot/feed_decode.c src/robot/reply.c \
+	src/modbus/regmap_table.c src/modbus/regmap.c src/modbus/mbap.c \
+	src/modbus/mb_engine.c src/modbus/mb_server.c src/bridge/bridge.c \
+	src/bridge/mailbox.c src/bridge/actions.c src/bridge/feedctl.c \
+	src/bridge/safety.c src/daemon/print.c src/daemon/print_st.c \
+	src/bridge/programs.c src/bridge/devid.c src/bridge/motion.c \
+	src/bridge/outputs.c src/bridge/raw_check.c src/bridge/boot_id.c \
+	src/bridge/status_poll.c
 
 MOCK_SRCS := src/mock/mock.c src/mock/mock_state.c src/mock/mock_feed.c \
 	src/mock/mock_cmds.c src/mock/mock_cmds_util.c \
@@ -78,7 +86,7 @@ $(BUILD)/%.o: %.c
 $(BUILD)/tests/%.o: tests/%.c
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  CC      $<")
-	$(Q)$(CC) $(CPPFLAGS) -Itests -Isrc/mock $(CFLAGS) $(TEST_CFLAGS) -c -o $@ $<
+	$(Q)$(CC) $(CPPFLAGS) -Itests -Isrc/mock -Isrc/bridge $(CFLAGS) $(TEST_CFLAGS) -c -o $@ $<
 
 $(LIBJB): $(COMMON_OBJS) $(DAEMON_OBJS)
 	$(Q)$(AR) rcs $@ $^
@@ -86,7 +94,7 @@ $(LIBJB): $(COMMON_OBJS) $(DAEMON_OBJS)
 $(LIBMOCK): $(MOCK_OBJS)
 	$(Q)$(AR) rcs $@ $^
 
-$(BUILD)/jakabridged: $(BUILD)/src/main.o $(LIBJB)
+$(BUILD)/jakabridged: $(BUILD)/src/daemon/main.o $(LIBJB)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
 

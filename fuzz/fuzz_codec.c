@@ -1,5 +1,5 @@
 /*
- * fuzz_codec.c: the command mailbox codec (src/cmd_codec.c) over the real
+ * fuzz_codec.c: the command mailbox codec (src/bridge/cmd_codec.c) over the real
  * command table: parameter registers -> request JSON, reply JSON ->
  * result registers.
  *
@@ -19,7 +19,7 @@
  * stay inside their block. Register blocks are heap arrays of exactly the size passed, so
  * that a read or write past them is caught.
  *
- * The raw passthrough's parse (src/raw_check.c) gets the bytes after the
+ * The raw passthrough's parse (src/bridge/raw_check.c) gets the bytes after the
  * head as raw.text: what it takes is one object without a duplicate key,
  * with one cmdName that names a table row exactly, and it prints and
  * parses back the same; what it refuses says why.

@@ -1,5 +1,5 @@
 /*
- * fuzz_config.c: the configuration loader (src/config.c) on any text:
+ * fuzz_config.c: the configuration loader (src/daemon/config.c) on any text:
  * config_parse on the input, NUL-terminated as config_load does it.
  *
  * Checks: the answer is 0 or -1; a refusal leaves a message; an accepted

@@ -1,6 +1,6 @@
 /*
  * fuzz_feed_decode.c: one port-10000 frame -> struct feed_snapshot
- * (src/feed_decode.c), then -> registers (regmap_apply_feed), as the feed
+ * (src/robot/feed_decode.c), then -> registers (regmap_apply_feed), as the feed
  * link does with every frame the splitter hands out.
  *
  * Checks: the return value agrees with the counters; every element count

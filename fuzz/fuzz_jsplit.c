@@ -1,5 +1,5 @@
 /*
- * fuzz_jsplit.c: the JSON stream splitter (src/jsplit.c).
+ * fuzz_jsplit.c: the JSON stream splitter (src/robot/jsplit.c).
  *
  * Input: byte 0 flags (bit 0: resync prefix "{\"len\"", bits 1-3:
  * max_frame, bit 4: chunk sizes x 64), byte 1 the number of chunk-size

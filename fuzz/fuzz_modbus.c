@@ -1,7 +1,7 @@
 /*
  * fuzz_modbus.c: a Modbus TCP client's byte stream through the bridge's
- * framing (mbap_frame, as the read loop of src/mb_server.c does it) and
- * engine (src/mb_engine.c: checks, then libmodbus' modbus_reply through a
+ * framing (mbap_frame, as the read loop of src/modbus/mb_server.c does it) and
+ * engine (src/modbus/mb_engine.c: checks, then libmodbus' modbus_reply through a
  * socketpair), against the real register map.
  *
  * Input: byte 0 flags (bit 0: the client is read-only, bit 1: every unit

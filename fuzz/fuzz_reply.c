@@ -1,5 +1,5 @@
 /*
- * fuzz_reply.c: the envelope of a port-10001 reply (src/reply.c), parsed
+ * fuzz_reply.c: the envelope of a port-10001 reply (src/robot/reply.c), parsed
  * as the command link does: cJSON_ParseWithLength on the frame, then
  * reply_decode.
  *

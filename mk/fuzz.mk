@@ -30,7 +30,7 @@ FUZZ_PKGS := libmodbus libevent libcjson
 
 FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=undefined \
 	-fno-omit-frame-pointer
-FUZZ_CPPFLAGS := -Iinclude -D_GNU_SOURCE -DJB_VERSION='"fuzz"' \
+FUZZ_CPPFLAGS := -Iinclude -Isrc/bridge -D_GNU_SOURCE -DJB_VERSION='"fuzz"' \
 	$(shell $(PKG_CONFIG) --cflags $(FUZZ_PKGS) 2>/dev/null)
 FUZZ_BASE_CFLAGS := -std=c11 -g -O1 $(FUZZ_CPPFLAGS) $(FUZZ_MASKS) \
 	$(FUZZ_CFLAGS)
@@ -39,10 +39,12 @@ FUZZ_LDLIBS := $(shell $(PKG_CONFIG) --libs $(FUZZ_PKGS) 2>/dev/null) -lm
 # The daemon modules the targets reach (jsplit, feed, reply, Modbus engine,
 # config, codec), instrumented; an archive, so each target links only what
 # it uses.
-FUZZ_LIB_SRCS := src/jsplit.c src/feed_decode.c src/feed_fields.c \
-	src/reply.c src/mbap.c src/mb_engine.c src/regmap.c \
-	src/regmap_table.c src/log.c src/config.c src/acl.c src/cmd_table.c \
-	src/cmd_codec.c src/json_wire.c src/raw_check.c
+FUZZ_LIB_SRCS := src/robot/jsplit.c src/robot/feed_decode.c \
+	src/robot/feed_fields.c src/robot/reply.c src/modbus/mbap.c \
+	src/modbus/mb_engine.c src/modbus/regmap.c src/modbus/regmap_table.c \
+	src/util/log.c src/daemon/config.c src/modbus/acl.c \
+	src/robot/cmd_table.c src/bridge/cmd_codec.c src/util/json_wire.c \
+	src/bridge/raw_check.c
 FUZZ_LIB_OBJS := $(FUZZ_LIB_SRCS:%.c=$(FUZZ_BUILD)/obj/%.o)
 FUZZ_LIB := $(FUZZ_BUILD)/libjbfuzz.a
 FUZZ_BINS := $(FUZZ_TARGETS:%=$(FUZZ_BUILD)/fuzz_%)
@@ -78,4 +80,4 @@ fuzz-regress: fuzz-build
 fuzz-clean:
 	rm -rf $(FUZZ_BUILD)
 
--include $(wildcard $(FUZZ_BUILD)/obj/src/*.d $(FUZZ_BUILD)/*.d)
+-include $(wildcard $(FUZZ_BUILD)/obj/src/*/*.d $(FUZZ_BUILD)/*.d)
