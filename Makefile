@@ -41,7 +41,7 @@ DAEMON_SRCS := src/daemon/config.c src/modbus/acl.c src/robot/cmd_table.c \
 	src/bridge/safety.c src/daemon/print.c src/daemon/print_st.c \
 	src/bridge/programs.c src/bridge/devid.c src/bridge/motion.c \
 	src/bridge/outputs.c src/bridge/raw_check.c src/bridge/boot_id.c \
-	src/bridge/status_poll.c
+	src/bridge/status_poll.c src/bridge/bridge_err.c src/bridge/cmdq.c
 
 MOCK_SRCS := src/mock/mock.c src/mock/mock_state.c src/mock/mock_feed.c \
 	src/mock/mock_cmds.c src/mock/mock_cmds_util.c \

@@ -36,8 +36,9 @@
 
 #include <cjson/cJSON.h>
 
-#include "bridge.h"
+#include "bridge_err.h"
 #include "cmd_codec.h"
+#include "raw_check.h"
 #include "cmd_table.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);

@@ -32,6 +32,7 @@
 
 #include "acl.h"
 #include "bridge.h"
+#include "bridge_int.h"	/* white box: the server and poll stats */
 #include "config.h"
 #include "mb_server.h"
 #include "regmap.h"

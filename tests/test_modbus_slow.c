@@ -28,6 +28,8 @@
 #include <modbus.h>
 
 #include "bridge.h"
+#include "bridge_int.h"	/* white box: the server and poll stats */
+#include "regmap.h"
 #include "config.h"
 #include "log.h"
 #include "mb_server.h"

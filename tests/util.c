@@ -26,6 +26,7 @@
 #include <modbus.h>
 
 #include "bridge.h"
+#include "bridge_int.h"	/* white box: the server and poll stats */
 #include "cmd_table.h"
 #include "config.h"
 #include "jsplit.h"
@@ -640,12 +641,8 @@ static void
 tb_ready_cb(struct tbridge *tb, void *arg)
 {
 	bool *ready = arg;
-	struct bridge *b = tb->b;
 
-	*ready = robot_cmd_state(b->rc) == LINK_UP &&
-	    robot_feed_state(b->rf) == LINK_UP && robot_feed_fresh(b->rf) &&
-	    b->fc.key < 0 && robot_cmd_queued(b->rc) == 0 &&
-	    robot_cmd_in_flight(b->rc) == 0;
+	*ready = bridge_idle(tb->b);
 }
 
 bool

@@ -15,25 +15,25 @@
 
 #include <cjson/cJSON.h>
 
-#include "bridge.h"
+#include "actions.h"
+#include "cmd_table.h"
 #include "log.h"
-#include "status_poll.h"
 
 struct action_ctx {
-	struct bridge *b;
+	struct actions *a;
 	unsigned i;		/* action index */
 };
 
 /* The status bits and error of action i. */
 static void
-action_publish(struct bridge *b, unsigned i, bool busy, bool done,
+action_publish(struct actions *a, unsigned i, bool busy, bool done,
     bool failed, int32_t err)
 {
-	regmap_put_u16(b->rm, MT_DISCRETE, (uint16_t)(DI_ACTION_BUSY + i), busy);
-	regmap_put_u16(b->rm, MT_DISCRETE, (uint16_t)(DI_ACTION_DONE + i), done);
-	regmap_put_u16(b->rm, MT_DISCRETE, (uint16_t)(DI_ACTION_FAILED + i),
+	regmap_put_u16(a->ctx.rm, MT_DISCRETE, (uint16_t)(DI_ACTION_BUSY + i), busy);
+	regmap_put_u16(a->ctx.rm, MT_DISCRETE, (uint16_t)(DI_ACTION_DONE + i), done);
+	regmap_put_u16(a->ctx.rm, MT_DISCRETE, (uint16_t)(DI_ACTION_FAILED + i),
 	    failed);
-	regmap_put_u32(b->rm, MT_INPUT, (uint16_t)(IR_ACTION_ERROR + 2 * i),
+	regmap_put_u32(a->ctx.rm, MT_INPUT, (uint16_t)(IR_ACTION_ERROR + 2 * i),
 	    (uint32_t)err);
 }
 
@@ -41,8 +41,8 @@ static void
 action_done(const struct cmd_result *res, void *arg)
 {
 	struct action_ctx *ac = arg;
-	struct bridge *b = ac->b;
-	struct action_state *as = &b->act[ac->i];
+	struct actions *a = ac->a;
+	struct action_state *as = &a->act[ac->i];
 	int32_t err = 0;
 
 	if (res->status == CMDS_ROBOT_ERROR || res->status == CMDS_REFUSED)
@@ -54,60 +54,55 @@ action_done(const struct cmd_result *res, void *arg)
 		    res->error_msg, err);
 	if (as->in_flight > 0)
 		as->in_flight--;
-	action_publish(b, ac->i, as->in_flight > 0, err == 0, err != 0, err);
+	action_publish(a, ac->i, as->in_flight > 0, err == 0, err != 0, err);
 	free(ac);
 }
 
 /* Runs the command of action coil i. */
 static void
-action_run(struct bridge *b, const struct reg_def *d, unsigned i)
+action_run(struct actions *a, const struct reg_def *d, unsigned i)
 {
 	const struct cmd_def *c = cmd_by_name(d->cmd);
 	struct action_ctx *ac;
-	unsigned flags = 0;
 	cJSON *req;
 	int32_t check;
 
 	if (c == NULL)
 		return;
-	if (config_denied(&b->cfg, c->name)) {
-		action_publish(b, i, b->act[i].in_flight > 0, false, true,
+	if (config_denied(a->ctx.cfg, c->name)) {
+		action_publish(a, i, a->act[i].in_flight > 0, false, true,
 		    BE_DENIED);
 		return;
 	}
-	if ((c->flags & CMD_MOTION) && (check = motion_check(b, c->name))) {
+	if ((c->flags & CMD_MOTION) && (check = motion_check(a->ctx.mo, c->name))) {
 		log_info("action %s refused: %s", c->name,
 		    bridge_err_name(check));
-		action_publish(b, i, b->act[i].in_flight > 0, false, true,
+		action_publish(a, i, a->act[i].in_flight > 0, false, true,
 		    check);
 		return;
 	}
 	ac = calloc(1, sizeof(*ac));
-	req = cJSON_CreateObject();
-	if (ac == NULL || req == NULL ||
-	    cJSON_AddStringToObject(req, "cmdName", c->name) == NULL) {
+	req = cmdq_request(c->name);
+	if (ac == NULL || req == NULL) {
 		free(ac);
 		cJSON_Delete(req);
-		action_publish(b, i, b->act[i].in_flight > 0, false, true,
+		action_publish(a, i, a->act[i].in_flight > 0, false, true,
 		    BE_QUEUE_FULL);
 		return;
 	}
-	ac->b = b;
+	ac->a = a;
 	ac->i = i;
-	if (c->flags & CMD_URGENT)
-		flags |= RC_URGENT;
-	b->act[i].in_flight++;
-	action_publish(b, i, true, false, false, 0);
+	a->act[i].in_flight++;
+	action_publish(a, i, true, false, false, 0);
 	log_info("action %s", c->name);
-	bridge_submit(b, req, flags, action_done, ac);
+	cmdq_submit(a->ctx.q, req, 0, action_done, ac);
 	/* A stop ends every motion that is queued or running. */
 	if (c->flags & CMD_STOP)
-		motion_stop(b, BE_STOPPED, c->name, NULL);
+		motion_stop(a->ctx.mo, BE_STOPPED, c->name, NULL);
 }
 
 void
-actions_written(struct bridge *b, const struct reg_def *d, uint16_t addr,
-    uint16_t n)
+actions_written(struct actions *a, const struct reg_def *d)
 {
 	unsigned i = (unsigned)(d->addr - CO_ACTION);
 	const struct cmd_def *c = cmd_by_name(d->cmd);
@@ -115,12 +110,10 @@ actions_written(struct bridge *b, const struct reg_def *d, uint16_t addr,
 	enum action_level was;
 	bool high;
 
-	(void)addr;
-	(void)n;
 	if (i >= N_ACTIONS)
 		return;
-	as = &b->act[i];
-	high = regmap_get_u16(b->rm, MT_COIL, d->addr) != 0;
+	as = &a->act[i];
+	high = regmap_get_u16(a->ctx.rm, MT_COIL, d->addr) != 0;
 	was = as->level;
 	as->level = high ? AL_HIGH : AL_LOW;
 	if (!high || was == AL_HIGH)
@@ -133,18 +126,20 @@ actions_written(struct bridge *b, const struct reg_def *d, uint16_t addr,
 		as->warned = true;
 		return;
 	}
-	action_run(b, d, i);
+	action_run(a, d, i);
 }
 
-bool
-actions_motion_running(const struct bridge *b)
+/* Whether a command of a motion coil is in flight (motion owner). */
+static bool
+actions_motion_running(void *arg)
 {
+	const struct actions *a = arg;
 	const struct cmd_def *c;
 	const struct reg_def *d;
 	unsigned i;
 
 	for (i = 0; i < N_ACTIONS; i++) {
-		if (b->act[i].in_flight == 0)
+		if (a->act[i].in_flight == 0)
 			continue;
 		d = regmap_at(MT_COIL, (uint16_t)(CO_ACTION + i));
 		c = d != NULL ? cmd_by_name(d->cmd) : NULL;
@@ -152,4 +147,17 @@ actions_motion_running(const struct bridge *b)
 			return true;
 	}
 	return false;
+}
+
+int
+actions_init(struct actions *a, const struct actions_ctx *ctx)
+{
+	struct motion_owner o = {
+		.running = actions_motion_running,
+		.arg = a,
+	};
+
+	memset(a, 0, sizeof(*a));
+	a->ctx = *ctx;
+	return motion_add_owner(ctx->mo, &o);
 }

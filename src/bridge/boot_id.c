@@ -15,7 +15,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "bridge.h"
+#include "boot_id.h"
 #include "log.h"
 
 uint32_t

@@ -11,7 +11,8 @@
 #include <event2/dns.h>
 #include <event2/event.h>
 
-#include "bridge.h"
+#include "boot_id.h"
+#include "bridge_int.h"
 #include "feed.h"
 #include "log.h"
 #include "mb_engine.h"
@@ -20,79 +21,6 @@
 
 #define BRIDGE_TICK_MS 50
 
-const char *
-bridge_err_name(int code)
-{
-	switch (code) {
-	case BE_NONE:
-		return "none";
-	case BE_LINK_DOWN:
-		return "link down";
-	case BE_TIMEOUT:
-		return "timeout";
-	case BE_BAD_PARAMS:
-		return "bad parameters";
-	case BE_BUSY:
-		return "busy";
-	case BE_UNKNOWN_CODE:
-		return "unknown code";
-	case BE_DENIED:
-		return "denied";
-	case BE_WATCHDOG:
-		return "heartbeat watchdog";
-	case BE_QUEUE_FULL:
-		return "queue full";
-	case BE_NOT_ARMED:
-		return "not armed";
-	case BE_STOPPED:
-		return "motion stopped";
-	case BE_MOTION_TIMEOUT:
-		return "motion timeout";
-	case BE_BAD_REPLY:
-		return "bad reply";
-	case BE_BAD_JSON:
-		return "bad JSON";
-	case BE_CANCELLED:
-		return "cancelled";
-	case BE_IGNORED:
-		return "motion ignored by the controller";
-	case BE_STALE_BOOT_ID:
-		return "stale boot id";
-	case BE_TRACKING_LOST:
-		return "motion tracking lost";
-	case BE_STATE_UNKNOWN:
-		return "robot state not known";
-	case BE_ROBOT_STOPPED:
-		return "emergency or protective stop";
-	case BE_PLC_LOST:
-		return "PLC connection lost";
-	}
-	return "?";
-}
-
-int
-bridge_err_of_status(enum cmd_status s)
-{
-	switch (s) {
-	case CMDS_OK:
-	case CMDS_ROBOT_ERROR:
-		return BE_NONE;
-	case CMDS_TIMEOUT:
-		return BE_TIMEOUT;
-	case CMDS_LINK_DOWN:
-		return BE_LINK_DOWN;
-	case CMDS_QUEUE_FULL:
-		return BE_QUEUE_FULL;
-	case CMDS_BAD_REPLY:
-		return BE_BAD_REPLY;
-	case CMDS_CANCELLED:
-	case CMDS_REFUSED:	/* carries its own code */
-	case CMDS__COUNT:
-		break;
-	}
-	return BE_CANCELLED;
-}
-
 void
 bridge_notify(struct bridge *b)
 {
@@ -100,54 +28,20 @@ bridge_notify(struct bridge *b)
 		b->changed(b->changed_arg);
 }
 
-uint64_t
-bridge_submit(struct bridge *b, cJSON *req, unsigned flags,
-    robot_cmd_done_fn *done, void *arg)
+/* The Modbus connection whose request is being handled (0: none). */
+static uint64_t
+bridge_current_client(void *arg)
 {
-	const cJSON *name = cJSON_GetObjectItemCaseSensitive(req, "cmdName");
-	const struct cmd_def *c = cJSON_IsString(name) ?
-	    cmd_by_name(name->valuestring) : NULL;
+	struct bridge *b = arg;
 
-	/* The table says what can move the robot; a name it does not know
-	   is treated as a motion too (the gate is asked). */
-	if (c == NULL || (c->flags & CMD_MOTION))
-		flags |= RC_MOTION;
-	return robot_cmd_submit(b->rc, req, flags, 0, done, arg);
-}
-
-static void
-bridge_stop_done(const struct cmd_result *res, void *arg)
-{
-	(void)arg;
-	if (res->status != CMDS_OK)
-		log_warnx("%s failed: %s", res->cmdname, res->error_msg);
-}
-
-void
-bridge_send_stop(struct bridge *b, const char *cmdname, const char *why,
-    robot_cmd_done_fn *done, void *arg)
-{
-	cJSON *req = cJSON_CreateObject();
-
-	log_warnx("sending %s: %s", cmdname, why);
-	if (req == NULL ||
-	    cJSON_AddStringToObject(req, "cmdName", cmdname) == NULL) {
-		cJSON_Delete(req);
-		req = NULL;
-	}
-	robot_cmd_submit(b->rc, req, RC_URGENT, 0,
-	    done != NULL ? done : bridge_stop_done, arg);
-}
-
-uint64_t
-bridge_current_client(const struct bridge *b)
-{
 	return b->srv != NULL ? mb_server_current_client(b->srv) : 0;
 }
 
-int32_t
-bridge_next_line_id(struct bridge *b)
+static int32_t
+bridge_next_line_id(void *arg)
 {
+	struct bridge *b = arg;
+
 	/* Ids of our own, far above what a PLC would pick; they repeat only
 	   after a billion motions. */
 	if (b->next_line_id < 1000000000 || b->next_line_id == INT32_MAX)
@@ -181,7 +75,7 @@ bridge_refresh_ready(struct bridge *b)
 
 	st->ready = st->cmd_link_up && st->feed_link_up && st->feed_fresh;
 	/* armed and the motion gate (tracking not lost, no stop shown). */
-	st->motion_ready = st->ready && st->armed && motion_check(b, "") == 0 &&
+	st->motion_ready = st->ready && st->armed && motion_check(&b->mo, "") == 0 &&
 	    bridge_feed_is(b, FF_POWERED_ON, true) &&
 	    bridge_feed_is(b, FF_ENABLED, true) &&
 	    bridge_feed_is(b, FF_EMERGENCY_STOP, false) &&
@@ -227,9 +121,9 @@ bridge_refresh_status(struct bridge *b)
 	st->cmds_failed = 0;
 	for (i = CMDS_ROBOT_ERROR; i < CMDS__COUNT; i++)
 		st->cmds_failed += (uint32_t)cs->by_status[i];
-	st->safety_state = (uint16_t)b->sf.state;
-	st->hb_fault = b->sf.state == SS_FAULT;
-	st->armed = safety_motion_check(b) == 0;
+	st->safety_state = (uint16_t)safety_state(&b->sf);
+	st->hb_fault = safety_state(&b->sf) == SS_FAULT;
+	st->armed = safety_check(&b->sf) == 0;
 	st->word_order = (uint16_t)regmap_word_order(b->rm);
 	st->boot_id = b->boot_id;
 	st->modbus_requests = (uint32_t)es->requests;
@@ -281,13 +175,13 @@ bridge_written(void *arg, enum mb_table t, uint16_t addr, uint16_t n)
 			outputs_aout_written(b, d, addr, n);
 			break;
 		case RW_ACTION:
-			actions_written(b, d, addr, n);
+			actions_written(&b->act, d);
 			break;
 		case RW_CMD_SEQ:
-			mailbox_seq_written(b, &b->mbx);
+			mailbox_seq_written(&b->mbx);
 			break;
 		case RW_RAW_SEQ:
-			mailbox_seq_written(b, &b->raw);
+			mailbox_seq_written(&b->raw);
 			break;
 		case RW_FEED_PERIOD:
 			feedctl_period_written(b);
@@ -296,13 +190,16 @@ bridge_written(void *arg, enum mb_table t, uint16_t addr, uint16_t n)
 			feedctl_field_written(b, addr, n);
 			break;
 		case RW_HEARTBEAT:
-			safety_heartbeat_written(b);
+			safety_heartbeat(&b->sf, regmap_get_u16(b->rm,
+			    MT_HOLDING, HR_HEARTBEAT));
 			break;
 		case RW_ARM:
-			safety_arm_written(b);
+			safety_arm(&b->sf, regmap_get_u16(b->rm, MT_COIL,
+			    CO_ARM) != 0);
 			break;
 		case RW_FAULT_RESET:
-			safety_reset_written(b);
+			safety_reset(&b->sf, regmap_get_u16(b->rm, MT_COIL,
+			    CO_FAULT_RESET) != 0);
 			break;
 		case RW_SPEED_OVERRIDE:
 			programs_override_written(b);
@@ -343,7 +240,9 @@ bridge_write_check(void *arg, enum mb_table t, uint16_t addr, uint16_t n)
 static void
 bridge_client_closed(void *arg, uint64_t client)
 {
-	motion_client_closed(arg, client);
+	struct bridge *b = arg;
+
+	motion_client_closed(&b->mo, client);
 }
 
 /* Values a row takes that depend on the configuration: 0 or 03. */
@@ -394,8 +293,9 @@ bridge_apply_status(struct bridge *b, const struct feed_snapshot *s)
 		memcpy(b->st.robot_errmsg, s->errmsg, n);
 		b->st.robot_errmsg[n] = '\0';
 	}
-	motion_on_feed(b, s);
-	mailbox_on_feed(b, s);
+	motion_on_feed(&b->mo, s);
+	mailbox_on_feed(&b->mbx, s);
+	mailbox_on_feed(&b->raw, s);
 	outputs_on_feed(b, s);
 }
 
@@ -410,10 +310,10 @@ bridge_status_changed(struct bridge *b)
 
 	regmap_set_fresh(b->rm, fresh);
 	if (!status_poll_live(b->sp))
-		motion_feed_lost(b, BE_LINK_DOWN, "no status source can follow "
+		motion_feed_lost(&b->mo, BE_LINK_DOWN, "no status source can follow "
 		    "the motion (the feed link is down)");
 	else if (!fresh)
-		motion_feed_lost(b, BE_TRACKING_LOST, "the robot's status went "
+		motion_feed_lost(&b->mo, BE_TRACKING_LOST, "the robot's status went "
 		    "stale");
 }
 
@@ -450,8 +350,9 @@ bridge_tick_cb(evutil_socket_t fd, short what, void *arg)
 
 	(void)fd;
 	(void)what;
-	safety_tick(b);
-	mailbox_tick(b);
+	safety_tick(&b->sf);
+	mailbox_tick(&b->mbx);
+	mailbox_tick(&b->raw);
 	if (b->stopping && ((robot_cmd_queued(b->rc) == 0 &&
 	    robot_cmd_in_flight(b->rc) == 0) || now_ms() >= b->stop_deadline_ms)) {
 		b->stopping = false;
@@ -475,6 +376,101 @@ bridge_server_opts(const struct config *c, struct mb_server_opts *o)
 	o->allow = &c->modbus.allow;
 	o->read_only = &c->modbus.read_only;
 	o->closed = bridge_client_closed;
+}
+
+/* The motion gate's view of the status source. */
+static const struct feed_snapshot *
+bridge_snapshot(void *arg)
+{
+	struct bridge *b = arg;
+
+	return status_poll_snapshot(b->sp);
+}
+
+static bool
+bridge_fresh(void *arg)
+{
+	struct bridge *b = arg;
+
+	return status_poll_fresh(b->sp);
+}
+
+/* robot_cmd's gate: asked as a motion command is written. */
+static int32_t
+bridge_gate(const char *cmdname, void *arg)
+{
+	struct bridge *b = arg;
+
+	return motion_check(&b->mo, cmdname);
+}
+
+static void
+bridge_safety_stop(void *arg, int32_t code, const char *why,
+    const char *stopcmd)
+{
+	struct bridge *b = arg;
+
+	motion_stop(&b->mo, code, why, stopcmd);
+}
+
+static bool
+bridge_motion_active(void *arg)
+{
+	struct bridge *b = arg;
+
+	return motion_active(&b->mo);
+}
+
+static void
+bridge_changed(void *arg)
+{
+	bridge_notify(arg);
+}
+
+/*
+ * Who talks to whom: safety stops through the motion gate, the gate sees
+ * safety, the queue and the status source, the mailboxes and the action
+ * coils register with the gate as motion owners.
+ */
+static int
+bridge_wire(struct bridge *b)
+{
+	const struct safety_hooks sh = {
+		.stop = bridge_safety_stop,
+		.active = bridge_motion_active,
+		.changed = bridge_changed,
+		.arg = b,
+	};
+	const struct motion_status ms = {
+		.snapshot = bridge_snapshot,
+		.fresh = bridge_fresh,
+		.arg = b,
+	};
+	const struct mailbox_ctx mc = {
+		.rm = b->rm,
+		.q = &b->q,
+		.mo = &b->mo,
+		.cfg = &b->cfg,
+		.next_line_id = bridge_next_line_id,
+		.client = bridge_current_client,
+		.arg = b,
+	};
+	const struct actions_ctx ac = {
+		.rm = b->rm,
+		.q = &b->q,
+		.mo = &b->mo,
+		.cfg = &b->cfg,
+	};
+
+	cmdq_of_robot_cmd(&b->q, b->rc);
+	safety_init(&b->sf, &b->cfg, &sh);
+	motion_init(&b->mo, &b->cfg, &b->q, &b->sf, &ms);
+	robot_cmd_set_gate(b->rc, bridge_gate, b);
+	if (mailbox_init(&b->mbx, false, &mc) != 0 ||
+	    mailbox_init(&b->raw, true, &mc) != 0 ||
+	    actions_init(&b->act, &ac) != 0)
+		return -1;
+	return 0;
 }
 
 struct bridge *
@@ -539,10 +535,8 @@ bridge_new(struct event_base *base, const struct config *cfg)
 	if (b->srv == NULL)
 		goto fail;
 	robot_cmd_set_state_cb(b->rc, bridge_cmd_state, b);
-	mailbox_init(b, &b->mbx, false);
-	mailbox_init(b, &b->raw, true);
-	safety_init(b);
-	motion_init(b);
+	if (bridge_wire(b) != 0)
+		goto fail;
 	b->boot_id = boot_id_take();
 	log_notice("bridge: boot id %u", b->boot_id);
 	programs_init(b);
@@ -627,7 +621,7 @@ bridge_reload(struct bridge *b, const struct config *cfg)
 	so.closed_arg = b;
 	mb_server_reconfigure(b->srv, &so);
 	if (b->cfg.safety.heartbeat_timeout_ms == 0)
-		b->sf.state = SS_OFF;
+		safety_tick(&b->sf);	/* off at once */
 	bridge_refresh_status(b);
 	log_notice("reload: configuration %s applied", cfg->path);
 }
@@ -640,6 +634,7 @@ bridge_shutdown(struct bridge *b, unsigned bound_ms, void (*done)(void *arg),
 	    bound_ms);
 	mb_server_stop_accepting(b->srv);
 	b->stopping = true;
+	motion_shutdown(&b->mo);
 	b->stop_deadline_ms = now_ms() + bound_ms;
 	b->stopped = done;
 	b->stopped_arg = arg;
@@ -667,5 +662,14 @@ bridge_status_line(struct bridge *b, char *buf, size_t len)
 	    "heartbeat %s", link_state_name(robot_cmd_state(b->rc)),
 	    link_state_name(robot_feed_state(b->rf)),
 	    robot_feed_fresh(b->rf) ? "" : " (stale)",
-	    mb_server_clients(b->srv), ss[b->sf.state]);
+	    mb_server_clients(b->srv), ss[safety_state(&b->sf)]);
+}
+
+bool
+bridge_idle(const struct bridge *b)
+{
+	return robot_cmd_state(b->rc) == LINK_UP &&
+	    robot_feed_state(b->rf) == LINK_UP && robot_feed_fresh(b->rf) &&
+	    b->fc.key < 0 && robot_cmd_queued(b->rc) == 0 &&
+	    robot_cmd_in_flight(b->rc) == 0;
 }

@@ -13,7 +13,7 @@
 
 #include <cjson/cJSON.h>
 
-#include "bridge.h"
+#include "bridge_int.h"
 #include "log.h"
 
 /* The basic (0..2) and regular (3..5) objects: the bridge itself. */
@@ -67,7 +67,7 @@ devid_link_up(struct bridge *b)
 	if (req == NULL)
 		return;
 	cJSON_AddStringToObject(req, "cmdName", "get_version");
-	bridge_submit(b, req, 0, devid_done, b);
+	cmdq_submit(&b->q, req, 0, devid_done, b);
 }
 
 const char *

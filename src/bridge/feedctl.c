@@ -12,7 +12,7 @@
 
 #include <cjson/cJSON.h>
 
-#include "bridge.h"
+#include "bridge_int.h"
 #include "feed.h"
 #include "log.h"
 
@@ -92,7 +92,7 @@ fc_readback(struct bridge *b, int key, bool chain)
 		    feed_section_name(feed_opt_keys[key].section));
 		cJSON_AddStringToObject(req, "key", feed_opt_keys[key].key);
 	}
-	bridge_submit(b, req, 0, fc_readback_done, x);
+	cmdq_submit(&b->q, req, 0, fc_readback_done, x);
 }
 
 /* The connect readback: the period first, then each key in turn. */
@@ -158,7 +158,7 @@ feedctl_set_period(struct bridge *b, unsigned ms)
 
 	cJSON_AddStringToObject(req, "cmdName", "set_port10000_delay_ms");
 	cJSON_AddNumberToObject(req, "port10000_delay_ms", ms);
-	bridge_submit(b, req, 0, fc_set_done, fc_ctx_new(b, -1, false));
+	cmdq_submit(&b->q, req, 0, fc_set_done, fc_ctx_new(b, -1, false));
 }
 
 void
@@ -190,7 +190,7 @@ feedctl_field_written(struct bridge *b, uint16_t addr, uint16_t n)
 		    feed_section_name(feed_opt_keys[key].section));
 		cJSON_AddStringToObject(req, "key", feed_opt_keys[key].key);
 		cJSON_AddNumberToObject(req, "value", v);
-		bridge_submit(b, req, 0, fc_set_done,
+		cmdq_submit(&b->q, req, 0, fc_set_done,
 		    fc_ctx_new(b, (int)key, false));
 	}
 }

@@ -15,26 +15,68 @@
 
 #include <cjson/cJSON.h>
 
-#include "bridge.h"
+#include "feed.h"
 #include "log.h"
-#include "status_poll.h"
+#include "motion.h"
 
 /* A continuous jog counts as over once the feed shows the arm at rest
    this long after the jog was acknowledged. */
 #define JOG_SETTLE_MS 500
 
-/* The robot_cmd gate: asked as a motion command is written. */
-static int32_t
-motion_gate_cb(const char *cmdname, void *arg)
+void
+motion_init(struct motion *mo, const struct config *cfg,
+    const struct cmdq *q, const struct safety *sf,
+    const struct motion_status *st)
 {
-	return motion_check(arg, cmdname);
+	memset(mo, 0, sizeof(*mo));
+	mo->cfg = cfg;
+	mo->q = q;
+	mo->sf = sf;
+	mo->st = *st;
+}
+
+int
+motion_add_owner(struct motion *mo, const struct motion_owner *o)
+{
+	if (mo->n_own >= MOTION_OWNERS)
+		return -1;
+	mo->own[mo->n_own++] = *o;
+	return 0;
 }
 
 void
-motion_init(struct bridge *b)
+motion_shutdown(struct motion *mo)
 {
-	memset(&b->mo, 0, sizeof(b->mo));
-	robot_cmd_set_gate(b->rc, motion_gate_cb, b);
+	mo->stopping = true;
+}
+
+static bool
+motion_fresh(const struct motion *mo)
+{
+	return mo->st.fresh(mo->st.arg);
+}
+
+/* Whether an owner runs a motion. */
+static bool
+motion_owned(const struct motion *mo)
+{
+	size_t i;
+
+	for (i = 0; i < mo->n_own; i++)
+		if (mo->own[i].running(mo->own[i].arg))
+			return true;
+	return false;
+}
+
+static void
+motion_abort_all(struct motion *mo, int32_t code, const char *why,
+    bool wait_stop)
+{
+	size_t i;
+
+	for (i = 0; i < mo->n_own; i++)
+		if (mo->own[i].abort != NULL)
+			mo->own[i].abort(mo->own[i].arg, code, why, wait_stop);
 }
 
 /* Whether a snapshot shows an emergency or protective stop. */
@@ -56,20 +98,20 @@ motion_snapshot_at_rest(const struct feed_snapshot *s)
 }
 
 int32_t
-motion_check(struct bridge *b, const char *cmdname)
+motion_check(const struct motion *mo, const char *cmdname)
 {
-	const struct feed_snapshot *s = status_poll_snapshot(b->sp);
+	const struct feed_snapshot *s = mo->st.snapshot(mo->st.arg);
 	int check;
 
-	if (b->stopping)
+	if (mo->stopping)
 		return BE_CANCELLED;
-	if (config_denied(&b->cfg, cmdname))
+	if (config_denied(mo->cfg, cmdname))
 		return BE_DENIED;
-	if ((check = safety_motion_check(b)) != 0)
+	if ((check = safety_check(mo->sf)) != 0)
 		return check;
-	if (!status_poll_fresh(b->sp) || s == NULL)
+	if (!motion_fresh(mo) || s == NULL)
 		return BE_STATE_UNKNOWN;
-	if (b->mo.tracking_lost)
+	if (mo->tracking_lost)
 		return BE_TRACKING_LOST;
 	if (motion_snapshot_stopped(s))
 		return BE_ROBOT_STOPPED;
@@ -77,57 +119,56 @@ motion_check(struct bridge *b, const char *cmdname)
 }
 
 bool
-motion_active(struct bridge *b)
+motion_active(const struct motion *mo)
 {
-	if (mailbox_motion_running(b) || actions_motion_running(b) ||
-	    b->mo.jog_active)
+	if (motion_owned(mo) || mo->jog_active)
 		return true;
-	if (!status_poll_fresh(b->sp))
+	if (!motion_fresh(mo))
 		return true;	/* not known: in doubt, it moves */
-	return b->mo.moving;
+	return mo->moving;
 }
 
 void
-motion_stop(struct bridge *b, int32_t code, const char *why,
+motion_stop(struct motion *mo, int32_t code, const char *why,
     const char *stopcmd)
 {
 	size_t n;
 
 	if (stopcmd != NULL)
-		bridge_send_stop(b, stopcmd, why, NULL, NULL);
-	n = robot_cmd_cancel(b->rc, RC_MOTION, code, why);
+		cmdq_send_stop(mo->q, stopcmd, why, NULL, NULL);
+	n = cmdq_cancel(mo->q, RC_MOTION, code, why);
 	if (n > 0)
 		log_warnx("motion: %zu queued motion command%s removed: %s", n,
 		    n == 1 ? "" : "s", why);
-	mailbox_abort(b, code, why, false);
-	b->mo.jog_active = false;
+	motion_abort_all(mo, code, why, false);
+	mo->jog_active = false;
 }
 
 void
-motion_on_feed(struct bridge *b, const struct feed_snapshot *s)
+motion_on_feed(struct motion *mo, const struct feed_snapshot *s)
 {
 	bool stopped = motion_snapshot_stopped(s);
 	bool at_rest = motion_snapshot_at_rest(s);
 
-	b->mo.moving = !at_rest;
-	if (stopped && !b->mo.robot_stopped) {
-		b->mo.robot_stopped = true;
+	mo->moving = !at_rest;
+	if (stopped && !mo->robot_stopped) {
+		mo->robot_stopped = true;
 		log_warnx("motion: the feed shows an %s stop",
 		    feed_has(s, FF_EMERGENCY_STOP) && s->emergency_stop ?
 		    "emergency" : "protective");
-		motion_stop(b, BE_STOPPED, "emergency or protective stop",
+		motion_stop(mo, BE_STOPPED, "emergency or protective stop",
 		    "stop_program");
 	} else if (!stopped)
-		b->mo.robot_stopped = false;
-	if (b->mo.tracking_lost && at_rest && !b->mo.stop_in_flight &&
-	    status_poll_fresh(b->sp)) {
-		b->mo.tracking_lost = false;
+		mo->robot_stopped = false;
+	if (mo->tracking_lost && at_rest && !mo->stop_in_flight &&
+	    motion_fresh(mo)) {
+		mo->tracking_lost = false;
 		log_notice("motion: the feed is fresh and shows the arm at "
 		    "rest: motion may be commanded again");
 	}
-	if (b->mo.jog_active && at_rest &&
-	    now_ms() - b->mo.jog_ms >= JOG_SETTLE_MS)
-		b->mo.jog_active = false;
+	if (mo->jog_active && at_rest &&
+	    now_ms() - mo->jog_ms >= JOG_SETTLE_MS)
+		mo->jog_active = false;
 }
 
 /* The stop sent for a lost feed was answered (or failed): the motions
@@ -135,60 +176,67 @@ motion_on_feed(struct bridge *b, const struct feed_snapshot *s)
 static void
 motion_loss_stop_done(const struct cmd_result *res, void *arg)
 {
-	struct bridge *b = arg;
+	struct motion *mo = arg;
+	size_t i;
 
-	b->mo.stop_in_flight = false;
+	mo->stop_in_flight = false;
 	if (res->status != CMDS_OK)
 		log_warnx("motion: the stop for the lost feed %s: %s",
 		    cmd_status_name(res->status), res->error_msg);
-	mailbox_stop_answered(b);
+	for (i = 0; i < mo->n_own; i++)
+		if (mo->own[i].stop_answered != NULL)
+			mo->own[i].stop_answered(mo->own[i].arg);
 }
 
 void
-motion_feed_lost(struct bridge *b, int32_t code, const char *why)
+motion_feed_lost(struct motion *mo, int32_t code, const char *why)
 {
 	bool active;
 	size_t n;
 
-	if (b->mo.tracking_lost)
+	if (mo->tracking_lost)
 		return;
-	active = mailbox_motion_running(b) || actions_motion_running(b) ||
-	    b->mo.jog_active || b->mo.moving;
+	active = motion_owned(mo) || mo->jog_active || mo->moving;
 	if (!active)
 		return;	/* nothing of ours moved; the gate refuses new
 			   motion until the feed is fresh */
-	b->mo.tracking_lost = true;
-	n = robot_cmd_cancel(b->rc, RC_MOTION, code, why);
-	if (b->cfg.safety.on_feed_loss == FL_WAIT) {
+	mo->tracking_lost = true;
+	n = cmdq_cancel(mo->q, RC_MOTION, code, why);
+	if (mo->cfg->safety.on_feed_loss == FL_WAIT) {
 		log_warnx("motion: %s while moving; safety.on_feed_loss is "
 		    "\"wait\": no stop sent, new motion refused until the feed "
 		    "shows the arm at rest", why);
-		mailbox_abort(b, code, why, false);
+		motion_abort_all(mo, code, why, false);
 		return;
 	}
 	log_warnx("motion: %s while moving: stopping the robot (%zu queued "
 	    "motion command%s removed)", why, n, n == 1 ? "" : "s");
-	b->mo.stop_in_flight = true;
-	mailbox_abort(b, code, why, true);
-	b->mo.jog_active = false;
-	bridge_send_stop(b, "stop_program", why, motion_loss_stop_done, b);
+	mo->stop_in_flight = true;
+	motion_abort_all(mo, code, why, true);
+	mo->jog_active = false;
+	cmdq_send_stop(mo->q, "stop_program", why, motion_loss_stop_done, mo);
 }
 
 void
-motion_jog_started(struct bridge *b, uint64_t client)
+motion_jog_started(struct motion *mo, uint64_t client)
 {
-	b->mo.jog_active = true;
-	b->mo.jog_client = client;
-	b->mo.jog_ms = now_ms();
+	mo->jog_active = true;
+	mo->jog_client = client;
+	mo->jog_ms = now_ms();
 }
 
 void
-motion_client_closed(struct bridge *b, uint64_t client)
+motion_client_closed(struct motion *mo, uint64_t client)
 {
+	bool jog = mo->jog_active && mo->jog_client == client;
+	size_t i;
+
 	/* A jog it started that runs, or that is still on its way. */
-	if (!(b->mo.jog_active && b->mo.jog_client == client) &&
-	    !mailbox_jog_of(b, client))
+	for (i = 0; i < mo->n_own && !jog; i++)
+		jog = mo->own[i].jog_of != NULL &&
+		    mo->own[i].jog_of(mo->own[i].arg, client);
+	if (!jog)
 		return;
-	motion_stop(b, BE_PLC_LOST, "the Modbus connection that started a "
+	motion_stop(mo, BE_PLC_LOST, "the Modbus connection that started a "
 	    "continuous jog closed", "stop_program");
 }

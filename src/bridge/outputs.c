@@ -15,7 +15,7 @@
 
 #include <cjson/cJSON.h>
 
-#include "bridge.h"
+#include "bridge_int.h"
 #include "feed.h"
 #include "log.h"
 #include "mbap.h"
@@ -166,7 +166,7 @@ out_send(struct bridge *b, bool digital, unsigned type, unsigned index)
 		cJSON_AddNumberToObject(req, "value", o->want);
 	o->busy = true;
 	o->sent = o->want;
-	bridge_submit(b, req, 0, out_done, oc);
+	cmdq_submit(&b->q, req, 0, out_done, oc);
 }
 
 /* The PLC wants output i of row d at v. */

@@ -21,7 +21,7 @@
 
 #include <cjson/cJSON.h>
 
-#include "bridge.h"
+#include "bridge_int.h"
 #include "status_poll.h"
 #include "feed.h"
 #include "log.h"
@@ -81,7 +81,7 @@ programs_send_override(struct bridge *b)
 	b->pg.ovr_sent = b->pg.ovr_want;
 	b->pg.ovr_inflight = true;
 	log_info("speed override: %u %%", b->pg.ovr_want);
-	bridge_submit(b, req, 0, programs_override_done, b);
+	cmdq_submit(&b->q, req, 0, programs_override_done, b);
 }
 
 /* The feed's rapidrate in percent, or -1 while it is not known. */
@@ -186,7 +186,7 @@ programs_load(struct bridge *b)
 	regmap_put_u16(b->rm, MT_INPUT, IR_PROGRAM_LOADED, 0);
 	programs_publish(b, MBX_BUSY, 0);
 	log_info("program %u: load_program %s", n, name);
-	bridge_submit(b, req, 0, programs_load_done, b);
+	cmdq_submit(&b->q, req, 0, programs_load_done, b);
 }
 
 /*
@@ -217,7 +217,7 @@ programs_start(struct bridge *b)
 		return;
 	}
 	/* The motion gate, here and again when it is written (RC_MOTION). */
-	if ((check = motion_check(b, "play_program")) != 0) {
+	if ((check = motion_check(&b->mo, "play_program")) != 0) {
 		log_info("program.start refused: %s", bridge_err_name(check));
 		programs_publish(b, MBX_REJECTED, check);
 		return;
@@ -229,7 +229,7 @@ programs_start(struct bridge *b)
 	b->pg.busy = true;
 	programs_publish(b, MBX_BUSY, 0);
 	log_info("program %u: play_program", n);
-	bridge_submit(b, req, 0, programs_start_done, b);
+	cmdq_submit(&b->q, req, 0, programs_start_done, b);
 }
 
 /*

@@ -13,7 +13,8 @@
 
 #include <cjson/cJSON.h>
 
-#include "bridge.h"
+#include "cmd_table.h"
+#include "raw_check.h"
 
 /* Whether an object or array, at any depth, holds a key twice. */
 static const char *

@@ -6,13 +6,13 @@
  * (stop_program by default), latches a fault and refuses motion until the
  * fault-reset coil goes from 0 to 1 while the heartbeat is alive again.
  * With safety.require_arm, motion runs only while the arm coil is 1, and
- * taking it to 0 stops what is moving. Both stops go through motion.c.
+ * taking it to 0 stops what is moving. Both stops go to the stop hook
+ * (motion_stop, the one place that stops motion).
  */
 #include <string.h>
 
-#include "bridge.h"
 #include "log.h"
-#include "status_poll.h"
+#include "safety.h"
 
 static const char *
 safety_action_cmd(enum hb_action a)
@@ -31,122 +31,125 @@ safety_action_cmd(enum hb_action a)
 }
 
 static void
-safety_set(struct bridge *b, enum safety_state s)
+safety_set(struct safety *sf, enum safety_state s)
 {
-	if (b->sf.state == s)
+	if (sf->state == s)
 		return;
-	b->sf.state = s;
-	bridge_notify(b);
+	sf->state = s;
+	if (sf->h.changed != NULL)
+		sf->h.changed(sf->h.arg);
 }
 
 void
-safety_init(struct bridge *b)
+safety_init(struct safety *sf, const struct config *cfg,
+    const struct safety_hooks *h)
 {
-	memset(&b->sf, 0, sizeof(b->sf));
-	b->sf.state = b->cfg.safety.heartbeat_timeout_ms > 0 ? SS_WAITING :
+	memset(sf, 0, sizeof(*sf));
+	sf->cfg = cfg;
+	sf->h = *h;
+	sf->state = cfg->safety.heartbeat_timeout_ms > 0 ? SS_WAITING :
 	    SS_OFF;
 }
 
 /* Whether the heartbeat changed within the timeout. */
 static bool
-safety_hb_alive(const struct bridge *b)
+safety_hb_alive(const struct safety *sf)
 {
-	return b->sf.hb_seen &&
-	    now_ms() - b->sf.last_hb_ms <= b->cfg.safety.heartbeat_timeout_ms;
+	return sf->hb_seen &&
+	    now_ms() - sf->last_hb_ms <= sf->cfg->safety.heartbeat_timeout_ms;
 }
 
 void
-safety_heartbeat_written(struct bridge *b)
+safety_heartbeat(struct safety *sf, uint16_t v)
 {
-	uint16_t v = regmap_get_u16(b->rm, MT_HOLDING, HR_HEARTBEAT);
-
-	if (b->sf.hb_seen && v == b->sf.last_hb)
+	if (sf->hb_seen && v == sf->last_hb)
 		return;	/* the same value is not a beat */
-	b->sf.last_hb = v;
-	b->sf.last_hb_ms = now_ms();
-	if (!b->sf.hb_seen) {
-		b->sf.hb_seen = true;
-		if (b->sf.state == SS_WAITING) {
+	sf->last_hb = v;
+	sf->last_hb_ms = now_ms();
+	if (!sf->hb_seen) {
+		sf->hb_seen = true;
+		if (sf->state == SS_WAITING) {
 			log_notice("safety: PLC heartbeat seen");
-			safety_set(b, SS_OK);
+			safety_set(sf, SS_OK);
 		}
 	}
 }
 
 void
-safety_tick(struct bridge *b)
+safety_tick(struct safety *sf)
 {
-	unsigned tmo = b->cfg.safety.heartbeat_timeout_ms;
-	const char *cmd;
+	unsigned tmo = sf->cfg->safety.heartbeat_timeout_ms;
 
 	if (tmo == 0) {
-		safety_set(b, SS_OFF);
+		safety_set(sf, SS_OFF);
 		return;
 	}
-	if (b->sf.state == SS_OFF)
-		safety_set(b, b->sf.hb_seen ? SS_OK : SS_WAITING);
-	if (b->sf.state != SS_OK || safety_hb_alive(b))
+	if (sf->state == SS_OFF)
+		safety_set(sf, sf->hb_seen ? SS_OK : SS_WAITING);
+	if (sf->state != SS_OK || safety_hb_alive(sf))
 		return;
 	log_warnx("safety: PLC heartbeat lost (no change for %u ms): fault "
 	    "latched, motion refused until safety.fault_reset", tmo);
-	safety_set(b, SS_FAULT);
+	safety_set(sf, SS_FAULT);
 	/* The configured command is the stop; every queued motion goes and
 	   a continuous jog ends with it. */
-	cmd = safety_action_cmd(b->cfg.safety.heartbeat_action);
-	motion_stop(b, BE_WATCHDOG, "PLC heartbeat lost", cmd);
+	sf->h.stop(sf->h.arg, BE_WATCHDOG, "PLC heartbeat lost",
+	    safety_action_cmd(sf->cfg->safety.heartbeat_action));
 }
 
 /* The reset coil acts on a 0 -> 1 change of what the PLC writes, like the
    action coils: a PLC that holds it at 1 does not reset every fault the
    moment it latches. */
 void
-safety_reset_written(struct bridge *b)
+safety_reset(struct safety *sf, bool high)
 {
-	bool high = regmap_get_u16(b->rm, MT_COIL, CO_FAULT_RESET) != 0;
-	bool was = b->fault_reset_high;
+	bool was = sf->reset_high;
 
-	b->fault_reset_high = high;
+	sf->reset_high = high;
 	if (!high || was)
 		return;
-	if (b->sf.state != SS_FAULT)
+	if (sf->state != SS_FAULT)
 		return;
-	if (!safety_hb_alive(b)) {
+	if (!safety_hb_alive(sf)) {
 		log_warnx("safety: fault reset refused: the heartbeat is not "
 		    "alive");
 		return;
 	}
 	log_notice("safety: heartbeat fault reset");
-	safety_set(b, SS_OK);
+	safety_set(sf, SS_OK);
 }
 
 void
-safety_arm_written(struct bridge *b)
+safety_arm(struct safety *sf, bool arm)
 {
-	bool arm = regmap_get_u16(b->rm, MT_COIL, CO_ARM) != 0;
-	bool was = b->sf.arm;
+	bool was = sf->arm;
 
-	b->sf.arm = arm;
+	sf->arm = arm;
 	if (was == arm)
 		return;
-	bridge_notify(b);
-	if (arm || !b->cfg.safety.require_arm)
+	if (sf->h.changed != NULL)
+		sf->h.changed(sf->h.arg);
+	if (arm || !sf->cfg->safety.require_arm)
 		return;
 	/* The stop goes out unless nothing of ours can be moving and the
 	   feed shows the arm at rest. */
-	if (motion_active(b))
-		motion_stop(b, BE_NOT_ARMED, "arm coil dropped",
-		    "stop_program");
-	else
-		motion_stop(b, BE_NOT_ARMED, "arm coil dropped", NULL);
+	sf->h.stop(sf->h.arg, BE_NOT_ARMED, "arm coil dropped",
+	    sf->h.active(sf->h.arg) ? "stop_program" : NULL);
 }
 
 int
-safety_motion_check(const struct bridge *b)
+safety_check(const struct safety *sf)
 {
-	if (b->cfg.safety.heartbeat_timeout_ms > 0 &&
-	    (b->sf.state != SS_OK || !safety_hb_alive(b)))
+	if (sf->cfg->safety.heartbeat_timeout_ms > 0 &&
+	    (sf->state != SS_OK || !safety_hb_alive(sf)))
 		return BE_WATCHDOG;
-	if (b->cfg.safety.require_arm && !b->sf.arm)
+	if (sf->cfg->safety.require_arm && !sf->arm)
 		return BE_NOT_ARMED;
 	return 0;
+}
+
+enum safety_state
+safety_state(const struct safety *sf)
+{
+	return sf->state;
 }

@@ -21,7 +21,7 @@
 #include <cjson/cJSON.h>
 #include <event2/event.h>
 
-#include "bridge.h"
+#include "bridge_int.h"
 #include "feed.h"
 #include "log.h"
 #include "status_poll.h"

@@ -18,6 +18,7 @@
 #include "config.h"
 #include "log.h"
 #include "print.h"
+#include "regmap.h"
 
 #define STOP_BOUND_MS 2000	/* commands in flight get this long on exit */
 

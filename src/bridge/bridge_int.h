@@ -1,0 +1,79 @@
+/*
+ * bridge_int.h: struct bridge, seen only by the bridge's wiring (bridge.c)
+ * and the modules not yet cut loose from it (outputs, programs, feedctl,
+ * devid, status_poll). Mailbox, actions, safety and motion take narrow
+ * contexts instead (their headers).
+ */
+#ifndef JB_BRIDGE_INT_H
+#define JB_BRIDGE_INT_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "actions.h"
+#include "bridge.h"
+#include "cmd_table.h"
+#include "cmdq.h"
+#include "config.h"
+#include "devid.h"
+#include "feedctl.h"
+#include "log.h"
+#include "mailbox.h"
+#include "motion.h"
+#include "outputs.h"
+#include "programs.h"
+#include "regmap.h"
+#include "robot_cmd.h"
+#include "robot_feed.h"
+#include "safety.h"
+
+struct event;
+struct event_base;
+struct evdns_base;
+struct mb_engine;
+struct mb_server;
+struct status_poll;
+
+struct bridge {
+	struct event_base *base;
+	struct evdns_base *dns;
+	struct config cfg;
+	struct robot_cmd *rc;
+	struct cmdq q;			/* rc, as the modules see it */
+	struct robot_feed *rf;
+	struct status_poll *sp;		/* status from get_data (status_poll.c) */
+	struct regmap *rm;
+	struct mb_engine *eng;
+	struct mb_server *srv;
+	struct event *tick_ev;
+	uint64_t start_ms;
+	int32_t next_line_id;
+
+	uint32_t boot_id;		/* bridge.boot_id: new at every start */
+	struct mailbox mbx, raw;
+	struct actions act;
+	struct output_state dout[OUT_TYPES][OUT_MAX];
+	struct output_state aout[OUT_TYPES][OUT_MAX];
+	struct feedctl fc;
+	struct safety sf;
+	struct motion mo;
+	struct programs pg;
+	struct devid dv;
+	struct bridge_status st;
+
+	bool stopping;
+	uint64_t stop_deadline_ms;
+	void (*stopped)(void *arg);
+	void *stopped_arg;
+	void (*changed)(void *arg);	/* link or safety state changed */
+	void *changed_arg;
+	struct log_ratelimit rl_out;
+};
+
+/* The status source changed state or freshness (status_poll.c). */
+void bridge_status_changed(struct bridge *b);
+void bridge_notify(struct bridge *b);
+/* A status snapshot (feed frame or get_data reply) into the registers. */
+void bridge_apply_status(struct bridge *b, const struct feed_snapshot *s);
+
+#endif

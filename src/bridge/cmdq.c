@@ -1,0 +1,103 @@
+/*
+ * cmdq.c: the command queue of the bridge's modules, over robot_cmd.
+ * The table's flags decide how a command is queued, in one place.
+ */
+#include <cjson/cJSON.h>
+
+#include "cmd_table.h"
+#include "cmdq.h"
+#include "log.h"
+
+static uint64_t
+cmdq_rc_submit(void *q, cJSON *req, unsigned flags, robot_cmd_done_fn *done,
+    void *arg)
+{
+	return robot_cmd_submit(q, req, flags, 0, done, arg);
+}
+
+static size_t
+cmdq_rc_cancel(void *q, unsigned flags, int32_t code, const char *why)
+{
+	return robot_cmd_cancel(q, flags, code, why);
+}
+
+void
+cmdq_of_robot_cmd(struct cmdq *q, struct robot_cmd *rc)
+{
+	static const struct cmdq_ops ops = {
+		.submit = cmdq_rc_submit,
+		.cancel = cmdq_rc_cancel,
+	};
+
+	q->ops = &ops;
+	q->q = rc;
+}
+
+uint64_t
+cmdq_submit(const struct cmdq *q, cJSON *req, unsigned flags,
+    robot_cmd_done_fn *done, void *arg)
+{
+	const cJSON *name = cJSON_GetObjectItemCaseSensitive(req, "cmdName");
+	const struct cmd_def *c = cJSON_IsString(name) ?
+	    cmd_by_name(name->valuestring) : NULL;
+
+	if (c == NULL || (c->flags & CMD_MOTION))
+		flags |= RC_MOTION;
+	if (c != NULL && (c->flags & CMD_URGENT))
+		flags |= RC_URGENT;
+	if (c != NULL && (c->flags & CMD_NO_REPLY))
+		flags |= RC_NO_REPLY;
+	return q->ops->submit(q->q, req, flags, done, arg);
+}
+
+cJSON *
+cmdq_request(const char *name)
+{
+	const struct cmd_def *c = cmd_by_name(name);
+	cJSON *req;
+
+	if (c == NULL) {
+		log_warnx("internal command %s is not in the command table",
+		    name);
+		return NULL;
+	}
+	req = cJSON_CreateObject();
+	if (req != NULL &&
+	    cJSON_AddStringToObject(req, "cmdName", c->name) == NULL) {
+		cJSON_Delete(req);
+		req = NULL;
+	}
+	return req;
+}
+
+uint64_t
+cmdq_send(const struct cmdq *q, const char *name, unsigned flags,
+    robot_cmd_done_fn *done, void *arg)
+{
+	return cmdq_submit(q, cmdq_request(name), flags, done, arg);
+}
+
+static void
+cmdq_stop_done(const struct cmd_result *res, void *arg)
+{
+	(void)arg;
+	if (res->status != CMDS_OK)
+		log_warnx("%s failed: %s", res->cmdname, res->error_msg);
+}
+
+void
+cmdq_send_stop(const struct cmdq *q, const char *name, const char *why,
+    robot_cmd_done_fn *done, void *arg)
+{
+	log_warnx("sending %s: %s", name, why);
+	/* A stop is never gated: it goes as RC_URGENT without RC_MOTION. */
+	q->ops->submit(q->q, cmdq_request(name), RC_URGENT,
+	    done != NULL ? done : cmdq_stop_done, arg);
+}
+
+size_t
+cmdq_cancel(const struct cmdq *q, unsigned flags, int32_t code,
+    const char *why)
+{
+	return q->ops->cancel(q->q, flags, code, why);
+}

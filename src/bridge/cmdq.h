@@ -1,0 +1,53 @@
+/*
+ * cmdq.h: the command queue as the bridge's modules see it. The daemon's
+ * is robot_cmd (cmdq_of_robot_cmd); a unit test passes a fake that
+ * records what was submitted and answers when the test says so. Modules
+ * take a `const struct cmdq *`, never the robot link itself.
+ */
+#ifndef JB_CMDQ_H
+#define JB_CMDQ_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "robot_cmd.h"
+
+struct cJSON;
+
+struct cmdq_ops {
+	/* robot_cmd_submit's contract: done runs exactly once, also when
+	   req is NULL (then with CMDS_QUEUE_FULL). */
+	uint64_t (*submit)(void *q, struct cJSON *req, unsigned flags,
+	    robot_cmd_done_fn *done, void *arg);
+	/* robot_cmd_cancel's: ends the queued commands carrying flags. */
+	size_t (*cancel)(void *q, unsigned flags, int32_t code,
+	    const char *why);
+};
+
+struct cmdq {
+	const struct cmdq_ops *ops;
+	void *q;
+};
+
+void cmdq_of_robot_cmd(struct cmdq *q, struct robot_cmd *rc);
+/*
+ * Submits a command object; the command table's row adds RC_MOTION (a
+ * name the table does not know counts as a motion: the gate is asked),
+ * RC_URGENT and RC_NO_REPLY. Takes req (NULL: done gets a failure).
+ */
+uint64_t cmdq_submit(const struct cmdq *q, struct cJSON *req, unsigned flags,
+    robot_cmd_done_fn *done, void *arg);
+/* A command of the table without parameters ({"cmdName": name}). */
+uint64_t cmdq_send(const struct cmdq *q, const char *name, unsigned flags,
+    robot_cmd_done_fn *done, void *arg);
+/* A request object for a command of the table, or NULL (not in the
+   table, no memory): internal commands are built through the table. */
+struct cJSON *cmdq_request(const char *name);
+/* A stop (stop_program, pause_program...) ahead of everything queued;
+   done (may be NULL: failures are logged) gets its result. */
+void cmdq_send_stop(const struct cmdq *q, const char *name, const char *why,
+    robot_cmd_done_fn *done, void *arg);
+size_t cmdq_cancel(const struct cmdq *q, unsigned flags, int32_t code,
+    const char *why);
+
+#endif

@@ -1,0 +1,71 @@
+/*
+ * mailbox.h: the typed command mailbox and the raw passthrough (one
+ * struct mailbox each). A mailbox reads its request block and writes its
+ * status block in the register map, submits through the command queue,
+ * asks the motion gate, and registers with it as a motion owner.
+ */
+#ifndef JB_MAILBOX_H
+#define JB_MAILBOX_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "bridge_err.h"
+#include "cmdq.h"
+#include "config.h"
+#include "motion.h"
+#include "regmap.h"
+
+struct cmd_def;
+struct feed_snapshot;
+
+/* What a mailbox needs from the rest of the bridge. */
+struct mailbox_ctx {
+	struct regmap *rm;
+	const struct cmdq *q;
+	struct motion *mo;
+	const struct config *cfg;	/* the running one */
+	/* executing_line_id for a motion whose block leaves it 0. */
+	int32_t (*next_line_id)(void *arg);
+	/* The Modbus connection whose request is handled (0: none). */
+	uint64_t (*client)(void *arg);
+	void *arg;
+};
+
+struct mailbox {
+	struct mailbox_ctx ctx;
+	bool raw;
+	uint16_t ir;			/* IR_CMD or IR_RAW */
+	uint16_t reply_len_addr, reply_trunc_addr, reply_addr;
+	uint16_t reply_regs;		/* registers the reply text uses */
+	uint16_t hr_seq;		/* HR_CMD_SEQ or HR_RAW_SEQ */
+	uint16_t hr_boot;		/* HR_CMD_BOOT_ID or HR_RAW_BOOT_ID */
+	uint16_t last_seq;		/* the seq register as last seen */
+	uint16_t seq;			/* seq of the running or last command */
+	enum mbx_state state;
+	bool running;
+	bool motion;			/* the running command can move the arm */
+	bool jog_continuous;		/* a jog without an end target */
+	uint64_t client;		/* the Modbus connection that sent it */
+	bool abort;			/* stop requested before the ack */
+	bool wait_stop;			/* ends once the stop was answered */
+	int abort_code;
+	const struct cmd_def *cmd;	/* NULL for raw */
+	uint64_t id;			/* command queue id */
+	uint64_t submit_ms, ack_ms;
+	int32_t line_id;		/* executing_line_id sent, 0 none */
+	bool wait_motion;
+	bool saw_moving;
+	unsigned frames_since_ack;
+};
+
+/* Also registers m with ctx->mo as a motion owner: -1 if it cannot. */
+int mailbox_init(struct mailbox *m, bool raw, const struct mailbox_ctx *ctx);
+/* The PLC wrote the seq register (a new value starts a command). */
+void mailbox_seq_written(struct mailbox *m);
+/* A status snapshot: whether the motion it waits for finished. */
+void mailbox_on_feed(struct mailbox *m, const struct feed_snapshot *s);
+/* Every bridge tick: the motion timeout. */
+void mailbox_tick(struct mailbox *m);
+
+#endif
