@@ -51,7 +51,8 @@ MOCK_SRCS := src/mock/mock.c src/mock/mock_state.c src/mock/mock_feed.c \
 
 # Every tests/test_*.c is a CMocka program; tests/*.sh are run too.
 TESTS := $(sort $(basename $(notdir $(wildcard tests/test_*.c))))
-TEST_UTIL_SRCS := tests/util.c tests/util_modbus.c tests/util_proc.c
+TEST_UTIL_SRCS := tests/util.c tests/util_modbus.c tests/util_proc.c \
+	tests/util_cmdq.c
 
 COMMON_OBJS := $(COMMON_SRCS:%.c=$(BUILD)/%.o)
 DAEMON_OBJS := $(DAEMON_SRCS:%.c=$(BUILD)/%.o)
