@@ -134,7 +134,6 @@ bool config_denied(const struct config *c, const char *cmdname);
 int config_output_count(const struct config *c, const char *key);
 /* The program name of number n in commands.programs, or NULL. */
 const char *config_program(const struct config *c, unsigned n);
-const char *config_word_order_name(enum word_order wo);
 
 /* The documented keys, for the README table and tests. */
 struct config_key_doc {

@@ -143,6 +143,27 @@ struct feed_rs_signal {
 	double frequency;
 };
 
+/* IO types of set_digital_output and friends (protocol), shared by the
+   bridge and the mock. */
+enum jaka_io_type {
+	JAKA_IO_CABINET = 0,
+	JAKA_IO_TOOL = 1,
+	JAKA_IO_EXTEND = 2,
+	JAKA_IO_RESERVED = 3,
+	JAKA_IO_MODBUS = 4,
+	JAKA_IO_PROFINET = 5,
+	JAKA_IO_EIP = 6,
+};
+#define JAKA_IO_TYPES	8	/* type codes 0..7 the bridge keeps state for */
+
+/* The feed's interp_state (protocol), shared by the bridge and the mock. */
+enum jaka_interp_state {
+	JAKA_INTERP_IDLE = 0,
+	JAKA_INTERP_LOADING = 1,
+	JAKA_INTERP_PAUSED = 2,
+	JAKA_INTERP_RUNNING = 3,
+};
+
 /* One frame, decoded. Only fields whose bit is set in `present` are valid. */
 struct feed_snapshot {
 	uint64_t present;	/* bit (1 << enum feed_field) */

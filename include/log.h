@@ -15,15 +15,10 @@ enum log_level {
 	LOG_LVL_DEBUG = 7,
 };
 
-/* A hook sees every line that passes the level filter (tests use it). */
-typedef void log_hook_fn(int level, const char *line, void *arg);
-
 void log_init(const char *progname, int level);
 void log_set_level(int level);
-int log_get_level(void);
 int log_level_from_name(const char *name);
 const char *log_level_name(int level);
-void log_set_hook(log_hook_fn *fn, void *arg);
 void log_route_libevent(void);
 
 #define LOG_PRINTF(a, b) __attribute__((format(printf, a, b)))

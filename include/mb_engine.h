@@ -39,7 +39,6 @@ struct mb_engine_hooks {
 struct mb_engine_stats {
 	uint64_t requests;
 	uint64_t exceptions[16];	/* by exception code */
-	uint64_t by_fc[32];		/* requests by function code */
 };
 
 struct mb_engine *mb_engine_new(struct regmap *rm,

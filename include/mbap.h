@@ -14,17 +14,17 @@
 #define MBAP_HEADER_LEN	7	/* tid 2, protocol 2, length 2, unit 1 */
 #define MBAP_MAX_ADU	260	/* 7 + 253 */
 
-/* Exception codes (Modbus application protocol, section 7). */
 /* Function 43 (encapsulated interface) and its MEI type 14; libmodbus
    3.1.6 names neither. */
 #define MBAP_FC_DEVICE_ID	0x2B
 #define MBAP_MEI_DEVICE_ID	0x0E
 
-#define MBX_ILLEGAL_FUNCTION	0x01
-#define MBX_ILLEGAL_ADDRESS	0x02
-#define MBX_ILLEGAL_VALUE	0x03
-#define MBX_DEVICE_FAILURE	0x04
-#define MBX_GATEWAY_TARGET	0x0B
+/* Exception codes (Modbus application protocol, section 7). MBEX_, not
+   MBX_: that prefix is the mailbox's states (bridge_err.h). */
+#define MBEX_ILLEGAL_FUNCTION	0x01
+#define MBEX_ILLEGAL_ADDRESS	0x02
+#define MBEX_ILLEGAL_VALUE	0x03
+#define MBEX_GATEWAY_TARGET	0x0B
 
 enum mbap_status {
 	MBAP_NEED_MORE,		/* not a whole ADU yet */
@@ -55,8 +55,8 @@ struct mb_request {
 
 /*
  * Checks a whole ADU in the order the application protocol gives:
- * function code supported (else MBX_ILLEGAL_FUNCTION), then quantity and
- * the structure the PDU implies (else MBX_ILLEGAL_VALUE). Returns 0 with
+ * function code supported (else MBEX_ILLEGAL_FUNCTION), then quantity and
+ * the structure the PDU implies (else MBEX_ILLEGAL_VALUE). Returns 0 with
  * req filled (unit, fc and tid are filled in every case).
  */
 int mbap_parse(const uint8_t *adu, size_t len, struct mb_request *req);

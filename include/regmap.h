@@ -57,7 +57,8 @@ enum val_kind {
 	VK_STR,
 };
 
-/* What writing a row does (see regmap_write hooks in bridge.c). */
+/* What writing a row does: bridge_written() in src/bridge/bridge.c routes
+   each to the module that owns it. */
 enum reg_write {
 	RW_NONE,	/* read-only */
 	RW_STORE,	/* just stored (mailbox code, params) */
@@ -187,7 +188,7 @@ enum {
 	IR_PROGRAM_STATE = 6441,
 	IR_PROGRAM_ERROR = 6442,	/* i32 */
 	IR_ACTION_ERROR = 6400,
-	IR_CMD = 7000,		/* MB_* offsets: the seq's outcome, the run's */
+	IR_CMD = 7000,		/* MBO_* offsets: the seq's outcome, the run's */
 	IR_CMD_RESULT = 7016,
 	IR_CMD_REPLY_LEN = 7136,
 	IR_CMD_REPLY_TRUNC = 7137,
@@ -224,20 +225,20 @@ enum {
  * ran last, so that its end never overwrites a later seq's rejection.
  */
 enum {
-	MB_STATE = 0,
-	MB_ACK_SEQ = 1,
-	MB_DONE_SEQ = 2,
-	MB_ERROR_SOURCE = 3,
-	MB_ERROR = 4,		/* i32, 2 registers */
-	MB_CODE = 6,
-	MB_BUSY = 7,
-	MB_ELAPSED = 8,		/* u32, 2 registers */
-	MB_RUN_SEQ = 10,
-	MB_RUN_STATE = 11,
-	MB_RUN_ERROR = 12,	/* i32, 2 registers */
-	MB_RUN_ERROR_SOURCE = 14,
-	MB_RUN_CODE = 15,
-	MB_BLOCK_REGS = 16,
+	MBO_STATE = 0,
+	MBO_ACK_SEQ = 1,
+	MBO_DONE_SEQ = 2,
+	MBO_ERROR_SOURCE = 3,
+	MBO_ERROR = 4,		/* i32, 2 registers */
+	MBO_CODE = 6,
+	MBO_BUSY = 7,
+	MBO_ELAPSED = 8,		/* u32, 2 registers */
+	MBO_RUN_SEQ = 10,
+	MBO_RUN_STATE = 11,
+	MBO_RUN_ERROR = 12,	/* i32, 2 registers */
+	MBO_RUN_ERROR_SOURCE = 14,
+	MBO_RUN_CODE = 15,
+	MBO_BLOCK_REGS = 16,
 };
 
 /* The engine (regmap.c): a libmodbus mapping filled from the rows. */

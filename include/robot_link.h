@@ -73,10 +73,8 @@ void robot_link_set_timing(struct robot_link *l, unsigned connect_timeout_ms,
     unsigned backoff_min_ms, unsigned backoff_max_ms);
 /* Queues bytes for the controller; -1 when the link is not up. */
 int robot_link_send(struct robot_link *l, const void *data, size_t len);
-size_t robot_link_pending_out(const struct robot_link *l);
 enum link_state robot_link_state(const struct robot_link *l);
 const struct robot_link_stats *robot_link_stats(const struct robot_link *l);
-const char *robot_link_name(const struct robot_link *l);
 /* The next backoff delay for a given number of failures (for tests). */
 unsigned robot_link_backoff_ms(unsigned min_ms, unsigned max_ms,
     unsigned failures, uint32_t rnd);

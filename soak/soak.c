@@ -1125,14 +1125,14 @@ mbx_read_block(struct mbx_block *b)
 
 	if (mbc_read(&M.c, OP_RIR, IR_CMD, 10, r) == -1)
 		return -1;
-	b->state = r[MB_STATE];
-	b->ack = r[MB_ACK_SEQ];
-	b->done = r[MB_DONE_SEQ];
-	b->src = r[MB_ERROR_SOURCE];
-	b->err = (int32_t)((uint32_t)r[MB_ERROR] << 16 | r[MB_ERROR + 1]);
-	b->code = r[MB_CODE];
-	b->busy = r[MB_BUSY];
-	b->elapsed = (uint32_t)r[MB_ELAPSED] << 16 | r[MB_ELAPSED + 1];
+	b->state = r[MBO_STATE];
+	b->ack = r[MBO_ACK_SEQ];
+	b->done = r[MBO_DONE_SEQ];
+	b->src = r[MBO_ERROR_SOURCE];
+	b->err = (int32_t)((uint32_t)r[MBO_ERROR] << 16 | r[MBO_ERROR + 1]);
+	b->code = r[MBO_CODE];
+	b->busy = r[MBO_BUSY];
+	b->elapsed = (uint32_t)r[MBO_ELAPSED] << 16 | r[MBO_ELAPSED + 1];
 	return 0;
 }
 

@@ -500,20 +500,20 @@ round_trip(struct mbt_fx *f, const cJSON *e, char *why, size_t len,
 	end = tu_now_ms() + (is_motion_wait(c, req) ? 8000 : 3000);
 	for (;;) {
 		mbt_read_irs(f->mb, IR_CMD, 8, st);
-		if (st[MB_STATE] == MBX_DONE || st[MB_STATE] == MBX_ERROR ||
-		    st[MB_STATE] == MBX_REJECTED || tu_now_ms() > end)
+		if (st[MBO_STATE] == MBX_DONE || st[MBO_STATE] == MBX_ERROR ||
+		    st[MBO_STATE] == MBX_REJECTED || tu_now_ms() > end)
 			break;
 		tu_sleep_ms(2);
 	}
 	text = mbt_reply_text(f->mb, IR_CMD_REPLY_LEN, IR_CMD_REPLY, &trunc);
 	/* (a) */
-	if (st[MB_STATE] != MBX_DONE || mbt_i32(&st[MB_ERROR]) != 0 ||
-	    st[MB_DONE_SEQ] != f->seq) {
+	if (st[MBO_STATE] != MBX_DONE || mbt_i32(&st[MBO_ERROR]) != 0 ||
+	    st[MBO_DONE_SEQ] != f->seq) {
 		tb_call(f->tb, cb_last, &q);
 		snprintf(why, len, "state %u, source %u, error %d, done_seq %u "
-		    "(seq %u); reply %.200s; the mock saw %.300s", st[MB_STATE],
-		    st[MB_ERROR_SOURCE], mbt_i32(&st[MB_ERROR]),
-		    st[MB_DONE_SEQ], f->seq, text, q.req);
+		    "(seq %u); reply %.200s; the mock saw %.300s", st[MBO_STATE],
+		    st[MBO_ERROR_SOURCE], mbt_i32(&st[MBO_ERROR]),
+		    st[MBO_DONE_SEQ], f->seq, text, q.req);
 		goto out;
 	}
 	/* (b) */
@@ -713,10 +713,10 @@ test_shutdown_denied(void **state)
 	f->seq++;
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, f->seq), 1);
 	mbt_read_irs(f->mb, IR_CMD, 8, st);
-	assert_int_equal(st[MB_STATE], MBX_REJECTED);
-	assert_int_equal(st[MB_ACK_SEQ], f->seq);
-	assert_int_equal(st[MB_ERROR_SOURCE], ES_BRIDGE);
-	assert_int_equal(mbt_i32(&st[MB_ERROR]), BE_DENIED);
+	assert_int_equal(st[MBO_STATE], MBX_REJECTED);
+	assert_int_equal(st[MBO_ACK_SEQ], f->seq);
+	assert_int_equal(st[MBO_ERROR_SOURCE], ES_BRIDGE);
+	assert_int_equal(mbt_i32(&st[MBO_ERROR]), BE_DENIED);
 	tu_sleep_ms(200);
 	tb_call(f->tb, cb_last, &q);
 	assert_true(q.commands == before);
@@ -738,7 +738,7 @@ test_typed_result_spots(void **state)
 	    cmd_by_name("get_version")->code), 1);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, ++f->seq), 1);
 	tu_sleep_ms(50);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_DONE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_DONE);
 	mbt_read_irs(f->mb, IR_CMD_RESULT, 48, r);
 	for (i = 0; i < 16; i++) {
 		s[2 * i] = (char)(r[16 + i] >> 8);
@@ -754,18 +754,18 @@ test_typed_result_spots(void **state)
 	assert_int_equal(modbus_write_registers(f->mb, HR_CMD_PARAMS, 2, p), 2);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, ++f->seq), 1);
 	tu_sleep_ms(50);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_DONE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_DONE);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_CODE,
 	    cmd_by_name("get_rapid_rate")->code), 1);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, ++f->seq), 1);
 	tu_sleep_ms(50);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_DONE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_DONE);
 	mbt_read_irs(f->mb, IR_CMD_RESULT, 2, r);
 	assert_near(mbt_f32(r), 0.35, 1e-6);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_NUM_FORMAT, 1), 1);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, ++f->seq), 1);
 	tu_sleep_ms(50);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_DONE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_DONE);
 	mbt_read_irs(f->mb, IR_CMD_RESULT, 2, r);
 	assert_int_equal(mbt_i32(r), 350);
 
@@ -774,7 +774,7 @@ test_typed_result_spots(void **state)
 	    cmd_by_name("get_joint_pos")->code), 1);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, ++f->seq), 1);
 	tu_sleep_ms(50);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_DONE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_DONE);
 	mbt_read_irs(f->mb, IR_CMD_RESULT, 12, r);
 	{
 		static const int32_t home[6] = {0, 90000, 90000, 0, 90000, 0};
@@ -821,8 +821,8 @@ test_string_param_bound(void **state)
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, ++f->seq), 1);
 	tu_sleep_ms(100);
 	mbt_read_irs(f->mb, IR_CMD, 8, st);
-	if (st[MB_STATE] == MBX_REJECTED) {
-		assert_int_equal(mbt_i32(&st[MB_ERROR]), BE_BAD_PARAMS);
+	if (st[MBO_STATE] == MBX_REJECTED) {
+		assert_int_equal(mbt_i32(&st[MBO_ERROR]), BE_BAD_PARAMS);
 		return;
 	}
 	tb_call(f->tb, cb_last, &q);

@@ -52,21 +52,21 @@ struct cmd_st {
 static void
 cmd_status(struct mbt_fx *f, struct cmd_st *s)
 {
-	uint16_t r[MB_BLOCK_REGS];
+	uint16_t r[MBO_BLOCK_REGS];
 
-	mbt_read_irs(f->mb, IR_CMD, MB_BLOCK_REGS, r);
-	s->run_seq = r[MB_RUN_SEQ];
-	s->run_state = r[MB_RUN_STATE];
-	s->run_src = r[MB_RUN_ERROR_SOURCE];
-	s->run_code = r[MB_RUN_CODE];
-	s->run_err = mbt_i32(&r[MB_RUN_ERROR]);
-	s->state = r[MB_STATE];
-	s->ack = r[MB_ACK_SEQ];
-	s->done = r[MB_DONE_SEQ];
-	s->src = r[MB_ERROR_SOURCE];
-	s->err = mbt_i32(&r[MB_ERROR]);
-	s->code = r[MB_CODE];
-	s->busy = r[MB_BUSY];
+	mbt_read_irs(f->mb, IR_CMD, MBO_BLOCK_REGS, r);
+	s->run_seq = r[MBO_RUN_SEQ];
+	s->run_state = r[MBO_RUN_STATE];
+	s->run_src = r[MBO_RUN_ERROR_SOURCE];
+	s->run_code = r[MBO_RUN_CODE];
+	s->run_err = mbt_i32(&r[MBO_RUN_ERROR]);
+	s->state = r[MBO_STATE];
+	s->ack = r[MBO_ACK_SEQ];
+	s->done = r[MBO_DONE_SEQ];
+	s->src = r[MBO_ERROR_SOURCE];
+	s->err = mbt_i32(&r[MBO_ERROR]);
+	s->code = r[MBO_CODE];
+	s->busy = r[MBO_BUSY];
 }
 
 /* Waits for the running command's end: done or error in cmd.run_state (a
@@ -79,7 +79,7 @@ wait_cmd_final(struct mbt_fx *f, unsigned ms)
 	uint16_t st;
 
 	for (;;) {
-		st = mbt_read_ir(f->mb, IR_CMD + MB_RUN_STATE);
+		st = mbt_read_ir(f->mb, IR_CMD + MBO_RUN_STATE);
 		if (st == MBX_DONE || st == MBX_ERROR || tu_now_ms() > end)
 			return st;
 		tu_sleep_ms(5);
@@ -96,7 +96,7 @@ trace_states(struct mbt_fx *f, unsigned ms, uint16_t *seen, int cap)
 	uint16_t st;
 
 	for (;;) {
-		st = mbt_read_ir(f->mb, IR_CMD + MB_STATE);
+		st = mbt_read_ir(f->mb, IR_CMD + MBO_STATE);
 		if ((n == 0 || seen[n - 1] != st) && n < cap)
 			seen[n++] = st;
 		if (st == MBX_DONE || st == MBX_ERROR || st == MBX_REJECTED ||
@@ -259,7 +259,7 @@ test_joint_move_milli(void **state)
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_NUM_FORMAT, 1), 1);
 	joint_move_params(p, target, 90.0, true);
 	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
-	assert_true(mbt_wait_ir(f->mb, IR_CMD + MB_STATE, MBX_MOVING, 1000));
+	assert_true(mbt_wait_ir(f->mb, IR_CMD + MBO_STATE, MBX_MOVING, 1000));
 	/* What the controller got: the milli values as degrees. */
 	tb_call(f->tb, cb_last, q);
 	assert_string_equal(q->name[0], "joint_move");
@@ -274,7 +274,7 @@ test_joint_move_milli(void **state)
 	    90.0, 1e-9);
 	cJSON_Delete(req);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 5000), MBX_DONE);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_DONE_SEQ), seq);
 	mbt_view(f->tb, &v);
 	mbt_read_irs(f->mb, 300, 12, r);	/* the milli mirrors */
 	for (i = 0; i < 6; i++) {
@@ -315,7 +315,7 @@ test_end_move_and_movel(void **state)
 	mbt_put_f32(&p[mbt_param_off(em, "accel")], 200.0);
 	seq = mbt_submit(f->mb, &f->seq, "end_move", p);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 5000), MBX_DONE);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_DONE_SEQ), seq);
 	check_tcp(f, pose1);
 
 	memset(p, 0, sizeof(p));
@@ -327,7 +327,7 @@ test_end_move_and_movel(void **state)
 	mbt_put_f32(&p[mbt_param_off(ml, "accel")], 500.0);
 	seq = mbt_submit(f->mb, &f->seq, "moveL", p);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 5000), MBX_DONE);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_DONE_SEQ), seq);
 	check_tcp(f, pose2);
 }
 
@@ -404,7 +404,7 @@ test_busy_while_moving(void **state)
 	/* 30 degrees at 30 deg/s: about a second of motion. */
 	joint_move_params(p, target, 30.0, false);
 	seq1 = mbt_submit(f->mb, &f->seq, "joint_move", p);
-	assert_true(mbt_wait_ir(f->mb, IR_CMD + MB_STATE, MBX_MOVING, 1000));
+	assert_true(mbt_wait_ir(f->mb, IR_CMD + MBO_STATE, MBX_MOVING, 1000));
 	tb_call(f->tb, cb_last, q);
 	before = q->commands;
 
@@ -456,7 +456,7 @@ test_busy_before_ack(void **state)
 
 	mbt_set_reply_delay(f->tb, 300);
 	seq1 = mbt_submit(f->mb, &f->seq, "get_version", NULL);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_BUSY);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_BUSY);
 	seq2 = mbt_submit(f->mb, &f->seq, "get_robot_state", NULL);
 	cmd_status(f, &s);
 	assert_int_equal(s.state, MBX_REJECTED);
@@ -528,7 +528,7 @@ test_robot_errors(void **state)
 	/* enable_robot before power_on. */
 	expect_robot_error(f, "enable_robot", NULL);
 	/* The mock refuses it with errorCode 2. */
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_ERROR + 1), 2);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_ERROR + 1), 2);
 	/* joint_move while powered but not enabled. */
 	mbt_action(f->mb, 0, 3000);
 	assert_true(mbt_wait_di(f->mb, 303, true, 2000));
@@ -537,7 +537,7 @@ test_robot_errors(void **state)
 	/* The mailbox is usable after an error. */
 	mbt_submit(f->mb, &f->seq, "get_version", NULL);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_DONE);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_ERROR_SOURCE), 0);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_ERROR_SOURCE), 0);
 }
 
 static void
@@ -557,7 +557,7 @@ test_bridge_rejections(void **state)
 	/* Unknown code. */
 	seq = mbt_submit_code(f->mb, &f->seq, 9999, NULL, 0);
 	expect_rejected(f, seq, BE_UNKNOWN_CODE);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_CODE), 9999);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_CODE), 9999);
 	seq = mbt_submit_code(f->mb, &f->seq, 0, NULL, 0);
 	expect_rejected(f, seq, BE_UNKNOWN_CODE);
 
@@ -592,7 +592,7 @@ test_bridge_rejections(void **state)
 	mbt_put_str(&p[mbt_param_off(lp, "programName")], "abc.jks", 7);
 	seq = mbt_submit(f->mb, &f->seq, "load_program", p);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_DONE);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_DONE_SEQ), seq);
 	tb_call(f->tb, cb_last, q);
 	assert_string_equal(q->name[0], "load_program");
 	assert_non_null(strstr(q->req, "\"abc.jks\""));
@@ -618,7 +618,7 @@ test_link_down(void **state)
 	set_withhold(f, -1);
 	seq = mbt_submit(f->mb, &f->seq, "get_version", NULL);
 	tu_sleep_ms(100);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_BUSY);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_BUSY);
 	mbt_drop_command(f->tb);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 800), MBX_ERROR);
 	cmd_status(f, &s);
@@ -630,7 +630,7 @@ test_link_down(void **state)
 	wait_link_ready(f);
 	seq = mbt_submit(f->mb, &f->seq, "get_version", NULL);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_DONE);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_DONE_SEQ), seq);
 }
 
 static void
@@ -658,7 +658,7 @@ test_timeout(void **state)
 	wait_link_ready(f);
 	seq = mbt_submit(f->mb, &f->seq, "get_robot_state", NULL);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_DONE);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_DONE_SEQ), seq);
 }
 
 static void
@@ -672,7 +672,7 @@ test_stopped_by_protective_stop(void **state)
 	mbt_power_on_enable(f->mb);
 	joint_move_params(p, far, 20.0, false);
 	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
-	assert_true(mbt_wait_ir(f->mb, IR_CMD + MB_STATE, MBX_MOVING, 1000));
+	assert_true(mbt_wait_ir(f->mb, IR_CMD + MBO_STATE, MBX_MOVING, 1000));
 	tu_sleep_ms(100);
 	tb_call(f->tb, cb_protective_stop, NULL);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 1000), MBX_ERROR);
@@ -688,7 +688,7 @@ test_stopped_by_protective_stop(void **state)
 	joint_move_params(p, back, 90.0, false);
 	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 3000), MBX_DONE);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_DONE_SEQ), seq);
 }
 
 static void
@@ -703,7 +703,7 @@ test_stopped_by_stop_coil(void **state)
 	mbt_power_on_enable(f->mb);
 	joint_move_params(p, far, 20.0, false);
 	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
-	assert_true(mbt_wait_ir(f->mb, IR_CMD + MB_STATE, MBX_MOVING, 1000));
+	assert_true(mbt_wait_ir(f->mb, IR_CMD + MBO_STATE, MBX_MOVING, 1000));
 	tu_sleep_ms(100);
 	mbt_action_edge(f->mb, 7);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 1000), MBX_ERROR);
@@ -751,7 +751,7 @@ wait_raw_end(struct mbt_fx *f, unsigned ms)
 	uint16_t st;
 
 	for (;;) {
-		st = mbt_read_ir(f->mb, IR_RAW + MB_STATE);
+		st = mbt_read_ir(f->mb, IR_RAW + MBO_STATE);
 		if (st == MBX_DONE || st == MBX_ERROR || st == MBX_REJECTED ||
 		    tu_now_ms() > end)
 			return st;
@@ -774,10 +774,10 @@ test_raw(void **state)
 	seq = raw_submit(f, ok, strlen(ok));
 	assert_int_equal(wait_raw_end(f, 2000), MBX_DONE);
 	mbt_read_irs(f->mb, IR_RAW, 6, r);
-	assert_int_equal(r[MB_ACK_SEQ], seq);
-	assert_int_equal(r[MB_DONE_SEQ], seq);
-	assert_int_equal(r[MB_ERROR_SOURCE], 0);
-	assert_int_equal(mbt_i32(&r[MB_ERROR]), 0);
+	assert_int_equal(r[MBO_ACK_SEQ], seq);
+	assert_int_equal(r[MBO_DONE_SEQ], seq);
+	assert_int_equal(r[MBO_ERROR_SOURCE], 0);
+	assert_int_equal(mbt_i32(&r[MBO_ERROR]), 0);
 	assert_true(mbt_read_ir(f->mb, IR_RAW_REPLY_LEN) > 0);
 	t = mbt_reply_text(f->mb, IR_RAW_REPLY_LEN, IR_RAW_REPLY, NULL);
 	assert_non_null(strstr(t, "\"errorCode\""));
@@ -788,33 +788,33 @@ test_raw(void **state)
 	cJSON_Delete(j);
 	free(t);
 	/* The typed mailbox is not touched by raw commands. */
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_IDLE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_IDLE);
 
 	/* Malformed JSON, or no cmdName: rejected, bad JSON. */
 	seq = raw_submit(f, bad, strlen(bad));
-	assert_int_equal(mbt_read_ir(f->mb, IR_RAW + MB_STATE), MBX_REJECTED);
+	assert_int_equal(mbt_read_ir(f->mb, IR_RAW + MBO_STATE), MBX_REJECTED);
 	mbt_read_irs(f->mb, IR_RAW, 6, r);
-	assert_int_equal(r[MB_ACK_SEQ], seq);
-	assert_int_equal(r[MB_ERROR_SOURCE], ES_BRIDGE);
-	assert_int_equal(mbt_i32(&r[MB_ERROR]), BE_BAD_JSON);
+	assert_int_equal(r[MBO_ACK_SEQ], seq);
+	assert_int_equal(r[MBO_ERROR_SOURCE], ES_BRIDGE);
+	assert_int_equal(mbt_i32(&r[MBO_ERROR]), BE_BAD_JSON);
 	seq = raw_submit(f, noname, strlen(noname));
 	mbt_read_irs(f->mb, IR_RAW, 6, r);
-	assert_int_equal(r[MB_STATE], MBX_REJECTED);
-	assert_int_equal(mbt_i32(&r[MB_ERROR]), BE_BAD_JSON);
+	assert_int_equal(r[MBO_STATE], MBX_REJECTED);
+	assert_int_equal(mbt_i32(&r[MBO_ERROR]), BE_BAD_JSON);
 	/* raw.len shorter than the text: only len characters count. */
 	seq = raw_submit(f, ok, strlen(ok) - 1);
 	mbt_read_irs(f->mb, IR_RAW, 6, r);
-	assert_int_equal(r[MB_STATE], MBX_REJECTED);
-	assert_int_equal(mbt_i32(&r[MB_ERROR]), BE_BAD_JSON);
+	assert_int_equal(r[MBO_STATE], MBX_REJECTED);
+	assert_int_equal(mbt_i32(&r[MBO_ERROR]), BE_BAD_JSON);
 
 	/* A robot error through raw: error, source robot. */
 	seq = raw_submit(f, err, strlen(err));
 	assert_int_equal(wait_raw_end(f, 2000), MBX_ERROR);
 	mbt_read_irs(f->mb, IR_RAW, 6, r);
-	assert_int_equal(r[MB_DONE_SEQ], seq);
-	assert_int_equal(r[MB_ERROR_SOURCE], ES_ROBOT);
+	assert_int_equal(r[MBO_DONE_SEQ], seq);
+	assert_int_equal(r[MBO_ERROR_SOURCE], ES_ROBOT);
 	t = mbt_reply_text(f->mb, IR_RAW_REPLY_LEN, IR_RAW_REPLY, NULL);
-	assert_int_equal(mbt_i32(&r[MB_ERROR]), reply_error_code(t));
+	assert_int_equal(mbt_i32(&r[MBO_ERROR]), reply_error_code(t));
 	free(t);
 
 	/* commands.deny applies to raw commands too. */
@@ -828,9 +828,9 @@ test_raw(void **state)
 		before = q->commands;
 		seq = raw_submit(f, sd, strlen(sd));
 		mbt_read_irs(f->mb, IR_RAW, 6, r);
-		assert_int_equal(r[MB_STATE], MBX_REJECTED);
-		assert_int_equal(r[MB_ACK_SEQ], seq);
-		assert_int_equal(mbt_i32(&r[MB_ERROR]), BE_DENIED);
+		assert_int_equal(r[MBO_STATE], MBX_REJECTED);
+		assert_int_equal(r[MBO_ACK_SEQ], seq);
+		assert_int_equal(mbt_i32(&r[MBO_ERROR]), BE_DENIED);
 		tu_sleep_ms(100);
 		tb_call(f->tb, cb_last, q);
 		assert_true(q->commands == before);
@@ -840,7 +840,7 @@ test_raw(void **state)
 	/* And a good one again. */
 	seq = raw_submit(f, ok, strlen(ok));
 	assert_int_equal(wait_raw_end(f, 2000), MBX_DONE);
-	assert_int_equal(mbt_read_ir(f->mb, IR_RAW + MB_DONE_SEQ), seq);
+	assert_int_equal(mbt_read_ir(f->mb, IR_RAW + MBO_DONE_SEQ), seq);
 }
 
 /* A raw command leaves the typed mailbox's results alone: cmd.result
@@ -864,7 +864,7 @@ test_raw_keeps_cmd_results(void **state)
 		    "get_version: input 7010 was 0x%04x 0x%04x, now 0x%04x "
 		    "0x%04x",
 		    before[0], before[1], after[0], after[1]);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_DONE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_DONE);
 }
 
 /* Code, seq, num_format and parameters in one FC 16 from holding 0. */
@@ -886,15 +886,15 @@ test_single_write_submit(void **state)
 	w[HR_CMD_NUM_FORMAT] = 0;
 	mbt_read_irs(f->mb, IR_BOOT_ID, 2, &w[HR_CMD_BOOT_ID]);
 	assert_int_equal(modbus_write_registers(f->mb, 0, 10 + 25, w), 35);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_ACK_SEQ), 77);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_ACK_SEQ), 77);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 3000), MBX_DONE);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), 77);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_DONE_SEQ), 77);
 	mbt_view(f->tb, &v);
 	for (i = 0; i < 6; i++)
 		assert_near(v.joint[i], target[i], 1e-6);
 	/* The same block again (seq unchanged) does nothing. */
 	assert_int_equal(modbus_write_registers(f->mb, 0, 35, w), 35);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_DONE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_DONE);
 }
 
 /* A rejected seq's status block describes the rejected seq: cmd.ack_code is
@@ -935,7 +935,7 @@ test_motion_timeout(void **state)
 	mbt_power_on_enable(f->mb);
 	joint_move_params(p, far, 20.0, false);	/* 3 s */
 	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
-	assert_true(mbt_wait_ir(f->mb, IR_CMD + MB_STATE, MBX_MOVING, 1000));
+	assert_true(mbt_wait_ir(f->mb, IR_CMD + MBO_STATE, MBX_MOVING, 1000));
 	t0 = tu_now_ms();
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_ERROR);
 	dt = tu_now_ms() - t0;
@@ -976,7 +976,7 @@ test_feed_drop_while_moving(void **state)
 	mbt_power_on_enable(f->mb);
 	joint_move_params(p, far, 30.0, false);	/* 1 s */
 	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
-	assert_true(mbt_wait_ir(f->mb, IR_CMD + MB_STATE, MBX_MOVING, 1000));
+	assert_true(mbt_wait_ir(f->mb, IR_CMD + MBO_STATE, MBX_MOVING, 1000));
 	tb_call(f->tb, cb_drop_feed, NULL);
 	wait_cmd_final(f, 4000);
 	cmd_status(f, &s);
@@ -1002,7 +1002,7 @@ test_stop_before_ack(void **state)
 	mbt_set_reply_delay(f->tb, 300);
 	joint_move_params(p, far, 20.0, false);
 	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_BUSY);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_BUSY);
 	mbt_action_edge(f->mb, 7);
 	assert_true(mbt_wait_moving(f->tb, false, 500));
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_ERROR);
@@ -1034,7 +1034,7 @@ test_motion_without_motion_line(void **state)
 	joint_move_params(p, target, 30.0, false);	/* 0.8 s */
 	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 4000), MBX_DONE);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_DONE_SEQ), seq);
 	mbt_view(f->tb, &v);
 	for (i = 0; i < 6; i++)
 		if (fabs(v.joint[i] - target[i]) > 1e-6)
@@ -1045,7 +1045,7 @@ test_motion_without_motion_line(void **state)
 	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 4000), MBX_DONE);
 	dt = tu_now_ms() - t0;
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_DONE_SEQ), seq);
 	if (dt < 900 || dt > 2000)
 		fail_msg("zero-length move done after %llu ms",
 		    (unsigned long long)dt);
@@ -1066,14 +1066,14 @@ test_pause_coil_while_moving(void **state)
 	mbt_power_on_enable(f->mb);
 	joint_move_params(p, far, 20.0, false);
 	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
-	assert_true(mbt_wait_ir(f->mb, IR_CMD + MB_STATE, MBX_MOVING, 1000));
+	assert_true(mbt_wait_ir(f->mb, IR_CMD + MBO_STATE, MBX_MOVING, 1000));
 	mbt_action_edge(f->mb, 5);
 	assert_true(mbt_wait_di(f->mb, DI_ACTION_BUSY + 5, false, 1000));
 	failed = mbt_read_di(f->mb, DI_ACTION_FAILED + 5);
 	tu_sleep_ms(100);
 	mbt_read_irs(f->mb, IR_CMD, 8, r);
-	st = r[MB_STATE];
-	err = mbt_i32(&r[MB_ERROR]);
+	st = r[MBO_STATE];
+	err = mbt_i32(&r[MBO_ERROR]);
 	mbt_view(f->tb, &v);
 	if (st == MBX_ERROR && v.moving)
 		fail_msg("joint_move seq %u ended in error %d (pause_program "

@@ -135,10 +135,10 @@ expect_rejected(struct fx *f, uint16_t seq, int err)
 	uint16_t r[8];
 
 	mbt_read_irs(f->mb, IR_CMD, 8, r);
-	assert_int_equal(r[MB_STATE], MBX_REJECTED);
-	assert_int_equal(r[MB_ACK_SEQ], seq);
-	assert_int_equal(r[MB_ERROR_SOURCE], ES_BRIDGE);
-	assert_int_equal(mbt_i32(&r[MB_ERROR]), err);
+	assert_int_equal(r[MBO_STATE], MBX_REJECTED);
+	assert_int_equal(r[MBO_ACK_SEQ], seq);
+	assert_int_equal(r[MBO_ERROR_SOURCE], ES_BRIDGE);
+	assert_int_equal(mbt_i32(&r[MBO_ERROR]), err);
 }
 
 static void
@@ -147,10 +147,10 @@ expect_error(struct fx *f, uint16_t seq, int err)
 	uint16_t r[8];
 
 	mbt_read_irs(f->mb, IR_CMD, 8, r);
-	assert_int_equal(r[MB_STATE], MBX_ERROR);
-	assert_int_equal(r[MB_DONE_SEQ], seq);
-	assert_int_equal(r[MB_ERROR_SOURCE], ES_BRIDGE);
-	assert_int_equal(mbt_i32(&r[MB_ERROR]), err);
+	assert_int_equal(r[MBO_STATE], MBX_ERROR);
+	assert_int_equal(r[MBO_DONE_SEQ], seq);
+	assert_int_equal(r[MBO_ERROR_SOURCE], ES_BRIDGE);
+	assert_int_equal(mbt_i32(&r[MBO_ERROR]), err);
 }
 
 /* A raw JSON command (raw.text, raw.len, then a new raw.seq). */
@@ -416,13 +416,13 @@ test_urgent_actions(void **state)
 	if (tu_now_ms() - t0 >= 450)
 		fail_msg("ordering checked too late (%llu ms) to mean anything",
 		    (unsigned long long)(tu_now_ms() - t0));
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_BUSY);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_BUSY);
 	assert_true(mbt_read_di(f->mb, DI_ACTION_BUSY + A_PAUSE));
 	assert_true(mbt_read_di(f->mb, DI_ACTION_BUSY + A_STOP));
 
 	/* Then everything ends, in order. */
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_DONE);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_DONE_SEQ), seq);
 	assert_true(mbt_wait_di(f->mb, DI_ACTION_BUSY + A_PAUSE, false, 2000));
 	assert_true(mbt_wait_di(f->mb, DI_ACTION_BUSY + A_STOP, false, 2000));
 	assert_false(mbt_read_di(f->mb, DI_ACTION_FAILED + A_PAUSE));
@@ -465,7 +465,7 @@ test_actions_link_down(void **state)
 	/* So does a mailbox command. */
 	mbt_submit(f->mb, &f->seq, "get_version", NULL);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 500), MBX_ERROR);
-	assert_int_equal(mbt_read_ir_i32(f->mb, IR_CMD + MB_ERROR),
+	assert_int_equal(mbt_read_ir_i32(f->mb, IR_CMD + MBO_ERROR),
 	    BE_LINK_DOWN);
 
 	set_refuse(f, false);
@@ -502,9 +502,9 @@ test_heartbeat_watchdog(void **state)
 		rs = raw_submit(f, "{\"cmdName\":\"joint_move\",\"relFlag\":1,"
 		    "\"jointPosition\":[5,0,0,0,0,0],\"speed\":10}");
 		mbt_read_irs(f->mb, IR_RAW, 6, r);
-		assert_int_equal(r[MB_STATE], MBX_REJECTED);
-		assert_int_equal(r[MB_ACK_SEQ], rs);
-		assert_int_equal(mbt_i32(&r[MB_ERROR]), BE_WATCHDOG);
+		assert_int_equal(r[MBO_STATE], MBX_REJECTED);
+		assert_int_equal(r[MBO_ACK_SEQ], rs);
+		assert_int_equal(mbt_i32(&r[MBO_ERROR]), BE_WATCHDOG);
 		last(f, &q0);
 		assert_string_not_equal(q0.name[0], "joint_move");
 	}
@@ -520,9 +520,9 @@ test_heartbeat_watchdog(void **state)
 	assert_int_equal(mbt_read_ir(f->mb, 63), 1);
 	assert_true(mbt_read_di(f->mb, 312));
 	seq = joint_move(f, 60, 20);	/* 3 s of motion */
-	assert_true(mbt_wait_ir(f->mb, IR_CMD + MB_STATE, MBX_MOVING, 1000));
+	assert_true(mbt_wait_ir(f->mb, IR_CMD + MBO_STATE, MBX_MOVING, 1000));
 	tu_sleep_ms(300);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_MOVING);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_MOVING);
 
 	/* The heartbeat stops during the move. */
 	hb_stop(f);
@@ -577,7 +577,7 @@ test_heartbeat_watchdog(void **state)
 	assert_int_equal(mbt_read_ir(f->mb, 63), 1);
 	seq = joint_move(f, 0, 90);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 3000), MBX_DONE);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_DONE_SEQ), seq);
 	hb_stop(f);
 }
 
@@ -601,7 +601,7 @@ test_require_arm(void **state)
 	assert_int_equal(mbt_read_ir(f->mb, 63), 1);
 	assert_true(mbt_read_di(f->mb, 312));
 	seq = joint_move(f, 60, 20);
-	assert_true(mbt_wait_ir(f->mb, IR_CMD + MB_STATE, MBX_MOVING, 1000));
+	assert_true(mbt_wait_ir(f->mb, IR_CMD + MBO_STATE, MBX_MOVING, 1000));
 	tu_sleep_ms(200);
 
 	/* Disarm during the motion: stop_program, the command ends. */
@@ -618,7 +618,7 @@ test_require_arm(void **state)
 	assert_int_equal(modbus_write_bit(f->mb, CO_ARM, 1), 1);
 	seq = joint_move(f, 0, 90);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 3000), MBX_DONE);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_DONE_SEQ), seq);
 }
 
 /* Writing the same value again is no beat: the watchdog trips. */

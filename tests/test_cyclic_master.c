@@ -77,7 +77,7 @@ struct master {
 	modbus_t *mb;
 	struct image img;
 	unsigned exceptions;	/* answers that were exceptions or failed */
-	uint16_t status[MB_BLOCK_REGS];
+	uint16_t status[MBO_BLOCK_REGS];
 };
 
 /* One cycle: write the whole image, read the status block. A lost
@@ -94,7 +94,7 @@ cycle(struct master *m)
 	    MBX_REGS || modbus_write_bits(m->mb, CO_ACTION, N_ACTIONS,
 	    m->img.actions) != N_ACTIONS || modbus_write_bits(m->mb, CO_DOUT,
 	    DOUT_N, m->img.dout) != DOUT_N || modbus_read_input_registers(m->mb,
-	    IR_CMD, MB_BLOCK_REGS, m->status) != MB_BLOCK_REGS) {
+	    IR_CMD, MBO_BLOCK_REGS, m->status) != MBO_BLOCK_REGS) {
 		print_message("cycle failed: %s\n", modbus_strerror(errno));
 		m->exceptions++;
 		modbus_close(m->mb);
@@ -181,8 +181,8 @@ test_cyclic_master_with_restart(void **state)
 	submit(&m, gv);
 	run_cycles(&m, 1000);
 	expect(&c, 1, 0, 0, 0, "seq 1 held");
-	assert_int_equal(m.status[MB_ACK_SEQ], 1);
-	assert_int_equal(m.status[MB_STATE], MBX_DONE);
+	assert_int_equal(m.status[MBO_ACK_SEQ], 1);
+	assert_int_equal(m.status[MBO_STATE], MBX_DONE);
 
 	/* A second one, and an action coil taken 0 -> 1 and held. */
 	submit(&m, gj);
@@ -197,10 +197,10 @@ test_cyclic_master_with_restart(void **state)
 	assert_true(tb_wait_ready(m.tb, 5000));
 	run_cycles(&m, 1500);
 	expect(&c, 1, 1, 1, 1, "after the restart, same image");
-	assert_int_equal(m.status[MB_ACK_SEQ], 2);
-	assert_int_equal(m.status[MB_STATE], MBX_REJECTED);
-	assert_int_equal((int32_t)((uint32_t)m.status[MB_ERROR] << 16 |
-	    m.status[MB_ERROR + 1]), BE_STALE_BOOT_ID);
+	assert_int_equal(m.status[MBO_ACK_SEQ], 2);
+	assert_int_equal(m.status[MBO_STATE], MBX_REJECTED);
+	assert_int_equal((int32_t)((uint32_t)m.status[MBO_ERROR] << 16 |
+	    m.status[MBO_ERROR + 1]), BE_STALE_BOOT_ID);
 
 	/* Deliberate again: a new submission, and the coil 0 then 1. */
 	submit(&m, gv);
@@ -210,8 +210,8 @@ test_cyclic_master_with_restart(void **state)
 	m.img.actions[8] = 1;
 	run_cycles(&m, 500);
 	expect(&c, 2, 1, 2, 1, "new submission and a new edge");
-	assert_int_equal(m.status[MB_ACK_SEQ], 3);
-	assert_int_equal(m.status[MB_STATE], MBX_DONE);
+	assert_int_equal(m.status[MBO_ACK_SEQ], 3);
+	assert_int_equal(m.status[MBO_STATE], MBX_DONE);
 	/* The only failed cycles were the ones the restart cut off. */
 	if (m.exceptions > 5)
 		fail_msg("%u cycles failed", m.exceptions);

@@ -45,10 +45,10 @@ test_joint_move(void **state)
 	mbt_put_f32(&p[16], 200.0f);
 	seq = mbt_submit_code(f->mb, &f->seq, mbt_cmd("joint_move")->code, p,
 	    31);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_ACK_SEQ), seq);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_ACK_SEQ), seq);
 	end = tu_now_ms() + 5000;
 	for (;;) {
-		st = mbt_read_ir(f->mb, IR_CMD + MB_STATE);
+		st = mbt_read_ir(f->mb, IR_CMD + MBO_STATE);
 		if (st == MBX_MOVING)
 			saw_moving = true;
 		if (st == MBX_DONE || st == MBX_ERROR || tu_now_ms() > end)
@@ -57,7 +57,7 @@ test_joint_move(void **state)
 	}
 	assert_int_equal(st, MBX_DONE);
 	assert_true(saw_moving);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_DONE_SEQ), seq);
 	/* The joints reached the target. */
 	assert_int_equal(modbus_read_input_registers(f->mb, 200, 12, regs), 12);
 	for (i = 0; i < 6; i++)
@@ -65,7 +65,7 @@ test_joint_move(void **state)
 		    1e-3);
 	/* The same seq again does nothing. */
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, seq), 1);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_DONE);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_DONE);
 }
 
 int

@@ -706,10 +706,10 @@ test_out_of_range_values(void **state)
 	/* get_joint_pos with 1e300 in its reply ends in error, not done. */
 	seq = mbt_submit(f->mb, &seq, "get_joint_pos", NULL);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 3000), MBX_ERROR);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_DONE_SEQ), seq);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_ERROR_SOURCE),
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_DONE_SEQ), seq);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_ERROR_SOURCE),
 	    ES_BRIDGE);
-	assert_int_equal(mbt_read_ir_i32(f->mb, IR_CMD + MB_ERROR),
+	assert_int_equal(mbt_read_ir_i32(f->mb, IR_CMD + MBO_ERROR),
 	    BE_BAD_REPLY);
 	mbt_read_irs(f->mb, IR_CMD_RESULT, 12, res);
 	assert_int_equal(mbt_f32(res + 10), 0.0);

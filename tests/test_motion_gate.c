@@ -406,7 +406,7 @@ wait_end(struct fx *f, enum path p, unsigned slow, uint16_t *state,
     int32_t *err)
 {
 	uint64_t end = tu_now_ms() + 4 * slow + 3000;
-	uint16_t r[MB_BLOCK_REGS];
+	uint16_t r[MBO_BLOCK_REGS];
 	uint16_t ir = p == P_RAW || p == P_RAW_JOG ? IR_RAW : IR_CMD;
 
 	for (;;) {
@@ -416,9 +416,9 @@ wait_end(struct fx *f, enum path p, unsigned slow, uint16_t *state,
 			    MBX_ERROR : MBX_DONE;
 			*err = mbt_read_ir_i32(f->mb2, IR_ACTION_ERROR + 8);
 		} else {
-			mbt_read_irs(f->mb2, ir, MB_BLOCK_REGS, r);
-			*state = r[MB_RUN_STATE];
-			*err = mbt_i32(&r[MB_RUN_ERROR]);
+			mbt_read_irs(f->mb2, ir, MBO_BLOCK_REGS, r);
+			*state = r[MBO_RUN_STATE];
+			*err = mbt_i32(&r[MBO_RUN_ERROR]);
 		}
 		if (*state == MBX_DONE || *state == MBX_ERROR ||
 		    tu_now_ms() > end)
@@ -534,15 +534,15 @@ test_feed_stale_while_moving(void **state)
 	(void)state;
 	joint_params(prm, -60);		/* 3 s of motion */
 	mbt_submit(f->mb, &f->seq, "joint_move", prm);
-	assert_true(mbt_wait_ir(f->mb, IR_CMD + MB_STATE, MBX_MOVING, 1000));
+	assert_true(mbt_wait_ir(f->mb, IR_CMD + MBO_STATE, MBX_MOVING, 1000));
 	mbt_set_reply_delay(f->tb, SLOW_MS);
 	t = rec_len(f);
 	trigger(f, C_FEED_STALE);
 	assert_true(rec_wait(f, t, "stop_program", 1000));
 	/* The stop's reply is SLOW_MS away: still moving (not ended). */
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_MOVING);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_MOVING);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 2000), MBX_ERROR);
-	assert_int_equal(mbt_read_ir_i32(f->mb, IR_CMD + MB_ERROR),
+	assert_int_equal(mbt_read_ir_i32(f->mb, IR_CMD + MBO_ERROR),
 	    BE_TRACKING_LOST);
 	assert_true(mbt_wait_moving(f->tb, false, 1000));
 	/* Stale: a new motion is refused. */
@@ -584,7 +584,7 @@ test_raw_strict(void **state)
 		"{\"cmdName\":\"shutdown\"}",	/* known, but denied */
 	};
 	struct fx *f = fx_start();
-	uint16_t r[MB_BLOCK_REGS], seq;
+	uint16_t r[MBO_BLOCK_REGS], seq;
 	unsigned t, i;
 	char *text;
 
@@ -592,14 +592,14 @@ test_raw_strict(void **state)
 	for (i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
 		t = rec_len(f);
 		seq = raw_submit(f->mb, &f->raw_seq, bad[i], strlen(bad[i]));
-		mbt_read_irs(f->mb, IR_RAW, MB_BLOCK_REGS, r);
-		if (r[MB_ACK_SEQ] != seq || r[MB_STATE] != MBX_REJECTED ||
-		    r[MB_ERROR_SOURCE] != ES_BRIDGE)
+		mbt_read_irs(f->mb, IR_RAW, MBO_BLOCK_REGS, r);
+		if (r[MBO_ACK_SEQ] != seq || r[MBO_STATE] != MBX_REJECTED ||
+		    r[MBO_ERROR_SOURCE] != ES_BRIDGE)
 			fail_msg("raw %s: state %u source %u (seq %u/%u)",
-			    bad[i], r[MB_STATE], r[MB_ERROR_SOURCE],
-			    r[MB_ACK_SEQ], seq);
-		assert_true(mbt_i32(&r[MB_ERROR]) == BE_BAD_JSON ||
-		    mbt_i32(&r[MB_ERROR]) == BE_DENIED);
+			    bad[i], r[MBO_STATE], r[MBO_ERROR_SOURCE],
+			    r[MBO_ACK_SEQ], seq);
+		assert_true(mbt_i32(&r[MBO_ERROR]) == BE_BAD_JSON ||
+		    mbt_i32(&r[MBO_ERROR]) == BE_DENIED);
 		tu_sleep_ms(20);
 		assert_int_equal(rec_len(f), t);	/* nothing sent */
 	}
@@ -607,7 +607,7 @@ test_raw_strict(void **state)
 	t = rec_len(f);
 	seq = raw_submit(f->mb, &f->raw_seq, "{\"cmdName\":\"get_version\"}\0x",
 	    27);
-	assert_int_equal(mbt_read_ir(f->mb, IR_RAW + MB_STATE), MBX_REJECTED);
+	assert_int_equal(mbt_read_ir(f->mb, IR_RAW + MBO_STATE), MBX_REJECTED);
 	assert_int_equal(rec_len(f), t);
 	/* The forwarded text is the checked object, re-serialised. */
 	text = NULL;
@@ -617,9 +617,9 @@ test_raw_strict(void **state)
 
 		seq = raw_submit(f->mb, &f->raw_seq, spaced, strlen(spaced));
 	}
-	assert_true(mbt_wait_ir(f->mb, IR_RAW + MB_RUN_STATE, MBX_DONE, 2000));
-	assert_int_equal(mbt_read_ir(f->mb, IR_RAW + MB_DONE_SEQ), seq);
-	assert_int_equal(mbt_read_ir(f->mb, IR_RAW + MB_CODE),
+	assert_true(mbt_wait_ir(f->mb, IR_RAW + MBO_RUN_STATE, MBX_DONE, 2000));
+	assert_int_equal(mbt_read_ir(f->mb, IR_RAW + MBO_DONE_SEQ), seq);
+	assert_int_equal(mbt_read_ir(f->mb, IR_RAW + MBO_CODE),
 	    mbt_cmd("get_version")->code);
 	free(text);
 	fx_stop(f);
@@ -637,9 +637,9 @@ test_raw_motion_tracked(void **state)
 
 	(void)state;
 	seq = raw_submit(f->mb, &f->raw_seq, move, strlen(move));
-	assert_true(mbt_wait_ir(f->mb, IR_RAW + MB_STATE, MBX_MOVING, 1000));
-	assert_true(mbt_wait_ir(f->mb, IR_RAW + MB_STATE, MBX_DONE, 5000));
-	assert_int_equal(mbt_read_ir(f->mb, IR_RAW + MB_DONE_SEQ), seq);
+	assert_true(mbt_wait_ir(f->mb, IR_RAW + MBO_STATE, MBX_MOVING, 1000));
+	assert_true(mbt_wait_ir(f->mb, IR_RAW + MBO_STATE, MBX_DONE, 5000));
+	assert_int_equal(mbt_read_ir(f->mb, IR_RAW + MBO_DONE_SEQ), seq);
 	mbt_view(f->tb, &v);
 	assert_false(v.moving);
 	assert_true(v.joint[0] > 29.99 && v.joint[0] < 30.01);
@@ -664,9 +664,9 @@ test_stale_boot_id(void **state)
 	w[HR_CMD_BOOT_ID + 1] = boot[1];
 	t = rec_len(f);
 	assert_int_equal(modbus_write_registers(f->mb, 0, 10, w), 10);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_ACK_SEQ), 500);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MB_STATE), MBX_REJECTED);
-	assert_int_equal(mbt_read_ir_i32(f->mb, IR_CMD + MB_ERROR),
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_ACK_SEQ), 500);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_REJECTED);
+	assert_int_equal(mbt_read_ir_i32(f->mb, IR_CMD + MBO_ERROR),
 	    BE_STALE_BOOT_ID);
 	tu_sleep_ms(20);
 	assert_int_equal(rec_len(f), t);

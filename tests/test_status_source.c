@@ -596,7 +596,7 @@ wait_raw_end(struct mbt_fx *f, unsigned ms)
 	uint16_t st;
 
 	for (;;) {
-		st = mbt_read_ir(f->mb, IR_RAW + MB_STATE);
+		st = mbt_read_ir(f->mb, IR_RAW + MBO_STATE);
 		if (st == MBX_DONE || st == MBX_ERROR || st == MBX_REJECTED ||
 		    tu_now_ms() > end)
 			return st;
@@ -652,8 +652,8 @@ test_v15_controller(void **state)
 	raw_submit(f, "{\"cmdName\": \"no_such_command\"}");
 	assert_int_equal(wait_raw_end(f, 2000), MBX_REJECTED);
 	mbt_read_irs(f->mb, IR_RAW, 6, r);
-	assert_int_equal(r[MB_ERROR_SOURCE], ES_BRIDGE);
-	assert_int_equal(mbt_i32(&r[MB_ERROR]), BE_BAD_JSON);
+	assert_int_equal(r[MBO_ERROR_SOURCE], ES_BRIDGE);
+	assert_int_equal(mbt_i32(&r[MBO_ERROR]), BE_BAD_JSON);
 	/* The link stays in step: the next command gets its own reply. */
 	raw_submit(f, "{\"cmdName\": \"get_robot_state\"}");
 	assert_int_equal(wait_raw_end(f, 2000), MBX_DONE);

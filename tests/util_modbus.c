@@ -377,7 +377,7 @@ mbt_wait_cmd_end(modbus_t *mb, unsigned ms)
 	uint16_t st;
 
 	for (;;) {
-		st = mbt_read_ir(mb, IR_CMD + MB_STATE);
+		st = mbt_read_ir(mb, IR_CMD + MBO_STATE);
 		if (st == MBX_DONE || st == MBX_ERROR || st == MBX_REJECTED ||
 		    now_ms() > end)
 			return st;

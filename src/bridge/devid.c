@@ -62,11 +62,10 @@ devid_done(const struct cmd_result *res, void *arg)
 void
 devid_link_up(struct bridge *b)
 {
-	cJSON *req = cJSON_CreateObject();
+	cJSON *req = cmdq_request("get_version");
 
 	if (req == NULL)
 		return;
-	cJSON_AddStringToObject(req, "cmdName", "get_version");
 	cmdq_submit(&b->q, req, 0, devid_done, b);
 }
 

@@ -77,17 +77,15 @@ static void
 fc_readback(struct bridge *b, int key, bool chain)
 {
 	struct fc_ctx *x = fc_ctx_new(b, key, chain);
-	cJSON *req = cJSON_CreateObject();
+	cJSON *req = cmdq_request(key < 0 ? "get_port10000_delay_ms" :
+	    "getOptionalInfoConfig");
 
 	if (x == NULL || req == NULL) {
 		free(x);
 		cJSON_Delete(req);
 		return;
 	}
-	if (key < 0)
-		cJSON_AddStringToObject(req, "cmdName", "get_port10000_delay_ms");
-	else {
-		cJSON_AddStringToObject(req, "cmdName", "getOptionalInfoConfig");
+	if (key >= 0) {
 		cJSON_AddStringToObject(req, "section",
 		    feed_section_name(feed_opt_keys[key].section));
 		cJSON_AddStringToObject(req, "key", feed_opt_keys[key].key);
@@ -119,8 +117,10 @@ fc_set_done(const struct cmd_result *res, void *arg)
 	if (res->status != CMDS_OK)
 		log_warnx("feed control: %s failed: %s", res->cmdname,
 		    res->error_msg);
-	/* Whatever happened, show what the controller now says. */
-	if (res->status != CMDS_LINK_DOWN && res->status != CMDS_CANCELLED)
+	/* Whatever happened, show what the controller now says (x is NULL
+	   when its allocation failed: then the next connect reads back). */
+	if (x != NULL && res->status != CMDS_LINK_DOWN &&
+	    res->status != CMDS_CANCELLED)
 		fc_readback(x->b, x->key, false);
 	free(x);
 }
@@ -154,9 +154,8 @@ feedctl_link_up(struct bridge *b)
 void
 feedctl_set_period(struct bridge *b, unsigned ms)
 {
-	cJSON *req = cJSON_CreateObject();
+	cJSON *req = cmdq_request("set_port10000_delay_ms");
 
-	cJSON_AddStringToObject(req, "cmdName", "set_port10000_delay_ms");
 	cJSON_AddNumberToObject(req, "port10000_delay_ms", ms);
 	cmdq_submit(&b->q, req, 0, fc_set_done, fc_ctx_new(b, -1, false));
 }
@@ -184,8 +183,7 @@ feedctl_field_written(struct bridge *b, uint16_t addr, uint16_t n)
 			continue;
 		log_info("feed control: PLC switches %s %s", feed_opt_keys[key].key,
 		    v ? "on" : "off");
-		req = cJSON_CreateObject();
-		cJSON_AddStringToObject(req, "cmdName", "setOptionalInfoConfig");
+		req = cmdq_request("setOptionalInfoConfig");
 		cJSON_AddStringToObject(req, "section",
 		    feed_section_name(feed_opt_keys[key].section));
 		cJSON_AddStringToObject(req, "key", feed_opt_keys[key].key);

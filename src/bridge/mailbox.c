@@ -98,10 +98,10 @@ static void
 mbx_outcome(struct mailbox *m, uint16_t seq,
     enum mbx_state st, enum err_source src, int32_t err)
 {
-	mbx_put(m, MB_ACK_SEQ, seq);
-	mbx_put(m, MB_STATE, (uint16_t)st);
-	mbx_put(m, MB_ERROR_SOURCE, (uint16_t)src);
-	regmap_put_u32(m->ctx.rm, MT_INPUT, (uint16_t)(m->ir + MB_ERROR),
+	mbx_put(m, MBO_ACK_SEQ, seq);
+	mbx_put(m, MBO_STATE, (uint16_t)st);
+	mbx_put(m, MBO_ERROR_SOURCE, (uint16_t)src);
+	regmap_put_u32(m->ctx.rm, MT_INPUT, (uint16_t)(m->ir + MBO_ERROR),
 	    (uint32_t)err);
 }
 
@@ -115,13 +115,13 @@ mbx_publish(struct mailbox *m, enum mbx_state st,
 {
 	m->state = st;
 	m->running = st == MBX_BUSY || st == MBX_MOVING;
-	mbx_put(m, MB_RUN_SEQ, m->seq);
-	mbx_put(m, MB_RUN_STATE, (uint16_t)st);
-	mbx_put(m, MB_RUN_ERROR_SOURCE, (uint16_t)src);
-	regmap_put_u32(m->ctx.rm, MT_INPUT, (uint16_t)(m->ir + MB_RUN_ERROR),
+	mbx_put(m, MBO_RUN_SEQ, m->seq);
+	mbx_put(m, MBO_RUN_STATE, (uint16_t)st);
+	mbx_put(m, MBO_RUN_ERROR_SOURCE, (uint16_t)src);
+	regmap_put_u32(m->ctx.rm, MT_INPUT, (uint16_t)(m->ir + MBO_RUN_ERROR),
 	    (uint32_t)err);
-	mbx_put(m, MB_RUN_CODE, m->cmd != NULL ? m->cmd->code : 0);
-	mbx_put(m, MB_BUSY, m->running);
+	mbx_put(m, MBO_RUN_CODE, m->cmd != NULL ? m->cmd->code : 0);
+	mbx_put(m, MBO_BUSY, m->running);
 	if (!m->raw)
 		regmap_put_u16(m->ctx.rm, MT_DISCRETE, DI_CMD_BUSY, m->running);
 	if (m->last_seq == m->seq)
@@ -158,8 +158,8 @@ static void
 mbx_finish(struct mailbox *m, enum mbx_state st,
     enum err_source src, int32_t err)
 {
-	mbx_put(m, MB_DONE_SEQ, m->seq);
-	regmap_put_u32(m->ctx.rm, MT_INPUT, (uint16_t)(m->ir + MB_ELAPSED),
+	mbx_put(m, MBO_DONE_SEQ, m->seq);
+	regmap_put_u32(m->ctx.rm, MT_INPUT, (uint16_t)(m->ir + MBO_ELAPSED),
 	    (uint32_t)(now_ms() - m->submit_ms));
 	m->abort = m->wait_stop = false;
 	mbx_publish(m, st, src, err);
@@ -340,7 +340,7 @@ mbx_start(struct mailbox *m, uint16_t seq)
 
 	if (!m->raw)
 		code = regmap_get_u16(m->ctx.rm, MT_HOLDING, HR_CMD_CODE);
-	mbx_put(m, MB_CODE, code);
+	mbx_put(m, MBO_CODE, code);
 	if (!mbx_boot_ok(m)) {
 		mbx_reject(m, seq, BE_STALE_BOOT_ID, "the block's boot id is "
 		    "not bridge.boot_id (written for an earlier run of the "
@@ -356,7 +356,7 @@ mbx_start(struct mailbox *m, uint16_t seq)
 	req = m->raw ? mbx_raw_request(m, err, sizeof(err)) :
 	    mbx_typed_request(m, code, err, sizeof(err));
 	if (m->raw && m->cmd != NULL)
-		mbx_put(m, MB_CODE, m->cmd->code);
+		mbx_put(m, MBO_CODE, m->cmd->code);
 	if (req == NULL) {
 		m->cmd = prev;	/* the run registers still name the last run */
 		mbx_reject(m, seq, m->raw ? BE_BAD_JSON :

@@ -94,7 +94,7 @@ motion_snapshot_at_rest(const struct feed_snapshot *s)
 {
 	if (!feed_has(s, FF_INPOS) || !s->inpos)
 		return false;
-	return !(feed_has(s, FF_INTERP_STATE) && s->interp_state == 3);
+	return !(feed_has(s, FF_INTERP_STATE) && s->interp_state == JAKA_INTERP_RUNNING);
 }
 
 int32_t

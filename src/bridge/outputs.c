@@ -146,7 +146,8 @@ out_send(struct bridge *b, bool digital, unsigned type, unsigned index)
 	if (o == NULL)
 		return;
 	oc = calloc(1, sizeof(*oc));
-	req = cJSON_CreateObject();
+	req = cmdq_request(digital ? "set_digital_output" :
+	    "set_analog_output");
 	if (oc == NULL || req == NULL) {
 		free(oc);
 		cJSON_Delete(req);
@@ -156,8 +157,6 @@ out_send(struct bridge *b, bool digital, unsigned type, unsigned index)
 	oc->digital = digital;
 	oc->type = type;
 	oc->index = index;
-	cJSON_AddStringToObject(req, "cmdName", digital ?
-	    "set_digital_output" : "set_analog_output");
 	cJSON_AddNumberToObject(req, "type", type);
 	cJSON_AddNumberToObject(req, "index", index + 1);
 	if (digital)
@@ -275,7 +274,7 @@ outputs_write_check(struct bridge *b, const struct reg_def *d, uint16_t addr,
 	last = (end - 1 - d->addr) / per;
 	count = out_count(b, d, s);
 	if (count >= 0 && last >= (unsigned)count)
-		return MBX_ILLEGAL_ADDRESS;
+		return MBEX_ILLEGAL_ADDRESS;
 	return 0;	/* count < 0: cannot tell yet; the robot says */
 }
 

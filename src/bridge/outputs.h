@@ -7,6 +7,8 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "feed.h"
+
 
 struct bridge;
 struct feed_snapshot;
@@ -20,7 +22,7 @@ struct output_state {
 	double want;			/* 0/1 for digital outputs */
 	double sent;
 };
-#define OUT_TYPES	8		/* IO types 0..7 */
+#define OUT_TYPES	JAKA_IO_TYPES	/* enum jaka_io_type, feed.h */
 #define OUT_MAX		256
 
 void outputs_dout_written(struct bridge *b, const struct reg_def *d,

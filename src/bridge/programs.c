@@ -72,11 +72,10 @@ programs_override_done(const struct cmd_result *res, void *arg)
 static void
 programs_send_override(struct bridge *b)
 {
-	cJSON *req = cJSON_CreateObject();
+	cJSON *req = cmdq_request("rapid_rate");
 
 	if (req == NULL)
 		return;
-	cJSON_AddStringToObject(req, "cmdName", "rapid_rate");
 	cJSON_AddNumberToObject(req, "rate_value", b->pg.ovr_want / 100.0);
 	b->pg.ovr_sent = b->pg.ovr_want;
 	b->pg.ovr_inflight = true;
@@ -175,10 +174,9 @@ programs_load(struct bridge *b)
 		programs_publish(b, MBX_REJECTED, BE_DENIED);
 		return;
 	}
-	req = cJSON_CreateObject();
+	req = cmdq_request("load_program");
 	if (req == NULL)
 		return;
-	cJSON_AddStringToObject(req, "cmdName", "load_program");
 	cJSON_AddStringToObject(req, "programName", name);
 	b->pg.busy = true;
 	b->pg.loading = n;
@@ -222,10 +220,9 @@ programs_start(struct bridge *b)
 		programs_publish(b, MBX_REJECTED, check);
 		return;
 	}
-	req = cJSON_CreateObject();
+	req = cmdq_request("play_program");
 	if (req == NULL)
 		return;
-	cJSON_AddStringToObject(req, "cmdName", "play_program");
 	b->pg.busy = true;
 	programs_publish(b, MBX_BUSY, 0);
 	log_info("program %u: play_program", n);

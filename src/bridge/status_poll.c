@@ -190,6 +190,8 @@ sp_poll(struct status_poll *sp)
 	/* Never queue behind PLC commands: wait for an idle link. */
 	if (robot_cmd_queued(b->rc) > 0 || robot_cmd_in_flight(b->rc) > 0)
 		return SP_RETRY_MS;
+	/* get_data is no row of the command table (the protocol document
+	   lists no such command; firmware 1.5+ answers it): built here. */
 	req = cJSON_CreateObject();
 	if (req == NULL ||
 	    cJSON_AddStringToObject(req, "cmdName", "get_data") == NULL) {

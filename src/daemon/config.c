@@ -1393,12 +1393,6 @@ config_program(const struct config *c, unsigned n)
 	return NULL;
 }
 
-const char *
-config_word_order_name(enum word_order wo)
-{
-	return wo_names[wo];
-}
-
 const struct config_key_doc *
 config_key_doc(size_t i)
 {

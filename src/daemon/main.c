@@ -22,6 +22,9 @@
 
 #define STOP_BOUND_MS 2000	/* commands in flight get this long on exit */
 
+/* sysexits.h EX_USAGE: a bad command line (CONFIG_EX_CONFIG: a bad file). */
+#define MAIN_EX_USAGE 64
+
 struct daemon_ctx {
 	struct event_base *base;
 	struct bridge *b;
@@ -122,6 +125,21 @@ signal_cb(evutil_socket_t sig, short what, void *arg)
 	bridge_shutdown(d->b, STOP_BOUND_MS, stopped_cb, d);
 }
 
+/* The events, the bridge and the loop, whichever exist. */
+static void
+main_free(struct daemon_ctx *d, struct event **sig)
+{
+	int i;
+
+	for (i = 0; i < 3; i++)
+		if (sig[i] != NULL)
+			event_free(sig[i]);
+	if (d->watchdog_ev != NULL)
+		event_free(d->watchdog_ev);
+	bridge_free(d->b);
+	event_base_free(d->base);
+}
+
 int
 main(int argc, char **argv)
 {
@@ -171,19 +189,19 @@ main(int argc, char **argv)
 			return 0;
 		default:
 			usage(stderr);
-			return 64;
+			return MAIN_EX_USAGE;
 		}
 	}
 	if (optind != argc) {
 		usage(stderr);
-		return 64;
+		return MAIN_EX_USAGE;
 	}
 	if (map_fmt != NULL || cmd_fmt != NULL) {
 		if ((map_fmt != NULL && print_map(map_fmt, stdout) == -1) ||
 		    (cmd_fmt != NULL && print_commands(cmd_fmt, stdout) == -1)) {
 			fprintf(stderr, "jakabridged: unknown format (use md, csv "
 			    "or json; commands: md or json)\n");
-			return 64;
+			return MAIN_EX_USAGE;
 		}
 		return 0;
 	}
@@ -212,9 +230,17 @@ main(int argc, char **argv)
 		event_base_free(d.base);
 		return 1;
 	}
+	/* Without its handlers, SIGTERM would kill the bridge without the
+	   bounded shutdown: refuse to run instead. */
+	memset(sig, 0, sizeof(sig));
 	for (i = 0; i < 3; i++) {
 		sig[i] = evsignal_new(d.base, signals[i], signal_cb, &d);
-		event_add(sig[i], NULL);
+		if (sig[i] == NULL || event_add(sig[i], NULL) == -1) {
+			log_msg(LOG_LVL_ERR, "cannot handle signal %d",
+			    signals[i]);
+			main_free(&d, sig);
+			return 1;
+		}
 	}
 	bridge_set_changed_cb(d.b, notify_status, &d);
 	bridge_start(d.b);
@@ -228,17 +254,19 @@ main(int argc, char **argv)
 
 		d.watchdog_ev = event_new(d.base, -1, EV_PERSIST, watchdog_cb,
 		    &d);
-		event_add(d.watchdog_ev, &tv);
+		/* A watchdog that never pings gets the bridge killed later,
+		   for no reason the log would show: fail now. */
+		if (d.watchdog_ev == NULL ||
+		    event_add(d.watchdog_ev, &tv) == -1) {
+			log_msg(LOG_LVL_ERR, "cannot arm the systemd watchdog "
+			    "timer");
+			main_free(&d, sig);
+			return 1;
+		}
 		log_info("systemd watchdog: pinging every %llu ms",
 		    (unsigned long long)(d.watchdog_usec / 2000));
 	}
 	event_base_dispatch(d.base);
-
-	for (i = 0; i < 3; i++)
-		event_free(sig[i]);
-	if (d.watchdog_ev != NULL)
-		event_free(d.watchdog_ev);
-	bridge_free(d.b);
-	event_base_free(d.base);
+	main_free(&d, sig);
 	return 0;
 }

@@ -80,7 +80,7 @@ print_map_handshake(FILE *f)
 	    "condition stops the robot and removes every queued motion.\n\n",
 	    IR_BOOT_ID, IR_BOOT_ID + 1, HR_CMD_BOOT_ID, HR_CMD_BOOT_ID + 1,
 	    HR_RAW_BOOT_ID, HR_RAW_BOOT_ID + 1, IR_CMD,
-	    IR_CMD + MB_BLOCK_REGS - 1, IR_RAW, IR_RAW + MB_BLOCK_REGS - 1);
+	    IR_CMD + MBO_BLOCK_REGS - 1, IR_RAW, IR_RAW + MBO_BLOCK_REGS - 1);
 }
 
 /* Where a feed row's validity shows (discrete input number). */
@@ -447,7 +447,7 @@ print_commands_md(FILE *f)
 	    "0; waits-for-motion commands are done when the feed shows the "
 	    "motion finished.\n",
 	    cmd_table_len, HR_CMD_CODE, HR_CMD_PARAMS, HR_CMD_SEQ,
-	    IR_CMD + MB_STATE, IR_CMD + MB_DONE_SEQ, IR_CMD_RESULT,
+	    IR_CMD + MBO_STATE, IR_CMD + MBO_DONE_SEQ, IR_CMD_RESULT,
 	    IR_CMD_REPLY, HR_CMD_NUM_FORMAT);
 	for (i = 0; i < cmd_table_len; i++) {
 		const struct cmd_def *c = &cmd_table[i];

@@ -84,7 +84,7 @@ HANDLER(get_digital_input_status)
 		mc_oom(reply);
 		return;
 	}
-	n = type == MOCK_IO_CABINET ? 16 : 256;
+	n = type == JAKA_IO_CABINET ? 16 : 256;
 	for (i = 1; i <= n && mock_get_din(m, type, i, &v, &msg) == 0; i++)
 		cJSON_AddItemToArray(a, cJSON_CreateNumber(v));
 	mc_put(reply, "din_status", a);

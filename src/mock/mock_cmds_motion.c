@@ -163,7 +163,7 @@ HANDLER(get_motion_state)
 	cJSON_AddNumberToObject(reply, "active_queue",
 	    mc_is_moving(st) ? 1 : 0);
 	cJSON_AddBoolToObject(reply, "inpos", !mc_is_moving(st));
-	cJSON_AddBoolToObject(reply, "paused", st->interp_state == 2);
+	cJSON_AddBoolToObject(reply, "paused", st->interp_state == JAKA_INTERP_PAUSED);
 	cJSON_AddNumberToObject(reply, "err_add_line", 0);
 	cJSON_AddNumberToObject(reply, "motion_line", st->motion_line);
 }

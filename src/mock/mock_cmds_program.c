@@ -72,9 +72,9 @@ static const char *
 program_state(const struct mock_state *st)
 {
 	switch (st->interp_state) {
-	case 2:
+	case JAKA_INTERP_PAUSED:
 		return "paused";
-	case 3:
+	case JAKA_INTERP_RUNNING:
 		return "running";
 	default:
 		return "idle";

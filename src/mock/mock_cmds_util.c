@@ -460,7 +460,7 @@ mc_is_moving(const struct mock_state *st)
 bool
 mc_program_active(const struct mock_state *st)
 {
-	return st->interp_state == 2 || st->interp_state == 3;
+	return st->interp_state == JAKA_INTERP_PAUSED || st->interp_state == JAKA_INTERP_RUNNING;
 }
 
 /* Why the robot cannot be commanded to move now, or NULL. */

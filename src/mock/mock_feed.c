@@ -262,7 +262,7 @@ mf_robot_state(struct sbuf *b, const struct mock *m)
 	mf_int_field(b, m, "task_mode", mf_task_mode(st));
 	mf_int_field(b, m, "interp_state", st->interp_state);
 	mf_bool_field(b, m, "enabled", st->enabled);
-	mf_bool_field(b, m, "paused", st->interp_state == 2);
+	mf_bool_field(b, m, "paused", st->interp_state == JAKA_INTERP_PAUSED);
 	mf_float_value(b, m, "rapidrate", st->rapidrate);
 	mf_int_field(b, m, "current_tool_id", st->tool_id);
 	mf_int_field(b, m, "current_user_id", st->user_id);
@@ -454,7 +454,7 @@ mf_body_get_data(struct sbuf *b, const struct mock *m)
 	    mf_task_mode(st), st->interp_state);
 	sbuf_printf(b, ", \"enabled\": %s, \"paused\": %s",
 	    st->enabled ? "true" : "false",
-	    st->interp_state == 2 ? "true" : "false");
+	    st->interp_state == JAKA_INTERP_PAUSED ? "true" : "false");
 	mf_key(b, "rapidrate");
 	json_wire_float(b, st->rapidrate);
 	sbuf_printf(b, ", \"current_tool_id\": %d, \"current_user_id\": %d",

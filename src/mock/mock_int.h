@@ -30,17 +30,6 @@ struct ev_token_bucket_cfg;
 #define MOCK_MOTION_QUEUE   16
 #define MOCK_HISTORY	    8
 
-/* IO types of set_digital_output and friends. */
-enum mock_io_type {
-	MOCK_IO_CABINET = 0,
-	MOCK_IO_TOOL = 1,
-	MOCK_IO_EXTEND = 2,
-	MOCK_IO_RESERVED = 3,
-	MOCK_IO_MODBUS = 4,
-	MOCK_IO_PROFINET = 5,
-	MOCK_IO_EIP = 6,
-};
-
 /* One queued motion; the controller runs motions one after another. */
 struct mock_motion {
 	double target[6];	/* joint target, degrees */
@@ -78,7 +67,7 @@ struct mock_state {
 	char errmsg[128];
 
 	char program[128];	/* loaded program, "" none */
-	int interp_state;	/* 0 idle, 1 loading, 2 paused, 3 running */
+	int interp_state;	/* enum jaka_interp_state */
 	int current_line;
 	double program_clock;	/* seconds run on the current line */
 
@@ -198,7 +187,7 @@ int mock_program_pause(struct mock *m, const char **msg);
 int mock_program_resume(struct mock *m, const char **msg);
 void mock_program_stop(struct mock *m);
 void mock_clear_error(struct mock *m);
-/* IO by protocol type (enum mock_io_type) and 1-based index. */
+/* IO by protocol type (enum jaka_io_type) and 1-based index. */
 int mock_set_dout(struct mock *m, int type, int index, int value,
     const char **msg);
 int mock_get_dout(const struct mock *m, int type, int index, int *value,

@@ -348,7 +348,7 @@ mock_state_tick(struct mock *m, double dt)
 	mock_tcp_pose(m, st->joint, before);
 	if (st->estop || st->protective_stop || !st->enabled)
 		mock_stop_motion(m);
-	else if (st->interp_state == 2)
+	else if (st->interp_state == JAKA_INTERP_PAUSED)
 		; /* paused: motion holds where it is */
 	else if (st->queue_len > 0)
 		mock_tick_motion(m, dt);
@@ -366,7 +366,7 @@ mock_state_tick(struct mock *m, double dt)
 	st->tcp_speed = dt > 0 ? sqrt(d2) / dt : 0.0;
 
 	/* A running program advances one line every 50 ms. */
-	if (st->interp_state == 3) {
+	if (st->interp_state == JAKA_INTERP_RUNNING) {
 		st->program_clock += dt;
 		while (st->program_clock >= 0.05) {
 			st->program_clock -= 0.05;
@@ -384,7 +384,7 @@ mock_program_load(struct mock *m, const char *name, const char **msg)
 		*msg = "programName is empty";
 		return -1;
 	}
-	if (st->interp_state == 3 || st->interp_state == 2) {
+	if (st->interp_state == JAKA_INTERP_RUNNING || st->interp_state == JAKA_INTERP_PAUSED) {
 		*msg = "a program is running";
 		return -1;
 	}
@@ -404,7 +404,7 @@ mock_program_play(struct mock *m, const char **msg)
 	}
 	if (mock_can_move(m, msg) == -1)
 		return -1;
-	st->interp_state = 3;
+	st->interp_state = JAKA_INTERP_RUNNING;
 	st->current_line = 1;
 	st->program_clock = 0.0;
 	return 0;
@@ -415,11 +415,11 @@ mock_program_pause(struct mock *m, const char **msg)
 {
 	struct mock_state *st = &m->st;
 
-	if (st->interp_state != 3) {
+	if (st->interp_state != JAKA_INTERP_RUNNING) {
 		*msg = "no program is running";
 		return -1;
 	}
-	st->interp_state = 2;
+	st->interp_state = JAKA_INTERP_PAUSED;
 	return 0;
 }
 
@@ -428,20 +428,20 @@ mock_program_resume(struct mock *m, const char **msg)
 {
 	struct mock_state *st = &m->st;
 
-	if (st->interp_state != 2) {
+	if (st->interp_state != JAKA_INTERP_PAUSED) {
 		*msg = "no program is paused";
 		return -1;
 	}
 	if (mock_can_move(m, msg) == -1)
 		return -1;
-	st->interp_state = 3;
+	st->interp_state = JAKA_INTERP_RUNNING;
 	return 0;
 }
 
 void
 mock_program_stop(struct mock *m)
 {
-	m->st.interp_state = 0;
+	m->st.interp_state = JAKA_INTERP_IDLE;
 	mock_stop_motion(m);
 }
 
@@ -466,8 +466,8 @@ mock_inject_protective_stop(struct mock *m)
 	st->errcode = MOCK_ERR_COLLISION;
 	snprintf(st->errmsg, sizeof(st->errmsg), "collision detected");
 	mock_stop_motion(m);
-	if (st->interp_state == 3)
-		st->interp_state = 2;
+	if (st->interp_state == JAKA_INTERP_RUNNING)
+		st->interp_state = JAKA_INTERP_PAUSED;
 }
 
 void
@@ -496,22 +496,22 @@ static uint8_t *
 mock_dio(struct mock_state *st, int type, bool output, size_t *n)
 {
 	switch (type) {
-	case MOCK_IO_CABINET:
+	case JAKA_IO_CABINET:
 		*n = MOCK_DIO;
 		return output ? st->dout : st->din;
-	case MOCK_IO_TOOL:
+	case JAKA_IO_TOOL:
 		*n = MOCK_TIO;
 		return output ? st->tio_dout : st->tio_din;
-	case MOCK_IO_EXTEND:
+	case JAKA_IO_EXTEND:
 		*n = sizeof(st->ext_dout);
 		return output ? st->ext_dout : st->ext_din;
-	case MOCK_IO_MODBUS:
+	case JAKA_IO_MODBUS:
 		*n = MOCK_FIELDBUS_DIO;
 		return output ? st->mb_dout : st->mb_din;
-	case MOCK_IO_PROFINET:
+	case JAKA_IO_PROFINET:
 		*n = sizeof(st->pn_dout);
 		return output ? st->pn_dout : st->pn_din;
-	case MOCK_IO_EIP:
+	case JAKA_IO_EIP:
 		*n = sizeof(st->eip_dout);
 		return output ? st->eip_dout : st->eip_din;
 	default:
@@ -524,22 +524,22 @@ static double *
 mock_aio(struct mock_state *st, int type, bool output, size_t *n)
 {
 	switch (type) {
-	case MOCK_IO_CABINET:
+	case JAKA_IO_CABINET:
 		*n = MOCK_AIO;
 		return output ? st->aout : st->ain;
-	case MOCK_IO_TOOL:
+	case JAKA_IO_TOOL:
 		*n = output ? 0 : 2;
 		return output ? NULL : st->tio_ain;
-	case MOCK_IO_EXTEND:
+	case JAKA_IO_EXTEND:
 		*n = 8;
 		return output ? st->ext_aout : st->ext_ain;
-	case MOCK_IO_MODBUS:
+	case JAKA_IO_MODBUS:
 		*n = MOCK_FIELDBUS_AIO;
 		return output ? st->mb_aout : st->mb_ain;
-	case MOCK_IO_PROFINET:
+	case JAKA_IO_PROFINET:
 		*n = 64;
 		return output ? st->pn_aout : st->pn_ain;
-	case MOCK_IO_EIP:
+	case JAKA_IO_EIP:
 		*n = 48;
 		return output ? st->eip_aout : st->eip_ain;
 	default:

@@ -193,7 +193,7 @@ mb_engine_devid(struct mb_engine *e, const uint8_t *adu, int s)
 
 	if (code == 4) {
 		if (mb_engine_devobj(e, id) == NULL)
-			return mb_engine_exception(e, adu, MBX_ILLEGAL_ADDRESS,
+			return mb_engine_exception(e, adu, MBEX_ILLEGAL_ADDRESS,
 			    s);
 		last = id;
 	} else {
@@ -259,16 +259,16 @@ mb_engine_write_ok(uint8_t table, uint16_t addr, uint16_t qty)
 	const struct reg_def *d;
 
 	if (end > regmap_size[table])
-		return MBX_ILLEGAL_ADDRESS;
+		return MBEX_ILLEGAL_ADDRESS;
 	for (a = addr; a < end; a++) {
 		d = regmap_at((enum mb_table)table, (uint16_t)a);
 		if (d == NULL || d->access != RA_RW)
-			return MBX_ILLEGAL_ADDRESS;
+			return MBEX_ILLEGAL_ADDRESS;
 		if ((d->type == RT_F32 || d->type == RT_I32 ||
 		    d->type == RT_U32) &&
 		    (((a - d->addr) % 2 == 0 && a + 1 >= end) ||
 		    ((a - d->addr) % 2 == 1 && a == addr)))
-			return MBX_ILLEGAL_ADDRESS;
+			return MBEX_ILLEGAL_ADDRESS;
 	}
 	return 0;
 }
@@ -308,15 +308,15 @@ mb_engine_values_ok(struct mb_engine *e, const struct mb_request *r,
 		d = regmap_at(MT_HOLDING, a);
 		if (d->type == RT_U16 && d->max > d->min &&
 		    (v < d->min || v > d->max))
-			return MBX_ILLEGAL_VALUE;
+			return MBEX_ILLEGAL_VALUE;
 		if (d->type == RT_U16 && e->h.value_ok != NULL &&
 		    e->h.value_ok(e->arg, d, v) != 0)
-			return MBX_ILLEGAL_VALUE;
+			return MBEX_ILLEGAL_VALUE;
 		if (d->type == RT_F32 && (a - d->addr) % 2 == 0) {
 			pair[0] = v;
 			pair[1] = mb_engine_value(e, r, i + 1, (uint16_t)(a + 1));
 			if (!isfinite(wo_get_f32(wo, pair)))
-				return MBX_ILLEGAL_VALUE;
+				return MBEX_ILLEGAL_VALUE;
 		}
 	}
 	return 0;
@@ -337,14 +337,13 @@ mb_engine_answer(struct mb_engine *e, const uint8_t *adu, size_t len,
 
 	modbus_set_socket(e->ctx, s);
 	e->st.requests++;
-	e->st.by_fc[adu[7] & 0x1f]++;
 	parsed = mbap_parse(adu, len, &r);
 	if (e->h.unit_allowed != NULL && !e->h.unit_allowed(e->arg, r.unit))
-		return mb_engine_exception(e, adu, MBX_GATEWAY_TARGET, s);
-	if (parsed == MBX_ILLEGAL_FUNCTION)
-		return mb_engine_exception(e, adu, MBX_ILLEGAL_FUNCTION, s);
+		return mb_engine_exception(e, adu, MBEX_GATEWAY_TARGET, s);
+	if (parsed == MBEX_ILLEGAL_FUNCTION)
+		return mb_engine_exception(e, adu, MBEX_ILLEGAL_FUNCTION, s);
 	if (read_only && r.write)
-		return mb_engine_exception(e, adu, MBX_ILLEGAL_FUNCTION, s);
+		return mb_engine_exception(e, adu, MBEX_ILLEGAL_FUNCTION, s);
 	if (parsed != 0)
 		return mb_engine_exception(e, adu, (unsigned)parsed, s);
 	if (r.read && e->h.refresh != NULL)
@@ -357,7 +356,7 @@ mb_engine_answer(struct mb_engine *e, const uint8_t *adu, size_t len,
 	waddr = r.fc == 0x17 ? r.waddr : r.addr;
 	wqty = r.fc == 0x17 ? r.wqty : r.qty;
 	if (r.read && !mb_engine_read_ok(r.table, r.addr, r.qty))
-		return mb_engine_exception(e, adu, MBX_ILLEGAL_ADDRESS, s);
+		return mb_engine_exception(e, adu, MBEX_ILLEGAL_ADDRESS, s);
 	if (r.write) {
 		exc = mb_engine_write_ok(r.table, waddr, wqty);
 		if (exc == 0)

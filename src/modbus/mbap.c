@@ -65,24 +65,24 @@ mbap_parse(const uint8_t *adu, size_t len, struct mb_request *r)
 	r->unit = adu[6];
 	r->fc = pdu[0];
 	if (!mbap_fc_supported(r->fc))
-		return MBX_ILLEGAL_FUNCTION;
+		return MBEX_ILLEGAL_FUNCTION;
 	/* Known before any length check: a read-only client's write gets
 	   01 even when the PDU is also malformed. */
 	r->write = r->fc == 0x05 || r->fc == 0x06 || r->fc == 0x0F ||
 	    r->fc == 0x10 || r->fc == 0x16 || r->fc == 0x17;
 	if (r->fc == 0x11)
-		return plen == 1 ? 0 : MBX_ILLEGAL_VALUE;
+		return plen == 1 ? 0 : MBEX_ILLEGAL_VALUE;
 	/* FC 43: only MEI 14 (device identification); CANopen (13) and
 	   others are not served. Then code 1..4 and an object id. */
 	if (r->fc == MBAP_FC_DEVICE_ID) {
 		if (plen < 2 || pdu[1] != MBAP_MEI_DEVICE_ID)
-			return MBX_ILLEGAL_FUNCTION;
+			return MBEX_ILLEGAL_FUNCTION;
 		if (plen != 4 || pdu[2] < 1 || pdu[2] > 4)
-			return MBX_ILLEGAL_VALUE;
+			return MBEX_ILLEGAL_VALUE;
 		return 0;
 	}
 	if (plen < 5)
-		return MBX_ILLEGAL_VALUE;
+		return MBEX_ILLEGAL_VALUE;
 	r->addr = be16(pdu + 1);
 	r->qty = be16(pdu + 3);
 	switch (r->fc) {
@@ -91,14 +91,14 @@ mbap_parse(const uint8_t *adu, size_t len, struct mb_request *r)
 		r->read = true;
 		r->table = r->fc == 0x01 ? MT_COIL : MT_DISCRETE;
 		if (plen != 5 || r->qty < 1 || r->qty > 2000)
-			return MBX_ILLEGAL_VALUE;
+			return MBEX_ILLEGAL_VALUE;
 		return 0;
 	case 0x03:
 	case 0x04:
 		r->read = true;
 		r->table = r->fc == 0x03 ? MT_HOLDING : MT_INPUT;
 		if (plen != 5 || r->qty < 1 || r->qty > 125)
-			return MBX_ILLEGAL_VALUE;
+			return MBEX_ILLEGAL_VALUE;
 		return 0;
 	case 0x05:
 		r->write = true;
@@ -107,7 +107,7 @@ mbap_parse(const uint8_t *adu, size_t len, struct mb_request *r)
 		r->values_len = 2;
 		/* The value field, not a quantity. */
 		if (plen != 5 || (r->qty != 0x0000 && r->qty != 0xFF00))
-			return MBX_ILLEGAL_VALUE;
+			return MBEX_ILLEGAL_VALUE;
 		r->qty = 1;
 		return 0;
 	case 0x06:
@@ -116,22 +116,22 @@ mbap_parse(const uint8_t *adu, size_t len, struct mb_request *r)
 		r->values = pdu + 3;
 		r->values_len = 2;
 		r->qty = 1;
-		return plen == 5 ? 0 : MBX_ILLEGAL_VALUE;
+		return plen == 5 ? 0 : MBEX_ILLEGAL_VALUE;
 	case 0x0F:
 	case 0x10:
 		r->write = true;
 		r->table = r->fc == 0x0F ? MT_COIL : MT_HOLDING;
 		if (plen < 6)
-			return MBX_ILLEGAL_VALUE;
+			return MBEX_ILLEGAL_VALUE;
 		bc = pdu[5];
 		if (r->fc == 0x0F) {
 			if (r->qty < 1 || r->qty > 1968 ||
 			    bc != (r->qty + 7u) / 8u)
-				return MBX_ILLEGAL_VALUE;
+				return MBEX_ILLEGAL_VALUE;
 		} else if (r->qty < 1 || r->qty > 123 || bc != 2u * r->qty)
-			return MBX_ILLEGAL_VALUE;
+			return MBEX_ILLEGAL_VALUE;
 		if (plen != 6u + bc)
-			return MBX_ILLEGAL_VALUE;
+			return MBEX_ILLEGAL_VALUE;
 		r->values = pdu + 6;
 		r->values_len = bc;
 		return 0;
@@ -141,21 +141,21 @@ mbap_parse(const uint8_t *adu, size_t len, struct mb_request *r)
 		r->qty = 1;
 		r->values = pdu + 3;
 		r->values_len = 4;
-		return plen == 7 ? 0 : MBX_ILLEGAL_VALUE;
+		return plen == 7 ? 0 : MBEX_ILLEGAL_VALUE;
 	case 0x17:
 		r->read = r->write = true;
 		r->table = MT_HOLDING;
 		if (plen < 10)
-			return MBX_ILLEGAL_VALUE;
+			return MBEX_ILLEGAL_VALUE;
 		r->waddr = be16(pdu + 5);
 		r->wqty = be16(pdu + 7);
 		bc = pdu[9];
 		if (r->qty < 1 || r->qty > 125 || r->wqty < 1 || r->wqty > 121 ||
 		    bc != 2u * r->wqty || plen != 10u + bc)
-			return MBX_ILLEGAL_VALUE;
+			return MBEX_ILLEGAL_VALUE;
 		r->values = pdu + 10;
 		r->values_len = bc;
 		return 0;
 	}
-	return MBX_ILLEGAL_FUNCTION;
+	return MBEX_ILLEGAL_FUNCTION;
 }

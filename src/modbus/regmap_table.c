@@ -533,40 +533,40 @@ const struct reg_def regmap_rows[] = {
 	    "loaded)"),
 
 	/* Input registers: the command mailbox (one read: 7000..7015). */
-	BLOCK("cmd.state", MT_INPUT, IR_CMD + MB_STATE, RT_U16, 1, "", RA_R,
+	BLOCK("cmd.state", MT_INPUT, IR_CMD + MBO_STATE, RT_U16, 1, "", RA_R,
 	    RW_NONE, "Outcome of the seq in cmd.ack_seq: 0 idle, 1 busy, 2 "
 	    "moving, 3 done, 4 error, 5 rejected; it stays until the PLC "
 	    "writes another seq"),
-	BLOCK("cmd.ack_seq", MT_INPUT, IR_CMD + MB_ACK_SEQ, RT_U16, 1, "", RA_R,
+	BLOCK("cmd.ack_seq", MT_INPUT, IR_CMD + MBO_ACK_SEQ, RT_U16, 1, "", RA_R,
 	    RW_NONE, "The last cmd.seq the PLC wrote (taken or rejected)"),
-	BLOCK("cmd.done_seq", MT_INPUT, IR_CMD + MB_DONE_SEQ, RT_U16, 1, "",
+	BLOCK("cmd.done_seq", MT_INPUT, IR_CMD + MBO_DONE_SEQ, RT_U16, 1, "",
 	    RA_R, RW_NONE, "The seq of the last command that ran and ended "
 	    "(done or error)"),
-	BLOCK("cmd.error_source", MT_INPUT, IR_CMD + MB_ERROR_SOURCE, RT_U16, 1,
+	BLOCK("cmd.error_source", MT_INPUT, IR_CMD + MBO_ERROR_SOURCE, RT_U16, 1,
 	    "", RA_R, RW_NONE, "Of ack_seq: 0 none, 1 the robot (errorCode), 2 "
 	    "the bridge"),
-	BLOCK("cmd.error", MT_INPUT, IR_CMD + MB_ERROR, RT_I32, 1, "", RA_R,
+	BLOCK("cmd.error", MT_INPUT, IR_CMD + MBO_ERROR, RT_I32, 1, "", RA_R,
 	    RW_NONE, "Of ack_seq: 0, the robot's errorCode, or a bridge error "
 	    "code"),
-	BLOCK("cmd.ack_code", MT_INPUT, IR_CMD + MB_CODE, RT_U16, 1, "", RA_R,
+	BLOCK("cmd.ack_code", MT_INPUT, IR_CMD + MBO_CODE, RT_U16, 1, "", RA_R,
 	    RW_NONE, "Code of the command ack_seq refers to"),
-	BLOCK("cmd.busy", MT_INPUT, IR_CMD + MB_BUSY, RT_U16, 1, "", RA_R,
+	BLOCK("cmd.busy", MT_INPUT, IR_CMD + MBO_BUSY, RT_U16, 1, "", RA_R,
 	    RW_NONE, "1 while a command runs; a new seq is then rejected"),
-	BLOCK("cmd.elapsed", MT_INPUT, IR_CMD + MB_ELAPSED, RT_U32, 1, "ms",
+	BLOCK("cmd.elapsed", MT_INPUT, IR_CMD + MBO_ELAPSED, RT_U32, 1, "ms",
 	    RA_R, RW_NONE, "Time the last command that ended took, submit to "
 	    "end"),
-	BLOCK("cmd.run_seq", MT_INPUT, IR_CMD + MB_RUN_SEQ, RT_U16, 1, "", RA_R,
+	BLOCK("cmd.run_seq", MT_INPUT, IR_CMD + MBO_RUN_SEQ, RT_U16, 1, "", RA_R,
 	    RW_NONE, "The seq of the command that runs, or ran last; results "
 	    "and reply text belong to it"),
-	BLOCK("cmd.run_state", MT_INPUT, IR_CMD + MB_RUN_STATE, RT_U16, 1, "",
+	BLOCK("cmd.run_state", MT_INPUT, IR_CMD + MBO_RUN_STATE, RT_U16, 1, "",
 	    RA_R, RW_NONE, "State of run_seq's command: 1 busy, 2 moving, 3 "
 	    "done, 4 error"),
-	BLOCK("cmd.run_error", MT_INPUT, IR_CMD + MB_RUN_ERROR, RT_I32, 1, "",
+	BLOCK("cmd.run_error", MT_INPUT, IR_CMD + MBO_RUN_ERROR, RT_I32, 1, "",
 	    RA_R, RW_NONE, "Error of run_seq's command (0 while it runs or when "
 	    "done)"),
-	BLOCK("cmd.run_error_source", MT_INPUT, IR_CMD + MB_RUN_ERROR_SOURCE,
+	BLOCK("cmd.run_error_source", MT_INPUT, IR_CMD + MBO_RUN_ERROR_SOURCE,
 	    RT_U16, 1, "", RA_R, RW_NONE, "0 none, 1 the robot, 2 the bridge"),
-	BLOCK("cmd.run_code", MT_INPUT, IR_CMD + MB_RUN_CODE, RT_U16, 1, "",
+	BLOCK("cmd.run_code", MT_INPUT, IR_CMD + MBO_RUN_CODE, RT_U16, 1, "",
 	    RA_R, RW_NONE, "Code of run_seq's command"),
 	BLOCK("cmd.result", MT_INPUT, IR_CMD_RESULT, RT_U16, 120, "", RA_R,
 	    RW_NONE, "Typed results of run_seq's command (layout per command: "
@@ -580,33 +580,33 @@ const struct reg_def regmap_rows[] = {
 	    "The controller's reply as JSON text, two characters a register"),
 
 	/* Input registers: raw passthrough (one read: 9200..9215). */
-	BLOCK("raw.state", MT_INPUT, IR_RAW + MB_STATE, RT_U16, 1, "", RA_R,
+	BLOCK("raw.state", MT_INPUT, IR_RAW + MBO_STATE, RT_U16, 1, "", RA_R,
 	    RW_NONE, "Outcome of raw.ack_seq: 0 idle, 1 busy, 2 moving, 3 done, "
 	    "4 error, 5 rejected"),
-	BLOCK("raw.ack_seq", MT_INPUT, IR_RAW + MB_ACK_SEQ, RT_U16, 1, "", RA_R,
+	BLOCK("raw.ack_seq", MT_INPUT, IR_RAW + MBO_ACK_SEQ, RT_U16, 1, "", RA_R,
 	    RW_NONE, "The last raw.seq the PLC wrote (taken or rejected)"),
-	BLOCK("raw.done_seq", MT_INPUT, IR_RAW + MB_DONE_SEQ, RT_U16, 1, "",
+	BLOCK("raw.done_seq", MT_INPUT, IR_RAW + MBO_DONE_SEQ, RT_U16, 1, "",
 	    RA_R, RW_NONE, "The seq of the last raw command that ran and ended"),
-	BLOCK("raw.error_source", MT_INPUT, IR_RAW + MB_ERROR_SOURCE, RT_U16, 1,
+	BLOCK("raw.error_source", MT_INPUT, IR_RAW + MBO_ERROR_SOURCE, RT_U16, 1,
 	    "", RA_R, RW_NONE, "Of ack_seq: 0 none, 1 robot, 2 bridge"),
-	BLOCK("raw.error", MT_INPUT, IR_RAW + MB_ERROR, RT_I32, 1, "", RA_R,
+	BLOCK("raw.error", MT_INPUT, IR_RAW + MBO_ERROR, RT_I32, 1, "", RA_R,
 	    RW_NONE, "Of ack_seq: 0, the robot's errorCode, or a bridge error "
 	    "code"),
-	BLOCK("raw.ack_code", MT_INPUT, IR_RAW + MB_CODE, RT_U16, 1, "", RA_R,
+	BLOCK("raw.ack_code", MT_INPUT, IR_RAW + MBO_CODE, RT_U16, 1, "", RA_R,
 	    RW_NONE, "Table code of the command ack_seq named (0 if none)"),
-	BLOCK("raw.busy", MT_INPUT, IR_RAW + MB_BUSY, RT_U16, 1, "", RA_R,
+	BLOCK("raw.busy", MT_INPUT, IR_RAW + MBO_BUSY, RT_U16, 1, "", RA_R,
 	    RW_NONE, "1 while a raw command runs"),
-	BLOCK("raw.elapsed", MT_INPUT, IR_RAW + MB_ELAPSED, RT_U32, 1, "ms",
+	BLOCK("raw.elapsed", MT_INPUT, IR_RAW + MBO_ELAPSED, RT_U32, 1, "ms",
 	    RA_R, RW_NONE, "Time the last raw command that ended took"),
-	BLOCK("raw.run_seq", MT_INPUT, IR_RAW + MB_RUN_SEQ, RT_U16, 1, "", RA_R,
+	BLOCK("raw.run_seq", MT_INPUT, IR_RAW + MBO_RUN_SEQ, RT_U16, 1, "", RA_R,
 	    RW_NONE, "The seq of the raw command that runs, or ran last"),
-	BLOCK("raw.run_state", MT_INPUT, IR_RAW + MB_RUN_STATE, RT_U16, 1, "",
+	BLOCK("raw.run_state", MT_INPUT, IR_RAW + MBO_RUN_STATE, RT_U16, 1, "",
 	    RA_R, RW_NONE, "1 busy, 2 moving, 3 done, 4 error"),
-	BLOCK("raw.run_error", MT_INPUT, IR_RAW + MB_RUN_ERROR, RT_I32, 1, "",
+	BLOCK("raw.run_error", MT_INPUT, IR_RAW + MBO_RUN_ERROR, RT_I32, 1, "",
 	    RA_R, RW_NONE, "Error of run_seq's command"),
-	BLOCK("raw.run_error_source", MT_INPUT, IR_RAW + MB_RUN_ERROR_SOURCE,
+	BLOCK("raw.run_error_source", MT_INPUT, IR_RAW + MBO_RUN_ERROR_SOURCE,
 	    RT_U16, 1, "", RA_R, RW_NONE, "0 none, 1 the robot, 2 the bridge"),
-	BLOCK("raw.run_code", MT_INPUT, IR_RAW + MB_RUN_CODE, RT_U16, 1, "",
+	BLOCK("raw.run_code", MT_INPUT, IR_RAW + MBO_RUN_CODE, RT_U16, 1, "",
 	    RA_R, RW_NONE, "Table code of run_seq's command"),
 	BLOCK("raw.reply_len", MT_INPUT, IR_RAW_REPLY_LEN, RT_U16, 1, "bytes",
 	    RA_R, RW_NONE, "Length of the reply text"),
@@ -727,12 +727,12 @@ const struct reg_block regmap_blocks[] = {
 	    "state and error of the last load or start (FC 4)"},
 	{"ACTION_ERRORS", MT_INPUT, IR_ACTION_ERROR, 2 * N_ACTIONS, "Per action "
 	    "coil: the error of its last command (FC 4)"},
-	{"CMD_STATUS", MT_INPUT, IR_CMD, MB_BLOCK_REGS, "Mailbox handshake: the "
+	{"CMD_STATUS", MT_INPUT, IR_CMD, MBO_BLOCK_REGS, "Mailbox handshake: the "
 	    "outcome of ack_seq and the run_* of the command that runs or ran "
 	    "last (FC 4)"},
 	{"CMD_RESULT", MT_INPUT, IR_CMD_RESULT, 120, "Mailbox results, layout "
 	    "per command in commands.md (FC 4)"},
-	{"RAW_STATUS", MT_INPUT, IR_RAW, MB_BLOCK_REGS, "Raw passthrough "
+	{"RAW_STATUS", MT_INPUT, IR_RAW, MBO_BLOCK_REGS, "Raw passthrough "
 	    "handshake, as CMD_STATUS (FC 4)"},
 	{"CMD_HEAD", MT_HOLDING, HR_CMD_CODE, HR_CMD_PARAMS, "Mailbox: code, "
 	    "seq, number format, boot id; written in one FC 16 with the "

@@ -43,13 +43,19 @@ struct rc_entry {
 	enum cmd_status status;
 	int32_t refuse_code;	/* CMDS_REFUSED's error_code */
 	char why[128];
+	bool reserved;		/* from rc->reserve: goes back there */
 };
 TAILQ_HEAD(rc_list, rc_entry);
+
+/* Entries kept for submits that find no memory: their done still runs
+   (deferred, with CMDS_QUEUE_FULL), as robot_cmd.h promises. */
+#define RC_RESERVE 8
 
 struct robot_cmd {
 	struct event_base *base;
 	struct robot_link *link;
 	struct rc_list pending, in_flight, draining, deferred;
+	struct rc_list reserve;		/* RC_RESERVE entries, unused */
 	size_t n_pending, n_in_flight;
 	unsigned queue_length;
 	unsigned command_timeout_ms;
@@ -102,6 +108,14 @@ rc_entry_free(struct rc_entry *e)
 	if (e->timer != NULL)
 		event_free(e->timer);
 	free(e->text);
+	if (e->reserved) {
+		struct robot_cmd *rc = e->rc;
+
+		memset(e, 0, sizeof(*e));
+		e->reserved = true;
+		TAILQ_INSERT_TAIL(&rc->reserve, e, q);
+		return;
+	}
 	free(e);
 }
 
@@ -515,6 +529,7 @@ robot_cmd_new(struct event_base *base, struct evdns_base *dns,
 	    rc_frame_cb, rc_drained_cb};
 	struct robot_link_opts lo;
 	struct robot_cmd *rc = calloc(1, sizeof(*rc));
+	int i;
 
 	if (rc == NULL)
 		return NULL;
@@ -523,6 +538,7 @@ robot_cmd_new(struct event_base *base, struct evdns_base *dns,
 	TAILQ_INIT(&rc->in_flight);
 	TAILQ_INIT(&rc->draining);
 	TAILQ_INIT(&rc->deferred);
+	TAILQ_INIT(&rc->reserve);
 	rc->queue_length = o->queue_length > 0 ? o->queue_length : 32;
 	rc->command_timeout_ms = o->command_timeout_ms;
 	rc->next_id = 1;
@@ -536,7 +552,15 @@ robot_cmd_new(struct event_base *base, struct evdns_base *dns,
 	lo.resync = NULL;
 	rc->link = robot_link_new(base, dns, &lo, &cbs, rc);
 	rc->defer_ev = event_new(base, -1, 0, rc_defer_cb, rc);
-	if (rc->link == NULL || rc->defer_ev == NULL) {
+	for (i = 0; i < RC_RESERVE; i++) {
+		struct rc_entry *e = calloc(1, sizeof(*e));
+
+		if (e == NULL)
+			break;
+		e->reserved = true;
+		TAILQ_INSERT_TAIL(&rc->reserve, e, q);
+	}
+	if (rc->link == NULL || rc->defer_ev == NULL || i < RC_RESERVE) {
 		robot_cmd_free(rc);
 		return NULL;
 	}
@@ -546,6 +570,8 @@ robot_cmd_new(struct event_base *base, struct evdns_base *dns,
 void
 robot_cmd_free(struct robot_cmd *rc)
 {
+	struct rc_entry *e;
+
 	if (rc == NULL)
 		return;
 	if (rc->defer_ev != NULL)
@@ -555,6 +581,10 @@ robot_cmd_free(struct robot_cmd *rc)
 		robot_link_free(rc->link);
 	if (rc->defer_ev != NULL)
 		event_free(rc->defer_ev);
+	while ((e = TAILQ_FIRST(&rc->reserve)) != NULL) {
+		TAILQ_REMOVE(&rc->reserve, e, q);
+		free(e);
+	}
 	free(rc);
 }
 
@@ -598,9 +628,25 @@ robot_cmd_submit(struct robot_cmd *rc, cJSON *req, unsigned flags,
 	const cJSON *name;
 
 	e = calloc(1, sizeof(*e));
-	if (e == NULL) {
+	if (e == NULL && (e = TAILQ_FIRST(&rc->reserve)) != NULL) {
+		/* Out of memory: a kept entry carries the failure to done. */
+		TAILQ_REMOVE(&rc->reserve, e, q);
+		e->rc = rc;
+		e->id = rc->next_id++;
+		e->submitted_ms = now_ms();
+		e->done = done;
+		e->arg = arg;
+		snprintf(e->cmdname, sizeof(e->cmdname), "?");
 		cJSON_Delete(req);
-		return 0;	/* out of memory: nothing to call back */
+		rc_defer(rc, e, CMDS_QUEUE_FULL, "out of memory");
+		return e->id;
+	}
+	if (e == NULL) {
+		/* RC_RESERVE failures in one loop pass: nothing left. */
+		log_msg(LOG_LVL_ERR, "robot command: out of memory, a result "
+		    "is lost");
+		cJSON_Delete(req);
+		return 0;
 	}
 	e->rc = rc;
 	e->id = rc->next_id++;

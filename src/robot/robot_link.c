@@ -367,14 +367,6 @@ robot_link_send(struct robot_link *l, const void *data, size_t len)
 	return 0;
 }
 
-size_t
-robot_link_pending_out(const struct robot_link *l)
-{
-	if (l->bev == NULL)
-		return 0;
-	return evbuffer_get_length(bufferevent_get_output(l->bev));
-}
-
 enum link_state
 robot_link_state(const struct robot_link *l)
 {
@@ -387,8 +379,3 @@ robot_link_stats(const struct robot_link *l)
 	return &l->st;
 }
 
-const char *
-robot_link_name(const struct robot_link *l)
-{
-	return l->name;
-}

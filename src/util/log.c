@@ -16,8 +16,6 @@
 static const char *log_progname = "jakabridge";
 static int log_level = LOG_LVL_NOTICE;
 static bool log_journal;	/* stderr is the journal: print <N> prefixes */
-static log_hook_fn *log_hook;
-static void *log_hook_arg;
 
 static const struct {
 	int level;
@@ -60,12 +58,6 @@ log_set_level(int level)
 }
 
 int
-log_get_level(void)
-{
-	return log_level;
-}
-
-int
 log_level_from_name(const char *name)
 {
 	size_t i;
@@ -89,13 +81,6 @@ log_level_name(int level)
 	return "?";
 }
 
-void
-log_set_hook(log_hook_fn *fn, void *arg)
-{
-	log_hook = fn;
-	log_hook_arg = arg;
-}
-
 uint64_t
 now_ms(void)
 {
@@ -116,8 +101,6 @@ log_vmsg(int level, const char *fmt, va_list ap)
 	if (level > log_level)
 		return;
 	vsnprintf(line, sizeof(line), fmt, ap);
-	if (log_hook != NULL)
-		log_hook(level, line, log_hook_arg);
 	if (log_journal) {
 		/* journald adds time and unit; the prefix carries the level. */
 		fprintf(stderr, "<%d>%s\n", level, line);
