@@ -717,6 +717,7 @@ test_shutdown_denied(void **state)
 	assert_int_equal(st[MBO_ACK_SEQ], f->seq);
 	assert_int_equal(st[MBO_ERROR_SOURCE], ES_BRIDGE);
 	assert_int_equal(mbt_i32(&st[MBO_ERROR]), BE_DENIED);
+	/* Nothing may reach the mock: an absence, so a bounded pause. */
 	tu_sleep_ms(200);
 	tb_call(f->tb, cb_last, &q);
 	assert_true(q.commands == before);
@@ -737,8 +738,7 @@ test_typed_result_spots(void **state)
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_CODE,
 	    cmd_by_name("get_version")->code), 1);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, ++f->seq), 1);
-	tu_sleep_ms(50);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_DONE);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 3000), MBX_DONE);
 	mbt_read_irs(f->mb, IR_CMD_RESULT, 48, r);
 	for (i = 0; i < 16; i++) {
 		s[2 * i] = (char)(r[16 + i] >> 8);
@@ -753,19 +753,16 @@ test_typed_result_spots(void **state)
 	    cmd_by_name("rapid_rate")->code), 1);
 	assert_int_equal(modbus_write_registers(f->mb, HR_CMD_PARAMS, 2, p), 2);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, ++f->seq), 1);
-	tu_sleep_ms(50);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_DONE);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 3000), MBX_DONE);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_CODE,
 	    cmd_by_name("get_rapid_rate")->code), 1);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, ++f->seq), 1);
-	tu_sleep_ms(50);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_DONE);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 3000), MBX_DONE);
 	mbt_read_irs(f->mb, IR_CMD_RESULT, 2, r);
 	assert_near(mbt_f32(r), 0.35, 1e-6);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_NUM_FORMAT, 1), 1);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, ++f->seq), 1);
-	tu_sleep_ms(50);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_DONE);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 3000), MBX_DONE);
 	mbt_read_irs(f->mb, IR_CMD_RESULT, 2, r);
 	assert_int_equal(mbt_i32(r), 350);
 
@@ -773,8 +770,7 @@ test_typed_result_spots(void **state)
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_CODE,
 	    cmd_by_name("get_joint_pos")->code), 1);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, ++f->seq), 1);
-	tu_sleep_ms(50);
-	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_DONE);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 3000), MBX_DONE);
 	mbt_read_irs(f->mb, IR_CMD_RESULT, 12, r);
 	{
 		static const int32_t home[6] = {0, 90000, 90000, 0, 90000, 0};
@@ -784,7 +780,7 @@ test_typed_result_spots(void **state)
 	}
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_NUM_FORMAT, 0), 1);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, ++f->seq), 1);
-	tu_sleep_ms(50);
+	assert_int_equal(mbt_wait_cmd_end(f->mb, 3000), MBX_DONE);
 	mbt_read_irs(f->mb, IR_CMD_RESULT, 12, r);
 	assert_near(mbt_f32(&r[2]), 90.0, 1e-6);
 }
@@ -819,7 +815,7 @@ test_string_param_bound(void **state)
 	assert_int_equal(modbus_write_registers(f->mb, HR_CMD_PARAMS, 10, p),
 	    10);
 	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, ++f->seq), 1);
-	tu_sleep_ms(100);
+	(void)mbt_wait_cmd_end(f->mb, 3000);
 	mbt_read_irs(f->mb, IR_CMD, 8, st);
 	if (st[MBO_STATE] == MBX_REJECTED) {
 		assert_int_equal(mbt_i32(&st[MBO_ERROR]), BE_BAD_PARAMS);

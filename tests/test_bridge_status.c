@@ -192,7 +192,7 @@ test_status_follows_mock(void **state)
 	struct mock_view v;
 	uint32_t frames0, frames1, up;
 	uint16_t hb0, hb1;
-	uint64_t t0;
+	uint64_t t0, dt;
 	int i;
 
 	/* Before power_on. */
@@ -219,24 +219,34 @@ test_status_follows_mock(void **state)
 	assert_true(mbt_read_di(f->mb, 301));
 	assert_true(mbt_read_di(f->mb, 302));
 	assert_int_equal(mbt_read_ir(f->mb, 0), REGMAP_VERSION);
+	t0 = tu_now_ms();
 	frames0 = mbt_read_ir_u32(f->mb, 12);
 	hb0 = mbt_read_ir(f->mb, 6);
 	tu_sleep_ms(400);
 	frames1 = mbt_read_ir_u32(f->mb, 12);
 	hb1 = mbt_read_ir(f->mb, 6);
+	/* The upper bounds follow the time that really passed (a loaded
+	   machine sleeps longer than asked), never less than the 400 ms. */
+	dt = tu_now_ms() - t0;
 	assert_true(frames0 > 0);
 	/* 20 ms period: about 20 frames in 400 ms. */
-	if (!(frames1 >= frames0 + 8 && frames1 <= frames0 + 40))
-		fail_msg("frames %u -> %u in 400 ms", frames0, frames1);
+	if (!(frames1 >= frames0 + 8 &&
+	    frames1 <= frames0 + 2 * dt / 20 + 2))
+		fail_msg("frames %u -> %u in %llu ms", frames0, frames1,
+		    (unsigned long long)dt);
 	/* +1 every 100 ms. */
-	if (!((uint16_t)(hb1 - hb0) >= 3 && (uint16_t)(hb1 - hb0) <= 6))
-		fail_msg("heartbeat %u -> %u in 400 ms", hb0, hb1);
+	if (!((uint16_t)(hb1 - hb0) >= 3 &&
+	    (uint16_t)(hb1 - hb0) <= dt / 100 + 2))
+		fail_msg("heartbeat %u -> %u in %llu ms", hb0, hb1,
+		    (unsigned long long)dt);
 	t0 = tu_now_ms();
 	up = mbt_read_ir_u32(f->mb, 4);
 	assert_true(up <= 5);
-	tu_sleep_ms(1100);
+	/* A second later (bounded wait, not a fixed sleep: under load the
+	   read may come late, never early). */
+	while (mbt_read_ir_u32(f->mb, 4) < up + 1 && tu_now_ms() - t0 < 5000)
+		tu_sleep_ms(20);
 	assert_true(mbt_read_ir_u32(f->mb, 4) >= up + 1);
-	(void)t0;
 
 	/* Joints: f32 at 200.., milli mirrors at 300.. equal the mock's. */
 	mbt_view(f->tb, &v);
@@ -317,8 +327,7 @@ test_stale_and_back(void **state)
 	/* Links stay up: only the feed's freshness went. */
 	assert_int_equal(mbt_read_ir(f->mb, 7), 2);
 	assert_int_equal(mbt_read_ir(f->mb, 8), 2);
-	tu_sleep_ms(200);
-	assert_false(mbt_read_di(f->mb, 302));
+	assert_true(mbt_wait_di(f->mb, 302, false, 2000));
 
 	set_feed_stopped(f, false);
 	assert_true(mbt_wait_di(f->mb, 302, true, 1000));

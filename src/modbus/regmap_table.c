@@ -27,8 +27,10 @@
 
 /* A value from the feed. */
 #define FEED(n, t, a, ty, c, u, f, key, m, vk, sc, d)                          \
-	{n, t, a, ty, c, u, RA_R, key, d, RS_FEED, f, FOFF(m), vk, sc,         \
-	    RW_NONE, 0, NULL, 0, 0}
+	{.name = n, .table = t, .addr = a, .type = ty, .count = c, .unit = u, \
+	    .access = RA_R, .maps_to = key, .desc = d, .src = RS_FEED, \
+	    .field = f, .off = FOFF(m), .vkind = vk, .scale = sc, \
+	    .wr = RW_NONE}
 /* A float in two registers and its int32 milli-unit mirror. */
 #define FEED_F32(n, a, c, u, f, key, m, d)                                     \
 	FEED(n, MT_INPUT, a, RT_F32, c, u, f, key, m, VK_F64, 1, d)
@@ -36,24 +38,35 @@
 	FEED(n, MT_INPUT, a, RT_I32, c, u, f, key, m, VK_F64, 1000, d)
 /* A bridge value. */
 #define STAT(n, t, a, ty, c, u, m, vk, d)                                      \
-	{n, t, a, ty, c, u, RA_R, "bridge", d, RS_STATUS, -1, SOFF(m), vk, 1,  \
-	    RW_NONE, 0, NULL, 0, 0}
+	{.name = n, .table = t, .addr = a, .type = ty, .count = c, .unit = u, \
+	    .access = RA_R, .maps_to = "bridge", .desc = d, .src = RS_STATUS, \
+	    .field = -1, .off = SOFF(m), .vkind = vk, .scale = 1, \
+	    .wr = RW_NONE}
 /* A block written by the module that owns it. */
-#define BLOCK(n, t, a, ty, c, u, acc, wr, d)                                   \
-	{n, t, a, ty, c, u, acc, "bridge", d, RS_NONE, -1, 0, 0, 1, wr, 0,     \
-	    NULL, 0, 0}
+#define BLOCK(n, t, a, ty, c, u, acc, w, d)                                    \
+	{.name = n, .table = t, .addr = a, .type = ty, .count = c, .unit = u, \
+	    .access = acc, .maps_to = "bridge", .desc = d, .src = RS_NONE, \
+	    .field = -1, .scale = 1, .wr = w}
 /* A digital output: reads the feed, a write sends set_digital_output. */
 #define DOUT(n, a, c, f, key, m, iotype, d)                                    \
-	{n, MT_COIL, a, RT_BOOL, c, "", RA_RW, key, d, RS_FEED, f, FOFF(m),    \
-	    VK_U8, 1, RW_DOUT, iotype, "set_digital_output", 0, 1}
+	{.name = n, .table = MT_COIL, .addr = a, .type = RT_BOOL, .count = c, \
+	    .unit = "", .access = RA_RW, .maps_to = key, .desc = d, \
+	    .src = RS_FEED, .field = f, .off = FOFF(m), .vkind = VK_U8, \
+	    .scale = 1, .wr = RW_DOUT, .arg = iotype, \
+	    .cmd = "set_digital_output", .max = 1}
 /* An analog output: reads the feed, a write sends set_analog_output. */
 #define AOUT(n, a, ty, sc, c, f, key, m, iotype, d)                            \
-	{n, MT_HOLDING, a, ty, c, "", RA_RW, key, d, RS_FEED, f, FOFF(m),      \
-	    VK_F64, sc, RW_AOUT, iotype, "set_analog_output", 0, 0}
+	{.name = n, .table = MT_HOLDING, .addr = a, .type = ty, .count = c, \
+	    .unit = "", .access = RA_RW, .maps_to = key, .desc = d, \
+	    .src = RS_FEED, .field = f, .off = FOFF(m), .vkind = VK_F64, \
+	    .scale = sc, .wr = RW_AOUT, .arg = iotype, \
+	    .cmd = "set_analog_output"}
 /* A one-shot command coil. */
 #define ACTION(n, a, cmdname, d)                                               \
-	{n, MT_COIL, a, RT_BOOL, 1, "", RA_RW, cmdname, d, RS_NONE, -1, 0, 0,  \
-	    1, RW_ACTION, 0, cmdname, 0, 1}
+	{.name = n, .table = MT_COIL, .addr = a, .type = RT_BOOL, .count = 1, \
+	    .unit = "", .access = RA_RW, .maps_to = cmdname, .desc = d, \
+	    .src = RS_NONE, .field = -1, .scale = 1, .wr = RW_ACTION, \
+	    .cmd = cmdname, .max = 1}
 
 #define FS(f) FF_##f
 
@@ -82,23 +95,34 @@ const struct reg_def regmap_rows[] = {
 	    "Write 1: stop the program and any motion; sent at once"),
 	ACTION("action.clear_error", CO_ACTION + 8, "clear_error",
 	    "Write 1: clear a protective stop after a collision"),
-	{"safety.arm", MT_COIL, CO_ARM, RT_BOOL, 1, "", RA_RW, "bridge",
-	    "Motion enable when safety.require_arm is set; 1 -> 0 stops motion",
-	    RS_NONE, -1, 0, 0, 1, RW_ARM, 0, NULL, 0, 1},
-	{"safety.fault_reset", MT_COIL, CO_FAULT_RESET, RT_BOOL, 1, "", RA_RW,
-	    "bridge", "Write 1: clear a latched heartbeat fault (the heartbeat "
-	    "must be alive); reads 0", RS_NONE, -1, 0, 0, 1, RW_FAULT_RESET, 0,
-	    NULL, 0, 1},
-	{"program.load", MT_COIL, CO_PROGRAM_LOAD, RT_BOOL, 1, "", RA_RW,
-	    "load_program", "A 0 -> 1 change sends load_program with the name "
+	{.name = "safety.arm", .table = MT_COIL, .addr = CO_ARM,
+	    .type = RT_BOOL, .count = 1, .unit = "", .access = RA_RW,
+	    .maps_to = "bridge",
+	    .desc = "Motion enable when safety.require_arm is set; 1 -> 0 "
+	    "stops motion",
+	    .src = RS_NONE, .field = -1, .scale = 1, .wr = RW_ARM, .max = 1},
+	{.name = "safety.fault_reset", .table = MT_COIL, .addr = CO_FAULT_RESET,
+	    .type = RT_BOOL, .count = 1, .unit = "", .access = RA_RW,
+	    .maps_to = "bridge",
+	    .desc = "Write 1: clear a latched heartbeat fault (the heartbeat "
+	    "must be alive); reads 0", .src = RS_NONE, .field = -1, .scale = 1,
+	    .wr = RW_FAULT_RESET, .max = 1},
+	{.name = "program.load", .table = MT_COIL, .addr = CO_PROGRAM_LOAD,
+	    .type = RT_BOOL, .count = 1, .unit = "", .access = RA_RW,
+	    .maps_to = "load_program",
+	    .desc = "A 0 -> 1 change sends load_program with the name "
 	    "commands.programs gives program.number; reads what you wrote",
-	    RS_NONE, -1, 0, 0, 1, RW_PROGRAM_COIL, 0, "load_program", 0, 1},
-	{"program.start", MT_COIL, CO_PROGRAM_START, RT_BOOL, 1, "", RA_RW,
-	    "play_program", "A 0 -> 1 change sends play_program, when "
+	    .src = RS_NONE, .field = -1, .scale = 1, .wr = RW_PROGRAM_COIL,
+	    .cmd = "load_program", .max = 1},
+	{.name = "program.start", .table = MT_COIL, .addr = CO_PROGRAM_START,
+	    .type = RT_BOOL, .count = 1, .unit = "", .access = RA_RW,
+	    .maps_to = "play_program",
+	    .desc = "A 0 -> 1 change sends play_program, when "
 	    "program.number is the one loaded and motion is allowed "
 	    "(safety.armed); reads what you wrote. A 1 before any 0 since "
-	    "the bridge started does nothing",
-	    RS_NONE, -1, 0, 0, 1, RW_PROGRAM_COIL, 1, "play_program", 0, 1},
+	    "the bridge started does nothing", .src = RS_NONE, .field = -1,
+	    .scale = 1, .wr = RW_PROGRAM_COIL, .arg = 1, .cmd = "play_program",
+	    .max = 1},
 	DOUT("robot.mb_slave_dout", 400, 128, FS(MB_SLAVE_DOUT), "mb_slave_dout",
 	    mb_slave_dout, 4, "Modbus slave IO outputs; set_digital_output "
 	    "type 4"),
@@ -208,10 +232,12 @@ const struct reg_def regmap_rows[] = {
 	    "extio.status[0]", extio.di, VK_U8, 1, "Extended IO inputs"),
 	FEED("robot.extio.do", MT_DISCRETE, 900, RT_BOOL, 64, "", FS(EXTIO),
 	    "extio.status[1]", extio.dout, VK_U8, 1, "Extended IO outputs"),
-	{"valid", MT_DISCRETE, DI_VALID, RT_BOOL, FF_COUNT, "", RA_R, "bridge",
-	    "Validity of each feed field (bit = field number, see the field "
+	{.name = "valid", .table = MT_DISCRETE, .addr = DI_VALID,
+	    .type = RT_BOOL, .count = FF_COUNT, .unit = "", .access = RA_R,
+	    .maps_to = "bridge",
+	    .desc = "Validity of each feed field (bit = field number, see the field "
 	    "list); 0 when absent from the feed or the feed is stale",
-	    RS_VALID, -1, 0, 0, 1, RW_NONE, 0, NULL, 0, 0},
+	    .src = RS_VALID, .field = -1, .scale = 1, .wr = RW_NONE},
 	FEED("robot.homed", MT_DISCRETE, 1100, RT_BOOL, 9, "", FS(HOMED),
 	    "homed", homed, VK_U8, 1, "Home state per joint (deprecated by "
 	    "JAKA)"),
@@ -282,9 +308,11 @@ const struct reg_def regmap_rows[] = {
 	STAT("bridge.host_cap_refusals", MT_INPUT, 84, RT_U32, 1, "",
 	    mb_host_refusals, VK_U32, "Modbus connections refused by "
 	    "modbus.max_clients_per_host"),
-	{"valid.words", MT_INPUT, IR_VALID, RT_U16, 4, "", RA_R, "bridge",
-	    "Feed field validity as 4 words: bit (n % 16) of word n / 16",
-	    RS_VALID, -1, 0, 0, 1, RW_NONE, 0, NULL, 0, 0},
+	{.name = "valid.words", .table = MT_INPUT, .addr = IR_VALID,
+	    .type = RT_U16, .count = 4, .unit = "", .access = RA_R,
+	    .maps_to = "bridge",
+	    .desc = "Feed field validity as 4 words: bit (n % 16) of word n / 16",
+	    .src = RS_VALID, .field = -1, .scale = 1, .wr = RW_NONE},
 	STAT("bridge.boot_id", MT_INPUT, IR_BOOT_ID, RT_U32, 1, "", boot_id,
 	    VK_U32, "New at every start of the bridge (random, never 0): copy "
 	    "it into cmd.boot_id / raw.boot_id with each submission"),
@@ -622,9 +650,12 @@ const struct reg_def regmap_rows[] = {
 	BLOCK("cmd.seq", MT_HOLDING, HR_CMD_SEQ, RT_U16, 1, "", RA_RW,
 	    RW_CMD_SEQ, "Change to submit cmd.code with the parameters; "
 	    "writing the same value again does nothing"),
-	{"cmd.num_format", MT_HOLDING, HR_CMD_NUM_FORMAT, RT_U16, 1, "", RA_RW,
-	    "bridge", "0: real parameters and results are float32; 1: int32 "
-	    "milli-units", RS_NONE, -1, 0, 0, 1, RW_STORE, 0, NULL, 0, 1},
+	{.name = "cmd.num_format", .table = MT_HOLDING,
+	    .addr = HR_CMD_NUM_FORMAT, .type = RT_U16, .count = 1, .unit = "",
+	    .access = RA_RW, .maps_to = "bridge",
+	    .desc = "0: real parameters and results are float32; 1: int32 "
+	    "milli-units", .src = RS_NONE, .field = -1, .scale = 1,
+	    .wr = RW_STORE, .max = 1},
 	BLOCK("cmd.reserved", MT_HOLDING, HR_CMD_NUM_FORMAT + 1, RT_U16, 1, "",
 	    RA_RW, RW_STORE, "Reserved (write 0)"),
 	BLOCK("cmd.boot_id", MT_HOLDING, HR_CMD_BOOT_ID, RT_U32, 1, "", RA_RW,
@@ -641,9 +672,11 @@ const struct reg_def regmap_rows[] = {
 	BLOCK("raw.seq", MT_HOLDING, HR_RAW_SEQ, RT_U16, 1, "", RA_RW,
 	    RW_RAW_SEQ, "Change to send raw.text (checked, then re-serialised) "
 	    "to the controller"),
-	{"raw.len", MT_HOLDING, HR_RAW_LEN, RT_U16, 1, "bytes", RA_RW, "bridge",
-	    "Length of the JSON command in raw.text", RS_NONE, -1, 0, 0, 1,
-	    RW_STORE, 0, NULL, 0, 2 * RAW_TEXT_REGS},
+	{.name = "raw.len", .table = MT_HOLDING, .addr = HR_RAW_LEN,
+	    .type = RT_U16, .count = 1, .unit = "bytes", .access = RA_RW,
+	    .maps_to = "bridge",
+	    .desc = "Length of the JSON command in raw.text", .src = RS_NONE,
+	    .field = -1, .scale = 1, .wr = RW_STORE, .max = 2 * RAW_TEXT_REGS},
 	BLOCK("raw.boot_id", MT_HOLDING, HR_RAW_BOOT_ID, RT_U32, 1, "", RA_RW,
 	    RW_STORE, "Copy of bridge.boot_id: a new raw.seq is taken only "
 	    "when it matches (else rejected, error 10016)"),
@@ -679,33 +712,45 @@ const struct reg_def regmap_rows[] = {
 	    "The same in int32 thousandths"),
 
 	/* Holding registers: feed control. */
-	{"feed.period", MT_HOLDING, HR_FEED_PERIOD, RT_U16, 1, "ms", RA_RW,
-	    "set_port10000_delay_ms", "Feed period: a write sets it, a read "
-	    "shows get_port10000_delay_ms (0 until read back)", RS_NONE, -1, 0,
-	    0, 1, RW_FEED_PERIOD, 0, "set_port10000_delay_ms", 8, 60000},
-	{"feed.field", MT_HOLDING, HR_FEED_FIELD, RT_U16, 57, "", RA_RW,
-	    "setOptionalInfoConfig", "One register per optionalInfoConfig key, "
+	{.name = "feed.period", .table = MT_HOLDING, .addr = HR_FEED_PERIOD,
+	    .type = RT_U16, .count = 1, .unit = "ms", .access = RA_RW,
+	    .maps_to = "set_port10000_delay_ms",
+	    .desc = "Feed period: a write sets it, a read "
+	    "shows get_port10000_delay_ms (0 until read back)", .src = RS_NONE,
+	    .field = -1, .scale = 1, .wr = RW_FEED_PERIOD,
+	    .cmd = "set_port10000_delay_ms", .min = 8, .max = 60000},
+	{.name = "feed.field", .table = MT_HOLDING, .addr = HR_FEED_FIELD,
+	    .type = RT_U16, .count = 57, .unit = "", .access = RA_RW,
+	    .maps_to = "setOptionalInfoConfig",
+	    .desc = "One register per optionalInfoConfig key, "
 	    "in the order of the field list: 1 sent, 0 left out, 0xFFFF not "
-	    "read back yet", RS_NONE, -1, 0, 0, 1, RW_FEED_FIELD, 0,
-	    "setOptionalInfoConfig", 0, 1},
+	    "read back yet", .src = RS_NONE, .field = -1, .scale = 1,
+	    .wr = RW_FEED_FIELD, .cmd = "setOptionalInfoConfig", .max = 1},
 
 	/* Holding registers: speed override and program selection. */
-	{"robot.speed_override", MT_HOLDING, HR_SPEED_OVERRIDE, RT_U16, 1, "%",
-	    RA_RW, "rapid_rate", "Speed override: writing a new value sends "
+	{.name = "robot.speed_override", .table = MT_HOLDING,
+	    .addr = HR_SPEED_OVERRIDE, .type = RT_U16, .count = 1, .unit = "%",
+	    .access = RA_RW, .maps_to = "rapid_rate",
+	    .desc = "Speed override: writing a new value sends "
 	    "rapid_rate (value / 100); a read shows the feed's rapidrate in "
-	    "percent (0 while that field is invalid)", RS_FEED, FF_RAPIDRATE,
-	    FOFF(rapidrate), VK_F64, 100, RW_SPEED_OVERRIDE, 0, "rapid_rate",
-	    0, 100},
-	{"program.number", MT_HOLDING, HR_PROGRAM_NUMBER, RT_U16, 1, "", RA_RW,
-	    "bridge", "Program to load or start: 0 none, or a number of "
-	    "commands.programs (others get exception 03)", RS_NONE, -1, 0, 0,
-	    1, RW_PROGRAM_NUMBER, 0, NULL, 0, 65535},
+	    "percent (0 while that field is invalid)", .src = RS_FEED,
+	    .field = FF_RAPIDRATE, .off = FOFF(rapidrate), .vkind = VK_F64,
+	    .scale = 100, .wr = RW_SPEED_OVERRIDE, .cmd = "rapid_rate",
+	    .max = 100},
+	{.name = "program.number", .table = MT_HOLDING,
+	    .addr = HR_PROGRAM_NUMBER, .type = RT_U16, .count = 1, .unit = "",
+	    .access = RA_RW, .maps_to = "bridge",
+	    .desc = "Program to load or start: 0 none, or a number of "
+	    "commands.programs (others get exception 03)", .src = RS_NONE,
+	    .field = -1, .scale = 1, .wr = RW_PROGRAM_NUMBER, .max = 65535},
 
 	/* Holding registers: safety. */
-	{"safety.heartbeat", MT_HOLDING, HR_HEARTBEAT, RT_U16, 1, "", RA_RW,
-	    "bridge", "Change this at least every safety.heartbeat_timeout_ms "
-	    "(any new value)", RS_NONE, -1, 0, 0, 1, RW_HEARTBEAT, 0, NULL, 0,
-	    65535},
+	{.name = "safety.heartbeat", .table = MT_HOLDING, .addr = HR_HEARTBEAT,
+	    .type = RT_U16, .count = 1, .unit = "", .access = RA_RW,
+	    .maps_to = "bridge",
+	    .desc = "Change this at least every safety.heartbeat_timeout_ms "
+	    "(any new value)", .src = RS_NONE, .field = -1, .scale = 1,
+	    .wr = RW_HEARTBEAT, .max = 65535},
 };
 
 const size_t regmap_rows_len = sizeof(regmap_rows) / sizeof(regmap_rows[0]);
