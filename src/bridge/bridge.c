@@ -169,10 +169,10 @@ bridge_written(void *arg, enum mb_table t, uint16_t addr, uint16_t n)
 		a = d->addr + reg_def_regs(d);	/* each row once */
 		switch (d->wr) {
 		case RW_DOUT:
-			outputs_dout_written(b, d, addr, n);
+			outputs_dout_written(&b->out, d, addr, n);
 			break;
 		case RW_AOUT:
-			outputs_aout_written(b, d, addr, n);
+			outputs_aout_written(&b->out, d, addr, n);
 			break;
 		case RW_ACTION:
 			actions_written(&b->act, d);
@@ -184,10 +184,10 @@ bridge_written(void *arg, enum mb_table t, uint16_t addr, uint16_t n)
 			mailbox_seq_written(&b->raw);
 			break;
 		case RW_FEED_PERIOD:
-			feedctl_period_written(b);
+			feedctl_period_written(&b->fc);
 			break;
 		case RW_FEED_FIELD:
-			feedctl_field_written(b, addr, n);
+			feedctl_field_written(&b->fc, addr, n);
 			break;
 		case RW_HEARTBEAT:
 			safety_heartbeat(&b->sf, regmap_get_u16(b->rm,
@@ -202,10 +202,10 @@ bridge_written(void *arg, enum mb_table t, uint16_t addr, uint16_t n)
 			    CO_FAULT_RESET) != 0);
 			break;
 		case RW_SPEED_OVERRIDE:
-			programs_override_written(b);
+			programs_override_written(&b->pg);
 			break;
 		case RW_PROGRAM_COIL:
-			programs_coil_written(b, d);
+			programs_coil_written(&b->pg, d);
 			break;
 		case RW_NONE:
 		case RW_STORE:
@@ -230,7 +230,7 @@ bridge_write_check(void *arg, enum mb_table t, uint16_t addr, uint16_t n)
 			continue;
 		}
 		a = d->addr + reg_def_regs(d);
-		if ((exc = outputs_write_check(b, d, addr, n)) != 0)
+		if ((exc = outputs_write_check(&b->out, d, addr, n)) != 0)
 			return exc;
 	}
 	return 0;
@@ -252,10 +252,18 @@ bridge_value_ok(void *arg, const struct reg_def *d, uint16_t v)
 	struct bridge *b = arg;
 
 	if (d->wr == RW_FEED_PERIOD)
-		return feedctl_period_ok(b, v);
+		return feedctl_period_ok(&b->fc, v);
 	if (d->wr == RW_PROGRAM_NUMBER)
-		return programs_number_ok(b, v);
+		return programs_number_ok(&b->pg, v);
 	return 0;
+}
+
+static const char *
+bridge_device_object(void *arg, uint8_t id)
+{
+	struct bridge *b = arg;
+
+	return devid_object(&b->dv, id);
 }
 
 static bool
@@ -296,7 +304,7 @@ bridge_apply_status(struct bridge *b, const struct feed_snapshot *s)
 	motion_on_feed(&b->mo, s);
 	mailbox_on_feed(&b->mbx, s);
 	mailbox_on_feed(&b->raw, s);
-	outputs_on_feed(b, s);
+	outputs_on_feed(&b->out, s);
 }
 
 /*
@@ -334,11 +342,11 @@ bridge_cmd_state(enum link_state s, void *arg)
 	struct bridge *b = arg;
 
 	if (s == LINK_UP && !b->stopping) {
-		feedctl_link_up(b);
-		devid_link_up(b);
+		feedctl_link_up(&b->fc);
+		devid_link_up(&b->dv, &b->q);
 	}
 	if (s != LINK_UP)
-		programs_link_down(b);
+		programs_link_down(&b->pg);
 	status_poll_changed(b->sp);
 	bridge_notify(b);
 }
@@ -455,6 +463,19 @@ bridge_wire(struct bridge *b)
 		.client = bridge_current_client,
 		.arg = b,
 	};
+	const struct programs_ctx pc = {
+		.rm = b->rm,
+		.q = &b->q,
+		.mo = &b->mo,
+		.cfg = &b->cfg,
+		.st = ms,
+	};
+	const struct outputs_ctx oc = {
+		.rm = b->rm,
+		.q = &b->q,
+		.cfg = &b->cfg,
+		.st = ms,
+	};
 	const struct actions_ctx ac = {
 		.rm = b->rm,
 		.q = &b->q,
@@ -470,6 +491,8 @@ bridge_wire(struct bridge *b)
 	    mailbox_init(&b->raw, true, &mc) != 0 ||
 	    actions_init(&b->act, &ac) != 0)
 		return -1;
+	programs_init(&b->pg, &pc);
+	outputs_init(&b->out, &oc);
 	return 0;
 }
 
@@ -480,7 +503,7 @@ bridge_new(struct event_base *base, const struct config *cfg)
 		.refresh = bridge_refresh,
 		.written = bridge_written,
 		.unit_allowed = bridge_unit_allowed,
-		.device_object = devid_object,
+		.device_object = bridge_device_object,
 		.value_ok = bridge_value_ok,
 		.write_check = bridge_write_check,
 	};
@@ -497,8 +520,6 @@ bridge_new(struct event_base *base, const struct config *cfg)
 	b->base = base;
 	b->cfg = *cfg;
 	b->start_ms = now_ms();
-	b->fc.key = -1;
-	b->rl_out.interval_ms = 10000;
 	b->dns = evdns_base_new(base, EVDNS_BASE_INITIALIZE_NAMESERVERS |
 	    EVDNS_BASE_DISABLE_WHEN_INACTIVE);
 	if (b->dns == NULL)	/* no resolv.conf: numeric hosts still work */
@@ -539,11 +560,10 @@ bridge_new(struct event_base *base, const struct config *cfg)
 		goto fail;
 	b->boot_id = boot_id_take();
 	log_notice("bridge: boot id %u", b->boot_id);
-	programs_init(b);
 	b->st.map_version = REGMAP_VERSION;
 	sscanf(JB_VERSION, "%hu.%hu.%hu", &b->st.ver_major, &b->st.ver_minor,
 	    &b->st.ver_patch);
-	feedctl_init(b);
+	feedctl_init(&b->fc, b->rm, &b->q, &b->cfg);
 	bridge_refresh_status(b);
 	event_add(b->tick_ev, &tick);
 	if (b->cfg.modbus.allow.n == 0)
@@ -602,7 +622,7 @@ bridge_reload(struct bridge *b, const struct config *cfg)
 	config_take_reloadable(&b->cfg, cfg);
 	if (b->cfg.robot.feed_period_ms != old.robot.feed_period_ms &&
 	    b->cfg.robot.feed_period_ms > 0 && robot_cmd_state(b->rc) == LINK_UP)
-		feedctl_set_period(b, b->cfg.robot.feed_period_ms);
+		feedctl_set_period(&b->fc, b->cfg.robot.feed_period_ms);
 	robot_cmd_set_timing(b->rc, b->cfg.robot.connect_timeout_ms,
 	    b->cfg.robot.backoff_min_ms, b->cfg.robot.backoff_max_ms,
 	    b->cfg.robot.command_timeout_ms);

@@ -1,8 +1,8 @@
 /*
  * bridge_int.h: struct bridge, seen only by the bridge's wiring (bridge.c)
- * and the modules not yet cut loose from it (outputs, programs, feedctl,
- * devid, status_poll). Mailbox, actions, safety and motion take narrow
- * contexts instead (their headers).
+ * and status_poll, the one module not yet cut loose from it. The others
+ * (mailbox, actions, safety, motion, outputs, programs, feedctl, devid)
+ * take narrow contexts instead (their headers).
  */
 #ifndef JB_BRIDGE_INT_H
 #define JB_BRIDGE_INT_H
@@ -52,8 +52,7 @@ struct bridge {
 	uint32_t boot_id;		/* bridge.boot_id: new at every start */
 	struct mailbox mbx, raw;
 	struct actions act;
-	struct output_state dout[OUT_TYPES][OUT_MAX];
-	struct output_state aout[OUT_TYPES][OUT_MAX];
+	struct outputs out;
 	struct feedctl fc;
 	struct safety sf;
 	struct motion mo;
@@ -67,7 +66,6 @@ struct bridge {
 	void *stopped_arg;
 	void (*changed)(void *arg);	/* link or safety state changed */
 	void *changed_arg;
-	struct log_ratelimit rl_out;
 };
 
 /* The status source changed state or freshness (status_poll.c). */

@@ -13,7 +13,8 @@
 
 #include <cjson/cJSON.h>
 
-#include "bridge_int.h"
+#include "cmdq.h"
+#include "devid.h"
 #include "log.h"
 
 /* The basic (0..2) and regular (3..5) objects: the bridge itself. */
@@ -43,47 +44,45 @@ devid_take(char *dst, size_t sz, const cJSON *reply, const char *key)
 static void
 devid_done(const struct cmd_result *res, void *arg)
 {
-	struct bridge *b = arg;
+	struct devid *dv = arg;
 
 	if (res->status != CMDS_OK || res->reply == NULL) {
 		log_info("device identification: get_version failed: %s",
 		    res->error_msg);
 		return;
 	}
-	devid_take(b->dv.name, sizeof(b->dv.name), res->reply, "robot_name");
-	devid_take(b->dv.version, sizeof(b->dv.version), res->reply,
+	devid_take(dv->name, sizeof(dv->name), res->reply, "robot_name");
+	devid_take(dv->version, sizeof(dv->version), res->reply,
 	    "version");
-	devid_take(b->dv.serial, sizeof(b->dv.serial), res->reply,
+	devid_take(dv->serial, sizeof(dv->serial), res->reply,
 	    "robot_id");
-	log_info("robot %s, serial number %s, software %s", b->dv.name,
-	    b->dv.serial, b->dv.version);
+	log_info("robot %s, serial number %s, software %s", dv->name,
+	    dv->serial, dv->version);
 }
 
 void
-devid_link_up(struct bridge *b)
+devid_link_up(struct devid *dv, const struct cmdq *q)
 {
 	cJSON *req = cmdq_request("get_version");
 
 	if (req == NULL)
 		return;
-	cmdq_submit(&b->q, req, 0, devid_done, b);
+	cmdq_submit(q, req, 0, devid_done, dv);
 }
 
 const char *
-devid_object(void *arg, uint8_t id)
+devid_object(const struct devid *dv, uint8_t id)
 {
-	struct bridge *b = arg;
-
 	if (id < sizeof(devid_fixed) / sizeof(devid_fixed[0]))
 		return devid_fixed[id];
 	switch (id) {
 	case 0x06:			/* UserApplicationName */
 	case 0x82:
-		return b->dv.name;
+		return dv->name;
 	case 0x80:
-		return b->dv.serial;
+		return dv->serial;
 	case 0x81:
-		return b->dv.version;
+		return dv->version;
 	default:
 		return NULL;
 	}

@@ -7,17 +7,15 @@
 #include <stdbool.h>
 #include <stdint.h>
 
-
-struct bridge;
-struct feed_snapshot;
-struct reg_def;
+struct cmdq;
 
 struct devid {
 	char name[33], version[33], serial[33];
 };
 
-void devid_link_up(struct bridge *b);
+/* The command link is up: ask get_version again. */
+void devid_link_up(struct devid *dv, const struct cmdq *q);
 /* The text of device identification object id, or NULL (mb_engine). */
-const char *devid_object(void *arg, uint8_t id);
+const char *devid_object(const struct devid *dv, uint8_t id);
 
 #endif

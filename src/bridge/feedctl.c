@@ -12,27 +12,29 @@
 
 #include <cjson/cJSON.h>
 
-#include "bridge_int.h"
+#include "feedctl.h"
+#include "cmdq.h"
+#include "regmap.h"
 #include "feed.h"
 #include "log.h"
 
 #define FIELD_UNKNOWN 0xFFFF
 
-static void feedctl_next(struct bridge *b);
+static void feedctl_next(struct feedctl *fc);
 
 struct fc_ctx {
-	struct bridge *b;
+	struct feedctl *fc;
 	int key;		/* feed_opt_keys index, -1 for the period */
 	bool chain;		/* part of the connect readback */
 };
 
 static struct fc_ctx *
-fc_ctx_new(struct bridge *b, int key, bool chain)
+fc_ctx_new(struct feedctl *fc, int key, bool chain)
 {
 	struct fc_ctx *x = calloc(1, sizeof(*x));
 
 	if (x != NULL) {
-		x->b = b;
+		x->fc = fc;
 		x->key = key;
 		x->chain = chain;
 	}
@@ -44,7 +46,7 @@ static void
 fc_readback_done(const struct cmd_result *res, void *arg)
 {
 	struct fc_ctx *x = arg;
-	struct bridge *b = x->b;
+	struct feedctl *fc = x->fc;
 	const cJSON *v = NULL;
 	double d;
 
@@ -58,25 +60,25 @@ fc_readback_done(const struct cmd_result *res, void *arg)
 	else
 		d = -1;
 	if (x->key < 0)
-		regmap_put_u16(b->rm, MT_HOLDING, HR_FEED_PERIOD,
+		regmap_put_u16(fc->rm, MT_HOLDING, HR_FEED_PERIOD,
 		    d >= 0 && d <= 65535 ? (uint16_t)d : 0);
 	else
-		regmap_put_u16(b->rm, MT_HOLDING,
+		regmap_put_u16(fc->rm, MT_HOLDING,
 		    (uint16_t)(HR_FEED_FIELD + x->key),
 		    d == 0 || d == 1 ? (uint16_t)d : FIELD_UNKNOWN);
 	if (x->chain && res->status != CMDS_LINK_DOWN &&
 	    res->status != CMDS_CANCELLED)
-		feedctl_next(b);
+		feedctl_next(fc);
 	else if (x->chain)
-		b->fc.key = -1;
+		fc->key = -1;
 	free(x);
 }
 
 /* Asks for the current value of the period (key -1) or a field. */
 static void
-fc_readback(struct bridge *b, int key, bool chain)
+fc_readback(struct feedctl *fc, int key, bool chain)
 {
-	struct fc_ctx *x = fc_ctx_new(b, key, chain);
+	struct fc_ctx *x = fc_ctx_new(fc, key, chain);
 	cJSON *req = cmdq_request(key < 0 ? "get_port10000_delay_ms" :
 	    "getOptionalInfoConfig");
 
@@ -90,23 +92,23 @@ fc_readback(struct bridge *b, int key, bool chain)
 		    feed_section_name(feed_opt_keys[key].section));
 		cJSON_AddStringToObject(req, "key", feed_opt_keys[key].key);
 	}
-	cmdq_submit(&b->q, req, 0, fc_readback_done, x);
+	cmdq_submit(fc->q, req, 0, fc_readback_done, x);
 }
 
 /* The connect readback: the period first, then each key in turn. */
 static void
-feedctl_next(struct bridge *b)
+feedctl_next(struct feedctl *fc)
 {
-	int key = b->fc.key;
+	int key = fc->key;
 
 	if (key < 0 || (size_t)key >= feed_opt_keys_len) {
-		b->fc.key = -1;
+		fc->key = -1;
 		log_debug("feed control: read back period and %zu fields",
 		    feed_opt_keys_len);
 		return;
 	}
-	b->fc.key = key + 1;
-	fc_readback(b, key, true);
+	fc->key = key + 1;
+	fc_readback(fc, key, true);
 }
 
 static void
@@ -121,62 +123,74 @@ fc_set_done(const struct cmd_result *res, void *arg)
 	   when its allocation failed: then the next connect reads back). */
 	if (x != NULL && res->status != CMDS_LINK_DOWN &&
 	    res->status != CMDS_CANCELLED)
-		fc_readback(x->b, x->key, false);
+		fc_readback(x->fc, x->key, false);
 	free(x);
 }
 
-void
-feedctl_init(struct bridge *b)
+/* The rows read "not known" until the controller answers. */
+static void
+fc_reset(struct feedctl *fc)
 {
 	uint16_t i;
 
-	b->fc.key = -1;
-	regmap_put_u16(b->rm, MT_HOLDING, HR_FEED_PERIOD, 0);
+	fc->key = -1;
+	regmap_put_u16(fc->rm, MT_HOLDING, HR_FEED_PERIOD, 0);
 	for (i = 0; i < feed_opt_keys_len; i++)
-		regmap_put_u16(b->rm, MT_HOLDING, (uint16_t)(HR_FEED_FIELD + i),
+		regmap_put_u16(fc->rm, MT_HOLDING, (uint16_t)(HR_FEED_FIELD + i),
 		    FIELD_UNKNOWN);
 }
 
 void
-feedctl_link_up(struct bridge *b)
+feedctl_init(struct feedctl *fc, struct regmap *rm, const struct cmdq *q,
+    const struct config *cfg)
 {
-
-	feedctl_init(b);
-	if (b->cfg.robot.feed_period_ms > 0) {
-		log_info("feed control: setting the feed period to %u ms",
-		    b->cfg.robot.feed_period_ms);
-		feedctl_set_period(b, b->cfg.robot.feed_period_ms);
-	}
-	b->fc.key = 0;
-	fc_readback(b, -1, true);
+	fc->rm = rm;
+	fc->q = q;
+	fc->cfg = cfg;
+	fc->period_set = false;
+	fc_reset(fc);
 }
 
 void
-feedctl_set_period(struct bridge *b, unsigned ms)
+feedctl_link_up(struct feedctl *fc)
+{
+
+	fc_reset(fc);
+	if (fc->cfg->robot.feed_period_ms > 0) {
+		log_info("feed control: setting the feed period to %u ms",
+		    fc->cfg->robot.feed_period_ms);
+		feedctl_set_period(fc, fc->cfg->robot.feed_period_ms);
+	}
+	fc->key = 0;
+	fc_readback(fc, -1, true);
+}
+
+void
+feedctl_set_period(struct feedctl *fc, unsigned ms)
 {
 	cJSON *req = cmdq_request("set_port10000_delay_ms");
 
 	cJSON_AddNumberToObject(req, "port10000_delay_ms", ms);
-	cmdq_submit(&b->q, req, 0, fc_set_done, fc_ctx_new(b, -1, false));
+	cmdq_submit(fc->q, req, 0, fc_set_done, fc_ctx_new(fc, -1, false));
 }
 
 void
-feedctl_period_written(struct bridge *b)
+feedctl_period_written(struct feedctl *fc)
 {
-	uint16_t v = regmap_get_u16(b->rm, MT_HOLDING, HR_FEED_PERIOD);
+	uint16_t v = regmap_get_u16(fc->rm, MT_HOLDING, HR_FEED_PERIOD);
 
 	log_info("feed control: PLC sets the feed period to %u ms", v);
-	feedctl_set_period(b, v);
+	feedctl_set_period(fc, v);
 }
 
 void
-feedctl_field_written(struct bridge *b, uint16_t addr, uint16_t n)
+feedctl_field_written(struct feedctl *fc, uint16_t addr, uint16_t n)
 {
 	unsigned a;
 
 	for (a = addr; a < (unsigned)addr + n; a++) {
 		unsigned key = a - HR_FEED_FIELD;
-		uint16_t v = regmap_get_u16(b->rm, MT_HOLDING, (uint16_t)a);
+		uint16_t v = regmap_get_u16(fc->rm, MT_HOLDING, (uint16_t)a);
 		cJSON *req;
 
 		if (a < HR_FEED_FIELD || key >= feed_opt_keys_len)
@@ -188,8 +202,8 @@ feedctl_field_written(struct bridge *b, uint16_t addr, uint16_t n)
 		    feed_section_name(feed_opt_keys[key].section));
 		cJSON_AddStringToObject(req, "key", feed_opt_keys[key].key);
 		cJSON_AddNumberToObject(req, "value", v);
-		cmdq_submit(&b->q, req, 0, fc_set_done,
-		    fc_ctx_new(b, (int)key, false));
+		cmdq_submit(fc->q, req, 0, fc_set_done,
+		    fc_ctx_new(fc, (int)key, false));
 	}
 }
 
@@ -200,8 +214,8 @@ feedctl_field_written(struct bridge *b, uint16_t addr, uint16_t n)
  * sent (feed_stale_ms does not follow: it is the PLC's alarm bound).
  */
 unsigned
-feedctl_period_ok(const struct bridge *b, uint16_t ms)
+feedctl_period_ok(const struct feedctl *fc, uint16_t ms)
 {
-	return ms >= b->cfg.robot.feed_stale_ms ? 3 : 0;
+	return ms >= fc->cfg->robot.feed_stale_ms ? 3 : 0;
 }
 

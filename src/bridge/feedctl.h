@@ -7,22 +7,27 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "cmdq.h"
+#include "config.h"
 
-struct bridge;
-struct feed_snapshot;
-struct reg_def;
+struct regmap;
 
+/* Owns the feed period and field rows; reads them back on connect. */
 struct feedctl {
+	struct regmap *rm;
+	const struct cmdq *q;
+	const struct config *cfg;	/* the running one */
 	int key;			/* readback position, -1 when idle */
 	bool period_set;		/* robot.feed_period_ms sent this link */
 };
 
-void feedctl_init(struct bridge *b);
-void feedctl_link_up(struct bridge *b);
-void feedctl_set_period(struct bridge *b, unsigned ms);
-void feedctl_period_written(struct bridge *b);
-void feedctl_field_written(struct bridge *b, uint16_t addr, uint16_t n);
+void feedctl_init(struct feedctl *fc, struct regmap *rm,
+    const struct cmdq *q, const struct config *cfg);
+void feedctl_link_up(struct feedctl *fc);
+void feedctl_set_period(struct feedctl *fc, unsigned ms);
+void feedctl_period_written(struct feedctl *fc);
+void feedctl_field_written(struct feedctl *fc, uint16_t addr, uint16_t n);
 /* 0, or exception 03 when a period would make the feed look stale. */
-unsigned feedctl_period_ok(const struct bridge *b, uint16_t ms);
+unsigned feedctl_period_ok(const struct feedctl *fc, uint16_t ms);
 
 #endif

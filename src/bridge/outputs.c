@@ -12,27 +12,29 @@
  */
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include <cjson/cJSON.h>
 
-#include "bridge_int.h"
+#include "cmdq.h"
+#include "outputs.h"
+#include "regmap.h"
 #include "feed.h"
 #include "log.h"
 #include "mbap.h"
-#include "status_poll.h"
 
 struct out_ctx {
-	struct bridge *b;
+	struct outputs *out;
 	bool digital;
 	unsigned type, index;	/* index 0-based; the protocol's is 1-based */
 };
 
 static struct output_state *
-out_state(struct bridge *b, bool digital, unsigned type, unsigned index)
+out_state(struct outputs *out, bool digital, unsigned type, unsigned index)
 {
 	if (type >= OUT_TYPES || index >= OUT_MAX)
 		return NULL;
-	return digital ? &b->dout[type][index] : &b->aout[type][index];
+	return digital ? &out->dout[type][index] : &out->aout[type][index];
 }
 
 /* The pending bit of an output row: one per feed field, in table order. */
@@ -89,7 +91,7 @@ out_same(bool digital, double a, double b)
 
 /* Recomputes the pending bit of row d's block. */
 static void
-out_pending_row(struct bridge *b, const struct reg_def *d,
+out_pending_row(struct outputs *out, const struct reg_def *d,
     const struct feed_snapshot *s)
 {
 	bool digital = d->wr == RW_DOUT, pending = false;
@@ -101,35 +103,35 @@ out_pending_row(struct bridge *b, const struct reg_def *d,
 	if (bit < 0)
 		return;
 	for (i = 0; i < d->count && !pending; i++) {
-		o = out_state(b, digital, (unsigned)d->arg, i);
+		o = out_state(out, digital, (unsigned)d->arg, i);
 		if (o == NULL || !o->known)
 			continue;
 		pending = o->busy || !out_feed_value(d, s, i, &v) ||
 		    !out_same(digital, v, o->want);
 	}
-	regmap_put_u16(b->rm, MT_DISCRETE, (uint16_t)(DI_OUT_PENDING + bit),
+	regmap_put_u16(out->rm, MT_DISCRETE, (uint16_t)(DI_OUT_PENDING + bit),
 	    pending);
 }
 
-static void out_send(struct bridge *b, bool digital, unsigned type,
+static void out_send(struct outputs *out, bool digital, unsigned type,
     unsigned index);
 
 static void
 out_done(const struct cmd_result *res, void *arg)
 {
 	struct out_ctx *oc = arg;
-	struct bridge *b = oc->b;
-	struct output_state *o = out_state(b, oc->digital, oc->type,
+	struct outputs *out = oc->out;
+	struct output_state *o = out_state(out, oc->digital, oc->type,
 	    oc->index);
 
 	if (res->status != CMDS_OK)
-		log_limited(&b->rl_out, LOG_LVL_WARN, "%s type %u index %u "
+		log_limited(&out->rl, LOG_LVL_WARN, "%s type %u index %u "
 		    "failed: %s", res->cmdname, oc->type, oc->index + 1,
 		    res->error_msg);
 	if (o != NULL) {
 		o->busy = false;
 		if (o->again && !out_same(oc->digital, o->sent, o->want))
-			out_send(b, oc->digital, oc->type, oc->index);
+			out_send(out, oc->digital, oc->type, oc->index);
 		o->again = false;
 	}
 	free(oc);
@@ -137,9 +139,9 @@ out_done(const struct cmd_result *res, void *arg)
 
 /* Sends the wanted value of one output. */
 static void
-out_send(struct bridge *b, bool digital, unsigned type, unsigned index)
+out_send(struct outputs *out, bool digital, unsigned type, unsigned index)
 {
-	struct output_state *o = out_state(b, digital, type, index);
+	struct output_state *o = out_state(out, digital, type, index);
 	struct out_ctx *oc;
 	cJSON *req;
 
@@ -153,7 +155,7 @@ out_send(struct bridge *b, bool digital, unsigned type, unsigned index)
 		cJSON_Delete(req);
 		return;
 	}
-	oc->b = b;
+	oc->out = out;
 	oc->digital = digital;
 	oc->type = type;
 	oc->index = index;
@@ -165,16 +167,16 @@ out_send(struct bridge *b, bool digital, unsigned type, unsigned index)
 		cJSON_AddNumberToObject(req, "value", o->want);
 	o->busy = true;
 	o->sent = o->want;
-	cmdq_submit(&b->q, req, 0, out_done, oc);
+	cmdq_submit(out->q, req, 0, out_done, oc);
 }
 
 /* The PLC wants output i of row d at v. */
 static void
-out_want(struct bridge *b, const struct reg_def *d, unsigned i, double v,
+out_want(struct outputs *out, const struct reg_def *d, unsigned i, double v,
     const struct feed_snapshot *s)
 {
 	bool digital = d->wr == RW_DOUT;
-	struct output_state *o = out_state(b, digital, (unsigned)d->arg, i);
+	struct output_state *o = out_state(out, digital, (unsigned)d->arg, i);
 	double now;
 
 	if (o == NULL)
@@ -193,31 +195,31 @@ out_want(struct bridge *b, const struct reg_def *d, unsigned i, double v,
 		o->again = true;	/* sent when the one in flight ends */
 		return;
 	}
-	out_send(b, digital, (unsigned)d->arg, i);
+	out_send(out, digital, (unsigned)d->arg, i);
 }
 
 void
-outputs_dout_written(struct bridge *b, const struct reg_def *d, uint16_t addr,
+outputs_dout_written(struct outputs *out, const struct reg_def *d, uint16_t addr,
     uint16_t n)
 {
-	const struct feed_snapshot *s = status_poll_snapshot(b->sp);
+	const struct feed_snapshot *s = out->st.snapshot(out->st.arg);
 	unsigned a;
 
 	for (a = addr; a < (unsigned)addr + n; a++) {
 		if (a < d->addr || a - d->addr >= d->count)
 			continue;
-		out_want(b, d, a - d->addr,
-		    regmap_get_u16(b->rm, MT_COIL, (uint16_t)a) ? 1.0 : 0.0, s);
+		out_want(out, d, a - d->addr,
+		    regmap_get_u16(out->rm, MT_COIL, (uint16_t)a) ? 1.0 : 0.0, s);
 	}
-	regmap_restore_row(b->rm, d, s);
-	out_pending_row(b, d, s);
+	regmap_restore_row(out->rm, d, s);
+	out_pending_row(out, d, s);
 }
 
 void
-outputs_aout_written(struct bridge *b, const struct reg_def *d, uint16_t addr,
+outputs_aout_written(struct outputs *out, const struct reg_def *d, uint16_t addr,
     uint16_t n)
 {
-	const struct feed_snapshot *s = status_poll_snapshot(b->sp);
+	const struct feed_snapshot *s = out->st.snapshot(out->st.arg);
 	unsigned a, i;
 	double v;
 
@@ -228,14 +230,14 @@ outputs_aout_written(struct bridge *b, const struct reg_def *d, uint16_t addr,
 		if (i >= d->count)
 			continue;
 		if (d->type == RT_F32)
-			v = regmap_get_f32(b->rm, MT_HOLDING, (uint16_t)a);
+			v = regmap_get_f32(out->rm, MT_HOLDING, (uint16_t)a);
 		else
-			v = (int32_t)regmap_get_u32(b->rm, MT_HOLDING,
+			v = (int32_t)regmap_get_u32(out->rm, MT_HOLDING,
 			    (uint16_t)a) / (double)d->scale;
-		out_want(b, d, i, v, s);
+		out_want(out, d, i, v, s);
 	}
-	regmap_restore_row(b->rm, d, s);
-	out_pending_row(b, d, s);
+	regmap_restore_row(out->rm, d, s);
+	out_pending_row(out, d, s);
 }
 
 /*
@@ -244,23 +246,23 @@ outputs_aout_written(struct bridge *b, const struct reg_def *d, uint16_t addr,
  * knows (no frame yet and nothing configured).
  */
 static int
-out_count(struct bridge *b, const struct reg_def *d,
+out_count(struct outputs *out, const struct reg_def *d,
     const struct feed_snapshot *s)
 {
 	int n;
 
 	if (s != NULL && feed_has(s, (enum feed_field)d->field))
 		return (int)s->n[d->field];
-	if ((n = config_output_count(&b->cfg, d->maps_to)) >= 0)
+	if ((n = config_output_count(out->cfg, d->maps_to)) >= 0)
 		return n;
 	return s == NULL ? -1 : 0;	/* a frame without it: none */
 }
 
 unsigned
-outputs_write_check(struct bridge *b, const struct reg_def *d, uint16_t addr,
+outputs_write_check(struct outputs *out, const struct reg_def *d, uint16_t addr,
     uint16_t n)
 {
-	const struct feed_snapshot *s = status_poll_snapshot(b->sp);
+	const struct feed_snapshot *s = out->st.snapshot(out->st.arg);
 	unsigned per = d->wr == RW_AOUT ? 2 : 1, end, last;
 	int count;
 
@@ -272,18 +274,29 @@ outputs_write_check(struct bridge *b, const struct reg_def *d, uint16_t addr,
 	if (end <= d->addr)
 		return 0;
 	last = (end - 1 - d->addr) / per;
-	count = out_count(b, d, s);
+	count = out_count(out, d, s);
 	if (count >= 0 && last >= (unsigned)count)
 		return MBEX_ILLEGAL_ADDRESS;
 	return 0;	/* count < 0: cannot tell yet; the robot says */
 }
 
 void
-outputs_on_feed(struct bridge *b, const struct feed_snapshot *s)
+outputs_on_feed(struct outputs *out, const struct feed_snapshot *s)
 {
 	size_t r;
 
 	for (r = 0; r < regmap_rows_len; r++)
 		if (regmap_rows[r].wr == RW_DOUT || regmap_rows[r].wr == RW_AOUT)
-			out_pending_row(b, &regmap_rows[r], s);
+			out_pending_row(out, &regmap_rows[r], s);
+}
+
+void
+outputs_init(struct outputs *out, const struct outputs_ctx *ctx)
+{
+	memset(out, 0, sizeof(*out));
+	out->rm = ctx->rm;
+	out->q = ctx->q;
+	out->cfg = ctx->cfg;
+	out->st = ctx->st;
+	out->rl.interval_ms = 10000;
 }

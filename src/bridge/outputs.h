@@ -7,11 +7,13 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "cmdq.h"
+#include "config.h"
 #include "feed.h"
+#include "log.h"
+#include "motion.h"
 
-
-struct bridge;
-struct feed_snapshot;
+struct regmap;
 struct reg_def;
 
 /* One robot output as the PLC wants it (outputs.c). */
@@ -25,14 +27,33 @@ struct output_state {
 #define OUT_TYPES	JAKA_IO_TYPES	/* enum jaka_io_type, feed.h */
 #define OUT_MAX		256
 
-void outputs_dout_written(struct bridge *b, const struct reg_def *d,
+struct outputs_ctx {
+	struct regmap *rm;
+	const struct cmdq *q;
+	const struct config *cfg;	/* robot.outputs, the running one */
+	struct motion_status st;	/* what the feed reports */
+};
+
+struct outputs {
+	struct regmap *rm;
+	const struct cmdq *q;
+	const struct config *cfg;
+	struct motion_status st;
+	struct output_state dout[OUT_TYPES][OUT_MAX];
+	struct output_state aout[OUT_TYPES][OUT_MAX];
+	struct log_ratelimit rl;
+};
+
+void outputs_init(struct outputs *out, const struct outputs_ctx *ctx);
+
+void outputs_dout_written(struct outputs *out, const struct reg_def *d,
     uint16_t addr, uint16_t n);
-void outputs_aout_written(struct bridge *b, const struct reg_def *d,
+void outputs_aout_written(struct outputs *out, const struct reg_def *d,
     uint16_t addr, uint16_t n);
 /* 0, or the Modbus exception for a write to outputs the robot lacks. */
-unsigned outputs_write_check(struct bridge *b, const struct reg_def *d,
+unsigned outputs_write_check(struct outputs *out, const struct reg_def *d,
     uint16_t addr, uint16_t n);
 /* A frame: the pending bits (does the robot show what the PLC wants?). */
-void outputs_on_feed(struct bridge *b, const struct feed_snapshot *s);
+void outputs_on_feed(struct outputs *out, const struct feed_snapshot *s);
 
 #endif

@@ -21,25 +21,30 @@
 
 #include <cjson/cJSON.h>
 
-#include "bridge_int.h"
-#include "status_poll.h"
 #include "feed.h"
 #include "log.h"
+#include "programs.h"
+#include "regmap.h"
 
 enum { PG_LOAD, PG_START };
 
 void
-programs_init(struct bridge *b)
+programs_init(struct programs *pg, const struct programs_ctx *ctx)
 {
-	memset(&b->pg, 0, sizeof(b->pg));
+	memset(pg, 0, sizeof(*pg));
+	pg->rm = ctx->rm;
+	pg->q = ctx->q;
+	pg->mo = ctx->mo;
+	pg->cfg = ctx->cfg;
+	pg->st = ctx->st;
 }
 
 /* Shows the outcome of the last load or start (enum mbx_state codes). */
 static void
-programs_publish(struct bridge *b, enum mbx_state st, int32_t err)
+programs_publish(struct programs *pg, enum mbx_state st, int32_t err)
 {
-	regmap_put_u16(b->rm, MT_INPUT, IR_PROGRAM_STATE, (uint16_t)st);
-	regmap_put_u32(b->rm, MT_INPUT, IR_PROGRAM_ERROR, (uint32_t)err);
+	regmap_put_u16(pg->rm, MT_INPUT, IR_PROGRAM_STATE, (uint16_t)st);
+	regmap_put_u32(pg->rm, MT_INPUT, IR_PROGRAM_ERROR, (uint32_t)err);
 }
 
 /* The error a command's result maps to: 0, errorCode or a bridge error. */
@@ -53,138 +58,138 @@ programs_err(const struct cmd_result *res)
 	return 0;
 }
 
-static void programs_send_override(struct bridge *b);
+static void programs_send_override(struct programs *pg);
 
 static void
 programs_override_done(const struct cmd_result *res, void *arg)
 {
-	struct bridge *b = arg;
+	struct programs *pg = arg;
 	int32_t err = programs_err(res);
 
-	b->pg.ovr_inflight = false;
+	pg->ovr_inflight = false;
 	if (err != 0)
-		log_limited(&b->pg.rl, LOG_LVL_WARN, "speed override: "
+		log_limited(&pg->rl, LOG_LVL_WARN, "speed override: "
 		    "rapid_rate failed: %s (%d)", res->error_msg, err);
-	if (b->pg.ovr_sent != b->pg.ovr_want)
-		programs_send_override(b);	/* the latest value written */
+	if (pg->ovr_sent != pg->ovr_want)
+		programs_send_override(pg);	/* the latest value written */
 }
 
 static void
-programs_send_override(struct bridge *b)
+programs_send_override(struct programs *pg)
 {
 	cJSON *req = cmdq_request("rapid_rate");
 
 	if (req == NULL)
 		return;
-	cJSON_AddNumberToObject(req, "rate_value", b->pg.ovr_want / 100.0);
-	b->pg.ovr_sent = b->pg.ovr_want;
-	b->pg.ovr_inflight = true;
-	log_info("speed override: %u %%", b->pg.ovr_want);
-	cmdq_submit(&b->q, req, 0, programs_override_done, b);
+	cJSON_AddNumberToObject(req, "rate_value", pg->ovr_want / 100.0);
+	pg->ovr_sent = pg->ovr_want;
+	pg->ovr_inflight = true;
+	log_info("speed override: %u %%", pg->ovr_want);
+	cmdq_submit(pg->q, req, 0, programs_override_done, pg);
 }
 
 /* The feed's rapidrate in percent, or -1 while it is not known. */
 static int
-programs_feed_percent(const struct bridge *b)
+programs_feed_percent(const struct programs *pg)
 {
-	const struct feed_snapshot *s = status_poll_snapshot(b->sp);
+	const struct feed_snapshot *s = pg->st.snapshot(pg->st.arg);
 
-	if (s == NULL || !regmap_field_valid(b->rm, FF_RAPIDRATE))
+	if (s == NULL || !regmap_field_valid(pg->rm, FF_RAPIDRATE))
 		return -1;
 	return (int)lround(s->rapidrate * 100.0);
 }
 
 void
-programs_override_written(struct bridge *b)
+programs_override_written(struct programs *pg)
 {
-	uint16_t v = regmap_get_u16(b->rm, MT_HOLDING, HR_SPEED_OVERRIDE);
+	uint16_t v = regmap_get_u16(pg->rm, MT_HOLDING, HR_SPEED_OVERRIDE);
 
-	if (b->pg.ovr_known && v == b->pg.ovr_want)
+	if (pg->ovr_known && v == pg->ovr_want)
 		return;		/* the same desired value: nothing to send */
-	if (!b->pg.ovr_known && !b->pg.ovr_inflight &&
-	    programs_feed_percent(b) == v) {
+	if (!pg->ovr_known && !pg->ovr_inflight &&
+	    programs_feed_percent(pg) == v) {
 		/* The first write asks for what the robot has already. */
-		b->pg.ovr_known = true;
-		b->pg.ovr_want = b->pg.ovr_sent = v;
+		pg->ovr_known = true;
+		pg->ovr_want = pg->ovr_sent = v;
 		return;
 	}
-	b->pg.ovr_known = true;
-	b->pg.ovr_want = v;
-	if (!b->pg.ovr_inflight)
-		programs_send_override(b);
+	pg->ovr_known = true;
+	pg->ovr_want = v;
+	if (!pg->ovr_inflight)
+		programs_send_override(pg);
 }
 
 unsigned
-programs_number_ok(const struct bridge *b, uint16_t v)
+programs_number_ok(const struct programs *pg, uint16_t v)
 {
 	/* 0 selects nothing; others must be in commands.programs. */
-	return v == 0 || config_program(&b->cfg, v) != NULL ? 0 : 3;
+	return v == 0 || config_program(pg->cfg, v) != NULL ? 0 : 3;
 }
 
 static void
 programs_load_done(const struct cmd_result *res, void *arg)
 {
-	struct bridge *b = arg;
+	struct programs *pg = arg;
 	int32_t err = programs_err(res);
 
-	b->pg.busy = false;
+	pg->busy = false;
 	if (err != 0) {
 		log_warnx("program %u: load_program failed: %s (%d)",
-		    b->pg.loading, res->error_msg, err);
-		regmap_put_u16(b->rm, MT_INPUT, IR_PROGRAM_LOADED, 0);
-		programs_publish(b, MBX_ERROR, err);
+		    pg->loading, res->error_msg, err);
+		regmap_put_u16(pg->rm, MT_INPUT, IR_PROGRAM_LOADED, 0);
+		programs_publish(pg, MBX_ERROR, err);
 		return;
 	}
-	regmap_put_u16(b->rm, MT_INPUT, IR_PROGRAM_LOADED, b->pg.loading);
-	programs_publish(b, MBX_DONE, 0);
+	regmap_put_u16(pg->rm, MT_INPUT, IR_PROGRAM_LOADED, pg->loading);
+	programs_publish(pg, MBX_DONE, 0);
 }
 
 static void
 programs_start_done(const struct cmd_result *res, void *arg)
 {
-	struct bridge *b = arg;
+	struct programs *pg = arg;
 	int32_t err = programs_err(res);
 
-	b->pg.busy = false;
+	pg->busy = false;
 	if (err != 0)
 		log_warnx("program %u: play_program failed: %s (%d)",
-		    b->pg.loading, res->error_msg, err);
-	programs_publish(b, err != 0 ? MBX_ERROR : MBX_DONE, err);
+		    pg->loading, res->error_msg, err);
+	programs_publish(pg, err != 0 ? MBX_ERROR : MBX_DONE, err);
 }
 
 /* The load coil went 0 -> 1: load_program with the selected number. */
 static void
-programs_load(struct bridge *b)
+programs_load(struct programs *pg)
 {
-	uint16_t n = regmap_get_u16(b->rm, MT_HOLDING, HR_PROGRAM_NUMBER);
-	const char *name = config_program(&b->cfg, n);
+	uint16_t n = regmap_get_u16(pg->rm, MT_HOLDING, HR_PROGRAM_NUMBER);
+	const char *name = config_program(pg->cfg, n);
 	cJSON *req;
 
-	if (b->pg.busy) {
-		programs_publish(b, MBX_REJECTED, BE_BUSY);
+	if (pg->busy) {
+		programs_publish(pg, MBX_REJECTED, BE_BUSY);
 		return;
 	}
 	if (name == NULL) {
 		log_warnx("program.load: number %u is not in commands.programs",
 		    n);
-		programs_publish(b, MBX_REJECTED, BE_BAD_PARAMS);
+		programs_publish(pg, MBX_REJECTED, BE_BAD_PARAMS);
 		return;
 	}
-	if (config_denied(&b->cfg, "load_program")) {
-		programs_publish(b, MBX_REJECTED, BE_DENIED);
+	if (config_denied(pg->cfg, "load_program")) {
+		programs_publish(pg, MBX_REJECTED, BE_DENIED);
 		return;
 	}
 	req = cmdq_request("load_program");
 	if (req == NULL)
 		return;
 	cJSON_AddStringToObject(req, "programName", name);
-	b->pg.busy = true;
-	b->pg.loading = n;
+	pg->busy = true;
+	pg->loading = n;
 	/* Until the controller confirms, no number is loaded. */
-	regmap_put_u16(b->rm, MT_INPUT, IR_PROGRAM_LOADED, 0);
-	programs_publish(b, MBX_BUSY, 0);
+	regmap_put_u16(pg->rm, MT_INPUT, IR_PROGRAM_LOADED, 0);
+	programs_publish(pg, MBX_BUSY, 0);
 	log_info("program %u: load_program %s", n, name);
-	cmdq_submit(&b->q, req, 0, programs_load_done, b);
+	cmdq_submit(pg->q, req, 0, programs_load_done, pg);
 }
 
 /*
@@ -193,40 +198,40 @@ programs_load(struct bridge *b)
  * allowed.
  */
 static void
-programs_start(struct bridge *b)
+programs_start(struct programs *pg)
 {
-	uint16_t n = regmap_get_u16(b->rm, MT_HOLDING, HR_PROGRAM_NUMBER);
-	uint16_t loaded = regmap_get_u16(b->rm, MT_INPUT, IR_PROGRAM_LOADED);
+	uint16_t n = regmap_get_u16(pg->rm, MT_HOLDING, HR_PROGRAM_NUMBER);
+	uint16_t loaded = regmap_get_u16(pg->rm, MT_INPUT, IR_PROGRAM_LOADED);
 	cJSON *req;
 	int check;
 
-	if (b->pg.busy) {
-		programs_publish(b, MBX_REJECTED, BE_BUSY);
+	if (pg->busy) {
+		programs_publish(pg, MBX_REJECTED, BE_BUSY);
 		return;
 	}
 	if (n == 0 || n != loaded) {
 		log_warnx("program.start: program %u is not the one loaded "
 		    "(%u)", n, loaded);
-		programs_publish(b, MBX_REJECTED, BE_BAD_PARAMS);
+		programs_publish(pg, MBX_REJECTED, BE_BAD_PARAMS);
 		return;
 	}
-	if (config_denied(&b->cfg, "play_program")) {
-		programs_publish(b, MBX_REJECTED, BE_DENIED);
+	if (config_denied(pg->cfg, "play_program")) {
+		programs_publish(pg, MBX_REJECTED, BE_DENIED);
 		return;
 	}
 	/* The motion gate, here and again when it is written (RC_MOTION). */
-	if ((check = motion_check(&b->mo, "play_program")) != 0) {
+	if ((check = motion_check(pg->mo, "play_program")) != 0) {
 		log_info("program.start refused: %s", bridge_err_name(check));
-		programs_publish(b, MBX_REJECTED, check);
+		programs_publish(pg, MBX_REJECTED, check);
 		return;
 	}
 	req = cmdq_request("play_program");
 	if (req == NULL)
 		return;
-	b->pg.busy = true;
-	programs_publish(b, MBX_BUSY, 0);
+	pg->busy = true;
+	programs_publish(pg, MBX_BUSY, 0);
 	log_info("program %u: play_program", n);
-	cmdq_submit(&b->q, req, 0, programs_start_done, b);
+	cmdq_submit(pg->q, req, 0, programs_start_done, pg);
 }
 
 /*
@@ -236,30 +241,30 @@ programs_start(struct bridge *b)
  * restart must not start the program again (write 0, then 1).
  */
 void
-programs_coil_written(struct bridge *b, const struct reg_def *d)
+programs_coil_written(struct programs *pg, const struct reg_def *d)
 {
 	unsigned i = d->arg == PG_START ? 1 : 0;
-	bool v = regmap_get_u16(b->rm, MT_COIL, d->addr) != 0;
-	bool was = b->pg.coil[i], seen = b->pg.coil_seen[i];
+	bool v = regmap_get_u16(pg->rm, MT_COIL, d->addr) != 0;
+	bool was = pg->coil[i], seen = pg->coil_seen[i];
 
-	b->pg.coil[i] = v;
-	b->pg.coil_seen[i] = true;
+	pg->coil[i] = v;
+	pg->coil_seen[i] = true;
 	if (v && !seen)
 		log_notice("%s: 1 as the first write since the bridge started "
 		    "does nothing; write 0, then 1", d->name);
 	if (!v || was || !seen)
 		return;		/* only a 0 -> 1 change acts */
 	if (i == 0)
-		programs_load(b);
+		programs_load(pg);
 	else
-		programs_start(b);
+		programs_start(pg);
 }
 
 void
-programs_link_down(struct bridge *b)
+programs_link_down(struct programs *pg)
 {
 	/* A new connection may be a restarted controller: load again, and
 	   send the override again at the next write of it. */
-	regmap_put_u16(b->rm, MT_INPUT, IR_PROGRAM_LOADED, 0);
-	b->pg.ovr_known = false;
+	regmap_put_u16(pg->rm, MT_INPUT, IR_PROGRAM_LOADED, 0);
+	pg->ovr_known = false;
 }

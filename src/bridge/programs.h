@@ -7,13 +7,28 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "cmdq.h"
+#include "config.h"
 #include "log.h"
+#include "motion.h"
 
-struct bridge;
-struct feed_snapshot;
+struct regmap;
 struct reg_def;
 
+struct programs_ctx {
+	struct regmap *rm;
+	const struct cmdq *q;
+	struct motion *mo;		/* program.start is a motion */
+	const struct config *cfg;	/* commands.programs, the running one */
+	struct motion_status st;	/* the feed's speed override */
+};
+
 struct programs {
+	struct regmap *rm;
+	const struct cmdq *q;
+	struct motion *mo;
+	const struct config *cfg;
+	struct motion_status st;
 	bool ovr_known;			/* a value was written */
 	bool ovr_inflight;
 	uint16_t ovr_want, ovr_sent;	/* percent */
@@ -24,11 +39,11 @@ struct programs {
 	struct log_ratelimit rl;
 };
 
-void programs_init(struct bridge *b);
-void programs_override_written(struct bridge *b);
-void programs_coil_written(struct bridge *b, const struct reg_def *d);
+void programs_init(struct programs *pg, const struct programs_ctx *ctx);
+void programs_override_written(struct programs *pg);
+void programs_coil_written(struct programs *pg, const struct reg_def *d);
 /* 0, or exception 03 for a number not in commands.programs. */
-unsigned programs_number_ok(const struct bridge *b, uint16_t v);
-void programs_link_down(struct bridge *b);
+unsigned programs_number_ok(const struct programs *pg, uint16_t v);
+void programs_link_down(struct programs *pg);
 
 #endif

@@ -140,6 +140,28 @@ main_free(struct daemon_ctx *d, struct event **sig)
 	event_base_free(d->base);
 }
 
+/*
+ * SIGTERM, SIGINT, SIGHUP into the loop. Without these handlers SIGTERM
+ * would kill the bridge without the bounded shutdown: -1 refuses to run.
+ */
+static int
+main_signals(struct daemon_ctx *d, struct event **sig)
+{
+	static const int signals[3] = {SIGTERM, SIGINT, SIGHUP};
+	int i;
+
+	memset(sig, 0, 3 * sizeof(*sig));
+	for (i = 0; i < 3; i++) {
+		sig[i] = evsignal_new(d->base, signals[i], signal_cb, d);
+		if (sig[i] == NULL || event_add(sig[i], NULL) == -1) {
+			log_msg(LOG_LVL_ERR, "cannot handle signal %d",
+			    signals[i]);
+			return -1;
+		}
+	}
+	return 0;
+}
+
 int
 main(int argc, char **argv)
 {
@@ -159,7 +181,7 @@ main(int argc, char **argv)
 	const char *map_fmt = NULL, *cmd_fmt = NULL;
 	bool check = false;
 	char err[768];
-	int ch, i, signals[3] = {SIGTERM, SIGINT, SIGHUP};
+	int ch;
 
 	memset(&d, 0, sizeof(d));
 	d.config_path = CONFIG_DEFAULT_PATH;
@@ -230,17 +252,9 @@ main(int argc, char **argv)
 		event_base_free(d.base);
 		return 1;
 	}
-	/* Without its handlers, SIGTERM would kill the bridge without the
-	   bounded shutdown: refuse to run instead. */
-	memset(sig, 0, sizeof(sig));
-	for (i = 0; i < 3; i++) {
-		sig[i] = evsignal_new(d.base, signals[i], signal_cb, &d);
-		if (sig[i] == NULL || event_add(sig[i], NULL) == -1) {
-			log_msg(LOG_LVL_ERR, "cannot handle signal %d",
-			    signals[i]);
-			main_free(&d, sig);
-			return 1;
-		}
+	if (main_signals(&d, sig) == -1) {
+		main_free(&d, sig);
+		return 1;
 	}
 	bridge_set_changed_cb(d.b, notify_status, &d);
 	bridge_start(d.b);
