@@ -11,6 +11,9 @@
 #include "mock.h"
 #include "mock_ctl.h"
 
+/* sysexits.h EX_USAGE: a bad command line. */
+#define MOCK_EX_USAGE 64
+
 static void
 usage(FILE *f)
 {
@@ -122,7 +125,7 @@ main(int argc, char **argv)
 			if (mock_firmware_parse(optarg, &o.firmware) == -1) {
 				fprintf(stderr, "jaka-mock: --firmware: expected "
 				    "doc or 1.5, got \"%s\"\n", optarg);
-				return 64;
+				return MOCK_EX_USAGE;
 			}
 			break;
 		case 'C':
@@ -170,12 +173,12 @@ main(int argc, char **argv)
 			return 0;
 		default:
 			usage(stderr);
-			return 64;
+			return MOCK_EX_USAGE;
 		}
 	}
 	if (optind != argc) {
 		usage(stderr);
-		return 64;
+		return MOCK_EX_USAGE;
 	}
 	log_init("jaka-mock", verbose >= 2   ? LOG_LVL_DEBUG
 			      : verbose == 1 ? LOG_LVL_INFO

@@ -139,7 +139,7 @@ mb_engine_server_id(const uint8_t *adu, int s)
 	rsp[4] = (uint8_t)((pdu + 1) >> 8);
 	rsp[5] = (uint8_t)(pdu + 1);
 	rsp[6] = adu[6];			/* unit */
-	rsp[7] = 0x11;
+	rsp[7] = MODBUS_FC_REPORT_SLAVE_ID;
 	rsp[8] = (uint8_t)(n + 2);		/* byte count */
 	rsp[9] = SERVER_ID;
 	rsp[10] = 0xFF;				/* running */
@@ -281,7 +281,7 @@ mb_engine_value(struct mb_engine *e, const struct mb_request *r, size_t i,
 	const uint8_t *v = r->values;
 	uint16_t cur, and, or;
 
-	if (r->fc == 0x16) {
+	if (r->fc == MODBUS_FC_MASK_WRITE_REGISTER) {
 		cur = regmap_get_u16(e->rm, MT_HOLDING, addr);
 		and = (uint16_t)(v[0] << 8 | v[1]);
 		or = (uint16_t)(v[2] << 8 | v[3]);
@@ -353,8 +353,8 @@ mb_engine_answer(struct mb_engine *e, const uint8_t *adu, size_t len,
 	if (r.fc == MBAP_FC_DEVICE_ID)
 		return mb_engine_devid(e, adu, s);
 
-	waddr = r.fc == 0x17 ? r.waddr : r.addr;
-	wqty = r.fc == 0x17 ? r.wqty : r.qty;
+	waddr = r.fc == MODBUS_FC_WRITE_AND_READ_REGISTERS ? r.waddr : r.addr;
+	wqty = r.fc == MODBUS_FC_WRITE_AND_READ_REGISTERS ? r.wqty : r.qty;
 	if (r.read && !mb_engine_read_ok(r.table, r.addr, r.qty))
 		return mb_engine_exception(e, adu, MBEX_ILLEGAL_ADDRESS, s);
 	if (r.write) {

@@ -1,6 +1,8 @@
 /* mbap.c: MBAP framing and PDU checks, no I/O. */
 #include <string.h>
 
+#include <modbus.h>
+
 #include "mbap.h"
 #include "regmap.h"
 
@@ -35,17 +37,17 @@ bool
 mbap_fc_supported(uint8_t fc)
 {
 	switch (fc) {
-	case 0x01: /* read coils */
-	case 0x02: /* read discrete inputs */
-	case 0x03: /* read holding registers */
-	case 0x04: /* read input registers */
-	case 0x05: /* write single coil */
-	case 0x06: /* write single register */
-	case 0x0F: /* write multiple coils */
-	case 0x10: /* write multiple registers */
-	case 0x11: /* report server id */
-	case 0x16: /* mask write register */
-	case 0x17: /* read/write multiple registers */
+	case MODBUS_FC_READ_COILS:
+	case MODBUS_FC_READ_DISCRETE_INPUTS:
+	case MODBUS_FC_READ_HOLDING_REGISTERS:
+	case MODBUS_FC_READ_INPUT_REGISTERS:
+	case MODBUS_FC_WRITE_SINGLE_COIL:
+	case MODBUS_FC_WRITE_SINGLE_REGISTER:
+	case MODBUS_FC_WRITE_MULTIPLE_COILS:
+	case MODBUS_FC_WRITE_MULTIPLE_REGISTERS:
+	case MODBUS_FC_REPORT_SLAVE_ID:
+	case MODBUS_FC_MASK_WRITE_REGISTER:
+	case MODBUS_FC_WRITE_AND_READ_REGISTERS:
 	case MBAP_FC_DEVICE_ID: /* read device identification (MEI 14) */
 		return true;
 	default:
@@ -68,9 +70,17 @@ mbap_parse(const uint8_t *adu, size_t len, struct mb_request *r)
 		return MBEX_ILLEGAL_FUNCTION;
 	/* Known before any length check: a read-only client's write gets
 	   01 even when the PDU is also malformed. */
-	r->write = r->fc == 0x05 || r->fc == 0x06 || r->fc == 0x0F ||
-	    r->fc == 0x10 || r->fc == 0x16 || r->fc == 0x17;
-	if (r->fc == 0x11)
+	switch (r->fc) {
+	case MODBUS_FC_WRITE_SINGLE_COIL:
+	case MODBUS_FC_WRITE_SINGLE_REGISTER:
+	case MODBUS_FC_WRITE_MULTIPLE_COILS:
+	case MODBUS_FC_WRITE_MULTIPLE_REGISTERS:
+	case MODBUS_FC_MASK_WRITE_REGISTER:
+	case MODBUS_FC_WRITE_AND_READ_REGISTERS:
+		r->write = true;
+		break;
+	}
+	if (r->fc == MODBUS_FC_REPORT_SLAVE_ID)
 		return plen == 1 ? 0 : MBEX_ILLEGAL_VALUE;
 	/* FC 43: only MEI 14 (device identification); CANopen (13) and
 	   others are not served. Then code 1..4 and an object id. */
@@ -86,21 +96,21 @@ mbap_parse(const uint8_t *adu, size_t len, struct mb_request *r)
 	r->addr = be16(pdu + 1);
 	r->qty = be16(pdu + 3);
 	switch (r->fc) {
-	case 0x01:
-	case 0x02:
+	case MODBUS_FC_READ_COILS:
+	case MODBUS_FC_READ_DISCRETE_INPUTS:
 		r->read = true;
-		r->table = r->fc == 0x01 ? MT_COIL : MT_DISCRETE;
-		if (plen != 5 || r->qty < 1 || r->qty > 2000)
+		r->table = r->fc == MODBUS_FC_READ_COILS ? MT_COIL : MT_DISCRETE;
+		if (plen != 5 || r->qty < 1 || r->qty > MODBUS_MAX_READ_BITS)
 			return MBEX_ILLEGAL_VALUE;
 		return 0;
-	case 0x03:
-	case 0x04:
+	case MODBUS_FC_READ_HOLDING_REGISTERS:
+	case MODBUS_FC_READ_INPUT_REGISTERS:
 		r->read = true;
-		r->table = r->fc == 0x03 ? MT_HOLDING : MT_INPUT;
-		if (plen != 5 || r->qty < 1 || r->qty > 125)
+		r->table = r->fc == MODBUS_FC_READ_HOLDING_REGISTERS ? MT_HOLDING : MT_INPUT;
+		if (plen != 5 || r->qty < 1 || r->qty > MODBUS_MAX_READ_REGISTERS)
 			return MBEX_ILLEGAL_VALUE;
 		return 0;
-	case 0x05:
+	case MODBUS_FC_WRITE_SINGLE_COIL:
 		r->write = true;
 		r->table = MT_COIL;
 		r->values = pdu + 3;
@@ -110,39 +120,40 @@ mbap_parse(const uint8_t *adu, size_t len, struct mb_request *r)
 			return MBEX_ILLEGAL_VALUE;
 		r->qty = 1;
 		return 0;
-	case 0x06:
+	case MODBUS_FC_WRITE_SINGLE_REGISTER:
 		r->write = true;
 		r->table = MT_HOLDING;
 		r->values = pdu + 3;
 		r->values_len = 2;
 		r->qty = 1;
 		return plen == 5 ? 0 : MBEX_ILLEGAL_VALUE;
-	case 0x0F:
-	case 0x10:
+	case MODBUS_FC_WRITE_MULTIPLE_COILS:
+	case MODBUS_FC_WRITE_MULTIPLE_REGISTERS:
 		r->write = true;
-		r->table = r->fc == 0x0F ? MT_COIL : MT_HOLDING;
+		r->table = r->fc == MODBUS_FC_WRITE_MULTIPLE_COILS ? MT_COIL : MT_HOLDING;
 		if (plen < 6)
 			return MBEX_ILLEGAL_VALUE;
 		bc = pdu[5];
-		if (r->fc == 0x0F) {
-			if (r->qty < 1 || r->qty > 1968 ||
+		if (r->fc == MODBUS_FC_WRITE_MULTIPLE_COILS) {
+			if (r->qty < 1 || r->qty > MODBUS_MAX_WRITE_BITS ||
 			    bc != (r->qty + 7u) / 8u)
 				return MBEX_ILLEGAL_VALUE;
-		} else if (r->qty < 1 || r->qty > 123 || bc != 2u * r->qty)
+		} else if (r->qty < 1 || r->qty > MODBUS_MAX_WRITE_REGISTERS ||
+		    bc != 2u * r->qty)
 			return MBEX_ILLEGAL_VALUE;
 		if (plen != 6u + bc)
 			return MBEX_ILLEGAL_VALUE;
 		r->values = pdu + 6;
 		r->values_len = bc;
 		return 0;
-	case 0x16:
+	case MODBUS_FC_MASK_WRITE_REGISTER:
 		r->write = true;
 		r->table = MT_HOLDING;
 		r->qty = 1;
 		r->values = pdu + 3;
 		r->values_len = 4;
 		return plen == 7 ? 0 : MBEX_ILLEGAL_VALUE;
-	case 0x17:
+	case MODBUS_FC_WRITE_AND_READ_REGISTERS:
 		r->read = r->write = true;
 		r->table = MT_HOLDING;
 		if (plen < 10)
@@ -150,7 +161,8 @@ mbap_parse(const uint8_t *adu, size_t len, struct mb_request *r)
 		r->waddr = be16(pdu + 5);
 		r->wqty = be16(pdu + 7);
 		bc = pdu[9];
-		if (r->qty < 1 || r->qty > 125 || r->wqty < 1 || r->wqty > 121 ||
+		if (r->qty < 1 || r->qty > MODBUS_MAX_WR_READ_REGISTERS ||
+		    r->wqty < 1 || r->wqty > MODBUS_MAX_WR_WRITE_REGISTERS ||
 		    bc != 2u * r->wqty || plen != 10u + bc)
 			return MBEX_ILLEGAL_VALUE;
 		r->values = pdu + 10;
