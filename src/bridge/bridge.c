@@ -21,7 +21,11 @@
 
 #define BRIDGE_TICK_MS 50
 
-void
+static void bridge_apply_status(struct bridge *b,
+    const struct feed_snapshot *s);
+static void bridge_status_changed(struct bridge *b);
+
+static void
 bridge_notify(struct bridge *b)
 {
 	if (b->changed != NULL)
@@ -285,7 +289,7 @@ bridge_feed_frame(const struct feed_snapshot *s, void *arg)
 }
 
 /* A snapshot: the registers, then the motion the mailbox waits for. */
-void
+static void
 bridge_apply_status(struct bridge *b, const struct feed_snapshot *s)
 {
 	regmap_apply_feed(b->rm, s);
@@ -311,7 +315,7 @@ bridge_apply_status(struct bridge *b, const struct feed_snapshot *s)
  * The status source changed state or freshness: the validity rows follow,
  * and a motion that can no longer be followed is stopped (motion.c).
  */
-void
+static void
 bridge_status_changed(struct bridge *b)
 {
 	bool fresh = status_poll_fresh(b->sp);
@@ -496,6 +500,27 @@ bridge_wire(struct bridge *b)
 	return 0;
 }
 
+/* status_poll's hooks. */
+static void
+bridge_sp_apply(void *arg, const struct feed_snapshot *s)
+{
+	bridge_apply_status(arg, s);
+}
+
+static void
+bridge_sp_changed(void *arg)
+{
+	bridge_status_changed(arg);
+}
+
+static bool
+bridge_stopping(void *arg)
+{
+	const struct bridge *b = arg;
+
+	return b->stopping;
+}
+
 struct bridge *
 bridge_new(struct event_base *base, const struct config *cfg)
 {
@@ -511,6 +536,7 @@ bridge_new(struct event_base *base, const struct config *cfg)
 	struct robot_cmd_opts co;
 	struct robot_feed_opts fo;
 	struct mb_server_opts so;
+	struct status_poll_ctx spc;
 	struct timeval tick = {0, BRIDGE_TICK_MS * 1000};
 	struct bridge *b;
 
@@ -543,7 +569,18 @@ bridge_new(struct event_base *base, const struct config *cfg)
 	b->rf = robot_feed_new(base, b->dns, &fo, bridge_feed_frame,
 	    bridge_feed_state, b);
 	b->tick_ev = event_new(base, -1, EV_PERSIST, bridge_tick_cb, b);
-	b->sp = status_poll_new(b);
+	spc = (struct status_poll_ctx){
+		.base = base,
+		.cfg = &b->cfg,
+		.rc = b->rc,
+		.rf = b->rf,
+		.apply = bridge_sp_apply,
+		.changed = bridge_sp_changed,
+		.notify = bridge_changed,
+		.stopping = bridge_stopping,
+		.arg = b,
+	};
+	b->sp = status_poll_new(&spc);
 	if (b->rm == NULL || b->rc == NULL || b->rf == NULL ||
 	    b->tick_ev == NULL || b->sp == NULL)
 		goto fail;

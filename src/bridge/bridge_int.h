@@ -1,8 +1,8 @@
 /*
  * bridge_int.h: struct bridge, seen only by the bridge's wiring (bridge.c)
- * and status_poll, the one module not yet cut loose from it. The others
- * (mailbox, actions, safety, motion, outputs, programs, feedctl, devid)
- * take narrow contexts instead (their headers).
+ * and white-box tests. The modules (mailbox, actions, safety, motion,
+ * outputs, programs, feedctl, devid, status_poll) take narrow contexts
+ * instead (their headers).
  */
 #ifndef JB_BRIDGE_INT_H
 #define JB_BRIDGE_INT_H
@@ -67,11 +67,5 @@ struct bridge {
 	void (*changed)(void *arg);	/* link or safety state changed */
 	void *changed_arg;
 };
-
-/* The status source changed state or freshness (status_poll.c). */
-void bridge_status_changed(struct bridge *b);
-void bridge_notify(struct bridge *b);
-/* A status snapshot (feed frame or get_data reply) into the registers. */
-void bridge_apply_status(struct bridge *b, const struct feed_snapshot *s);
 
 #endif

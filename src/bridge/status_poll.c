@@ -21,7 +21,10 @@
 #include <cjson/cJSON.h>
 #include <event2/event.h>
 
-#include "bridge_int.h"
+#include "config.h"
+#include "regmap.h"
+#include "robot_cmd.h"
+#include "robot_feed.h"
 #include "feed.h"
 #include "log.h"
 #include "status_poll.h"
@@ -31,7 +34,7 @@
 #define SP_ERROR_PERIODS     10		/* after an error reply, wait longer */
 
 struct status_poll {
-	struct bridge *b;
+	struct status_poll_ctx c;
 	struct event *ev;
 	uint64_t start_ms;
 	bool polling;		/* get_data is the source in use */
@@ -53,8 +56,8 @@ struct status_poll {
 static unsigned
 sp_period(const struct status_poll *sp)
 {
-	unsigned p = sp->b->cfg.robot.feed_period_ms;
-	unsigned half = sp->b->cfg.robot.feed_stale_ms / 2;
+	unsigned p = sp->c.cfg->robot.feed_period_ms;
+	unsigned half = sp->c.cfg->robot.feed_stale_ms / 2;
 
 	if (p > 0)
 		return p;
@@ -77,7 +80,7 @@ static bool
 sp_poll_fresh(const struct status_poll *sp)
 {
 	return sp->polling && sp->last_ok_ms != 0 &&
-	    now_ms() - sp->last_ok_ms <= sp->b->cfg.robot.feed_stale_ms;
+	    now_ms() - sp->last_ok_ms <= sp->c.cfg->robot.feed_stale_ms;
 }
 
 /* Switches between the feed and get_data, logged once per change. */
@@ -97,18 +100,17 @@ sp_set_polling(struct status_poll *sp, bool on, const char *why)
 		    "every %u ms", why, sp_period(sp));
 	else
 		log_notice("status: %s: the feed is the source again", why);
-	bridge_notify(sp->b);
+	sp->c.notify(sp->c.arg);
 }
 
 /* Decides the source from the mode and the feed's state. */
 static void
 sp_evaluate(struct status_poll *sp)
 {
-	struct bridge *b = sp->b;
 	uint64_t age, now = now_ms();
 	bool fresh;
 
-	switch (b->cfg.robot.status_source) {
+	switch (sp->c.cfg->robot.status_source) {
 	case SSRC_FEED:
 		sp_set_polling(sp, false, "robot.status_source is feed");
 		return;
@@ -116,13 +118,13 @@ sp_evaluate(struct status_poll *sp)
 		sp_set_polling(sp, true, "robot.status_source is get_data");
 		break;
 	case SSRC_AUTO:
-		age = robot_feed_age_ms(b->rf);
+		age = robot_feed_age_ms(sp->c.rf);
 		if (age == UINT64_MAX)
 			age = now - sp->start_ms;	/* no frame ever */
-		if (robot_feed_fresh(b->rf))
+		if (robot_feed_fresh(sp->c.rf))
 			sp_set_polling(sp, false, "feed frames arrive");
-		else if (age >= b->cfg.robot.feed_stale_ms)
-			sp_set_polling(sp, true, robot_feed_state(b->rf) ==
+		else if (age >= sp->c.cfg->robot.feed_stale_ms)
+			sp_set_polling(sp, true, robot_feed_state(sp->c.rf) ==
 			    LINK_UP ? "the feed is silent" :
 			    "the feed cannot connect");
 		break;
@@ -135,9 +137,9 @@ sp_evaluate(struct status_poll *sp)
 		if (!fresh)
 			log_warnx("status: get_data: no snapshot within "
 			    "robot.feed_stale_ms (%u ms)",
-			    b->cfg.robot.feed_stale_ms);
-		bridge_status_changed(b);
-		bridge_notify(b);
+			    sp->c.cfg->robot.feed_stale_ms);
+		sp->c.changed(sp->c.arg);
+		sp->c.notify(sp->c.arg);
 	}
 }
 
@@ -145,7 +147,6 @@ static void
 sp_done(const struct cmd_result *res, void *arg)
 {
 	struct status_poll *sp = arg;
-	struct bridge *b = sp->b;
 
 	sp->in_flight = false;
 	if (res->status == CMDS_CANCELLED)
@@ -168,18 +169,17 @@ sp_done(const struct cmd_result *res, void *arg)
 	sp->have_snap = true;
 	sp->last_ok_ms = now_ms();
 	sp->fresh = true;
-	bridge_apply_status(b, &sp->snap);
+	sp->c.apply(sp->c.arg, &sp->snap);
 }
 
 /* Sends a poll if one may go now; the delay until the next try. */
 static unsigned
 sp_poll(struct status_poll *sp)
 {
-	struct bridge *b = sp->b;
 	cJSON *req;
 
-	if (!sp->polling || b->stopping ||
-	    robot_cmd_state(b->rc) != LINK_UP)
+	if (!sp->polling || sp->c.stopping(sp->c.arg) ||
+	    robot_cmd_state(sp->c.rc) != LINK_UP)
 		return sp_period(sp);
 	if (sp->in_flight)
 		return sp_period(sp);
@@ -188,7 +188,7 @@ sp_poll(struct status_poll *sp)
 		return sp_period(sp);
 	}
 	/* Never queue behind PLC commands: wait for an idle link. */
-	if (robot_cmd_queued(b->rc) > 0 || robot_cmd_in_flight(b->rc) > 0)
+	if (robot_cmd_queued(sp->c.rc) > 0 || robot_cmd_in_flight(sp->c.rc) > 0)
 		return SP_RETRY_MS;
 	/* get_data is no row of the command table (the protocol document
 	   lists no such command; firmware 1.5+ answers it): built here. */
@@ -201,7 +201,7 @@ sp_poll(struct status_poll *sp)
 	sp->in_flight = true;
 	sp->sent_ms = now_ms();
 	sp->st.polls++;
-	robot_cmd_submit(b->rc, req, 0, 0, sp_done, sp);
+	robot_cmd_submit(sp->c.rc, req, 0, 0, sp_done, sp);
 	return sp_period(sp);
 }
 
@@ -217,16 +217,16 @@ sp_timer_cb(evutil_socket_t fd, short what, void *arg)
 }
 
 struct status_poll *
-status_poll_new(struct bridge *b)
+status_poll_new(const struct status_poll_ctx *ctx)
 {
 	struct status_poll *sp = calloc(1, sizeof(*sp));
 
 	if (sp == NULL)
 		return NULL;
-	sp->b = b;
+	sp->c = *ctx;
 	sp->rl.interval_ms = 10000;
 	sp->start_ms = now_ms();
-	sp->ev = evtimer_new(b->base, sp_timer_cb, sp);
+	sp->ev = evtimer_new(ctx->base, sp_timer_cb, sp);
 	if (sp->ev == NULL) {
 		free(sp);
 		return NULL;
@@ -254,13 +254,13 @@ status_poll_start(struct status_poll *sp)
 bool
 status_poll_wants_feed(const struct status_poll *sp)
 {
-	return sp->b->cfg.robot.status_source != SSRC_GET_DATA;
+	return sp->c.cfg->robot.status_source != SSRC_GET_DATA;
 }
 
 bool
 status_poll_feed_frame(struct status_poll *sp)
 {
-	if (sp->b->cfg.robot.status_source == SSRC_GET_DATA)
+	if (sp->c.cfg->robot.status_source == SSRC_GET_DATA)
 		return false;
 	sp_set_polling(sp, false, "feed frames arrive");
 	return true;
@@ -271,7 +271,7 @@ status_poll_changed(struct status_poll *sp)
 {
 	bool was = sp->polling, was_up = sp->cmd_up;
 
-	sp->cmd_up = robot_cmd_state(sp->b->rc) == LINK_UP;
+	sp->cmd_up = robot_cmd_state(sp->c.rc) == LINK_UP;
 	sp_evaluate(sp);
 	/* The source just changed, or the command link just came up: poll
 	   now rather than a period later. */
@@ -285,14 +285,14 @@ status_poll_changed(struct status_poll *sp)
 bool
 status_poll_fresh(const struct status_poll *sp)
 {
-	return sp->polling ? sp->fresh : robot_feed_fresh(sp->b->rf);
+	return sp->polling ? sp->fresh : robot_feed_fresh(sp->c.rf);
 }
 
 bool
 status_poll_live(const struct status_poll *sp)
 {
-	return sp->polling ? robot_cmd_state(sp->b->rc) == LINK_UP
-			   : robot_feed_state(sp->b->rf) == LINK_UP;
+	return sp->polling ? robot_cmd_state(sp->c.rc) == LINK_UP
+			   : robot_feed_state(sp->c.rf) == LINK_UP;
 }
 
 enum status_src
@@ -300,7 +300,7 @@ status_poll_source(const struct status_poll *sp)
 {
 	if (sp->polling)
 		return sp->fresh ? STATUS_SRC_GET_DATA : STATUS_SRC_NONE;
-	return robot_feed_fresh(sp->b->rf) ? STATUS_SRC_FEED : STATUS_SRC_NONE;
+	return robot_feed_fresh(sp->c.rf) ? STATUS_SRC_FEED : STATUS_SRC_NONE;
 }
 
 const struct feed_snapshot *
@@ -308,7 +308,7 @@ status_poll_snapshot(const struct status_poll *sp)
 {
 	if (sp->polling)
 		return sp->have_snap ? &sp->snap : NULL;
-	return robot_feed_snapshot(sp->b->rf);
+	return robot_feed_snapshot(sp->c.rf);
 }
 
 void

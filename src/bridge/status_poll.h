@@ -3,7 +3,8 @@
  * The port-10000 feed, or get_data polled on the command link when the feed
  * is blocked or silent: the same decoder, the same registers, the same
  * validity and freshness rules. bridge.c calls in at link-state changes,
- * feed frames and reads of the bridge's own registers.
+ * feed frames and reads of the bridge's own registers; status_poll calls
+ * back through the hooks of its context.
  */
 #ifndef JB_STATUS_POLL_H
 #define JB_STATUS_POLL_H
@@ -11,8 +12,12 @@
 #include <stdbool.h>
 #include <stdint.h>
 
-struct bridge;
+#include "config.h"
+
 struct bridge_status;
+struct event_base;
+struct robot_cmd;
+struct robot_feed;
 struct feed_snapshot;
 struct status_poll;
 
@@ -31,7 +36,23 @@ struct status_poll_stats {
 	unsigned last_rtt_ms;	/* round trip of the last poll */
 };
 
-struct status_poll *status_poll_new(struct bridge *b);
+struct status_poll_ctx {
+	struct event_base *base;
+	const struct config *cfg;	/* the running one */
+	struct robot_cmd *rc;		/* get_data goes here */
+	struct robot_feed *rf;		/* the feed it stands in for */
+	/* A get_data snapshot for the registers and the motion gate. */
+	void (*apply)(void *arg, const struct feed_snapshot *s);
+	/* get_data's freshness changed (validity rows, motion gate). */
+	void (*changed)(void *arg);
+	/* The source in use changed (the status line). */
+	void (*notify)(void *arg);
+	/* The bridge is shutting down: no new poll. */
+	bool (*stopping)(void *arg);
+	void *arg;
+};
+
+struct status_poll *status_poll_new(const struct status_poll_ctx *ctx);
 /* After robot_cmd_free: a poll in flight has been cancelled by then. */
 void status_poll_free(struct status_poll *sp);
 void status_poll_start(struct status_poll *sp);
