@@ -30,6 +30,7 @@
 #include <openssl/x509v3.h>
 
 #include "bridge.h"
+#include "bridge_int.h"	/* white box: the server stats, the config */
 #include "config.h"
 #include "log.h"
 #include "mb_server.h"

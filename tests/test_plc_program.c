@@ -84,7 +84,7 @@ struct plc {
 	/* inputs */
 	uint8_t bits[17];		/* discrete 300..316 */
 	uint8_t act[39];		/* discrete 320..358 */
-	uint16_t cmd[MB_BLOCK_REGS];	/* input 7000..7015 */
+	uint16_t cmd[MBO_BLOCK_REGS];	/* input 7000..7015 */
 	uint16_t program[4];		/* input 6440..6443 */
 	uint16_t boot[2];		/* input 76..77, read once */
 	struct record *rec;		/* what the mock received (the test's) */
@@ -97,8 +97,8 @@ plc_cycle(struct plc *p)
 
 	ok &= modbus_read_input_bits(p->mb, 300, 17, p->bits) == 17;
 	ok &= modbus_read_input_bits(p->mb, DI_ACTION_FAILED, 39, p->act) == 39;
-	ok &= modbus_read_input_registers(p->mb, IR_CMD, MB_BLOCK_REGS,
-	    p->cmd) == MB_BLOCK_REGS;
+	ok &= modbus_read_input_registers(p->mb, IR_CMD, MBO_BLOCK_REGS,
+	    p->cmd) == MBO_BLOCK_REGS;
 	ok &= modbus_read_input_registers(p->mb, IR_PROGRAM_LOADED, 4,
 	    p->program) == 4;
 	/* Registers before coils: a number selected in the same cycle as its
@@ -157,9 +157,9 @@ static bool stop_done(struct plc *p)
 static bool
 cmd_ended(struct plc *p)
 {
-	return p->cmd[MB_ACK_SEQ] == p->mbx[HR_CMD_SEQ] &&
-	    (p->cmd[MB_STATE] == MBX_DONE || p->cmd[MB_STATE] == MBX_ERROR ||
-	    p->cmd[MB_STATE] == MBX_REJECTED);
+	return p->cmd[MBO_ACK_SEQ] == p->mbx[HR_CMD_SEQ] &&
+	    (p->cmd[MBO_STATE] == MBX_DONE || p->cmd[MBO_STATE] == MBX_ERROR ||
+	    p->cmd[MBO_STATE] == MBX_REJECTED);
 }
 
 /* A new submission: code, parameters, the boot id, the next seq. */
@@ -175,7 +175,7 @@ plc_submit(struct plc *p, const char *name, const uint16_t *params,
 	p->mbx[HR_CMD_CODE] = c->code;
 	p->mbx[HR_CMD_BOOT_ID] = p->boot[0];
 	p->mbx[HR_CMD_BOOT_ID + 1] = p->boot[1];
-	p->mbx[HR_CMD_SEQ] = (uint16_t)(p->cmd[MB_ACK_SEQ] + 1);
+	p->mbx[HR_CMD_SEQ] = (uint16_t)(p->cmd[MBO_ACK_SEQ] + 1);
 }
 
 static void
@@ -246,7 +246,7 @@ test_plc_program(void **state)
 	mbt_put_f32(&prm[mbt_param_off(jm, "accel")], 200.0);
 	plc_submit(&p, "joint_move", prm, cmd_params_regs(jm));
 	assert_true(plc_until(&p, cmd_ended, 8000));
-	assert_int_equal(p.cmd[MB_STATE], MBX_DONE);
+	assert_int_equal(p.cmd[MBO_STATE], MBX_DONE);
 	mbt_view(tb, &v);
 	for (i = 0; i < 6; i++)
 		assert_true(fabs(v.joint[i] - target[i]) < 1e-3);
@@ -260,7 +260,7 @@ test_plc_program(void **state)
 	mbt_put_f32(&prm[mbt_param_off(jg, "poscmd")], 5.0);
 	plc_submit(&p, "jog", prm, cmd_params_regs(jg));
 	assert_true(plc_until(&p, cmd_ended, 5000));
-	assert_int_equal(p.cmd[MB_STATE], MBX_DONE);
+	assert_int_equal(p.cmd[MBO_STATE], MBX_DONE);
 	plc_cycles(&p, 50);	/* the image stays; nothing new */
 	mbt_view(tb, &v);
 	assert_true(fabs(v.joint[0] - 25.0) < 1e-3);

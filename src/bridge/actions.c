@@ -1,0 +1,163 @@
+/*
+ * actions.c: the action coils, one command each.
+ *
+ * A PLC writes its whole output image every cycle, so a coil's value is
+ * a level, not an event: the command runs on a 0 -> 1 change of the value
+ * the PLC writes, and writing 1 again does nothing. The coil reads back
+ * what the PLC wrote; action.busy, action.done, action.failed and
+ * action.error tell how its last command went. A coil found at 1 in the
+ * first write after the bridge started is not an edge (the PLC may have
+ * held it across a restart): it must go to 0 first. Only the stop runs
+ * on that first 1 as well, since stopping is never the wrong thing.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include <cjson/cJSON.h>
+
+#include "actions.h"
+#include "cmd_table.h"
+#include "log.h"
+
+struct action_ctx {
+	struct actions *a;
+	unsigned i;		/* action index */
+};
+
+/* The status bits and error of action i. */
+static void
+action_publish(struct actions *a, unsigned i, bool busy, bool done,
+    bool failed, int32_t err)
+{
+	regmap_put_u16(a->ctx.rm, MT_DISCRETE, (uint16_t)(DI_ACTION_BUSY + i), busy);
+	regmap_put_u16(a->ctx.rm, MT_DISCRETE, (uint16_t)(DI_ACTION_DONE + i), done);
+	regmap_put_u16(a->ctx.rm, MT_DISCRETE, (uint16_t)(DI_ACTION_FAILED + i),
+	    failed);
+	regmap_put_u32(a->ctx.rm, MT_INPUT, (uint16_t)(IR_ACTION_ERROR + 2 * i),
+	    (uint32_t)err);
+}
+
+static void
+action_done(const struct cmd_result *res, void *arg)
+{
+	struct action_ctx *ac = arg;
+	struct actions *a = ac->a;
+	struct action_state *as = &a->act[ac->i];
+	int32_t err = 0;
+
+	if (res->status == CMDS_ROBOT_ERROR || res->status == CMDS_REFUSED)
+		err = res->error_code;
+	else if (res->status != CMDS_OK)
+		err = bridge_err_of_status(res->status);
+	if (err != 0)
+		log_warnx("action %s failed: %s (%d)", res->cmdname,
+		    res->error_msg, err);
+	if (as->in_flight > 0)
+		as->in_flight--;
+	action_publish(a, ac->i, as->in_flight > 0, err == 0, err != 0, err);
+	free(ac);
+}
+
+/* Runs the command of action coil i. */
+static void
+action_run(struct actions *a, const struct reg_def *d, unsigned i)
+{
+	const struct cmd_def *c = cmd_by_name(d->cmd);
+	struct action_ctx *ac;
+	cJSON *req;
+	int32_t check;
+
+	if (c == NULL)
+		return;
+	if (config_denied(a->ctx.cfg, c->name)) {
+		action_publish(a, i, a->act[i].in_flight > 0, false, true,
+		    BE_DENIED);
+		return;
+	}
+	if ((c->flags & CMD_MOTION) && (check = motion_check(a->ctx.mo, c->name))) {
+		log_info("action %s refused: %s", c->name,
+		    bridge_err_name(check));
+		action_publish(a, i, a->act[i].in_flight > 0, false, true,
+		    check);
+		return;
+	}
+	ac = calloc(1, sizeof(*ac));
+	req = cmdq_request(c->name);
+	if (ac == NULL || req == NULL) {
+		free(ac);
+		cJSON_Delete(req);
+		action_publish(a, i, a->act[i].in_flight > 0, false, true,
+		    BE_QUEUE_FULL);
+		return;
+	}
+	ac->a = a;
+	ac->i = i;
+	a->act[i].in_flight++;
+	action_publish(a, i, true, false, false, 0);
+	log_info("action %s", c->name);
+	cmdq_submit(a->ctx.q, req, 0, action_done, ac);
+	/* A stop ends every motion that is queued or running. */
+	if (c->flags & CMD_STOP)
+		motion_stop(a->ctx.mo, BE_STOPPED, c->name, NULL);
+}
+
+void
+actions_written(struct actions *a, const struct reg_def *d)
+{
+	unsigned i = (unsigned)(d->addr - CO_ACTION);
+	const struct cmd_def *c = cmd_by_name(d->cmd);
+	struct action_state *as;
+	enum action_level was;
+	bool high;
+
+	if (i >= N_ACTIONS)
+		return;
+	as = &a->act[i];
+	high = regmap_get_u16(a->ctx.rm, MT_COIL, d->addr) != 0;
+	was = as->level;
+	as->level = high ? AL_HIGH : AL_LOW;
+	if (!high || was == AL_HIGH)
+		return;
+	if (was == AL_UNKNOWN && !(c != NULL && (c->flags & CMD_STOP))) {
+		if (!as->warned)
+			log_notice("action %s: the first write since the bridge "
+			    "started holds it at 1; write 0, then 1, to run it",
+			    d->name);
+		as->warned = true;
+		return;
+	}
+	action_run(a, d, i);
+}
+
+/* Whether a command of a motion coil is in flight (motion owner). */
+static bool
+actions_motion_running(void *arg)
+{
+	const struct actions *a = arg;
+	const struct cmd_def *c;
+	const struct reg_def *d;
+	unsigned i;
+
+	for (i = 0; i < N_ACTIONS; i++) {
+		if (a->act[i].in_flight == 0)
+			continue;
+		d = regmap_at(MT_COIL, (uint16_t)(CO_ACTION + i));
+		c = d != NULL ? cmd_by_name(d->cmd) : NULL;
+		if (c != NULL && (c->flags & CMD_MOTION))
+			return true;
+	}
+	return false;
+}
+
+int
+actions_init(struct actions *a, const struct actions_ctx *ctx)
+{
+	struct motion_owner o = {
+		.running = actions_motion_running,
+		.arg = a,
+	};
+
+	memset(a, 0, sizeof(*a));
+	a->ctx = *ctx;
+	return motion_add_owner(ctx->mo, &o);
+}

@@ -1,0 +1,74 @@
+/*
+ * bridge_int.h: struct bridge, seen only by the bridge's wiring (bridge.c)
+ * and white-box tests. The modules (mailbox, actions, safety, motion,
+ * outputs, programs, feedctl, devid, status_poll) take narrow contexts
+ * instead (their headers).
+ */
+#ifndef JB_BRIDGE_INT_H
+#define JB_BRIDGE_INT_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "actions.h"
+#include "bridge.h"
+#include "cmd_table.h"
+#include "cmdq.h"
+#include "config.h"
+#include "devid.h"
+#include "feedctl.h"
+#include "log.h"
+#include "mailbox.h"
+#include "motion.h"
+#include "outputs.h"
+#include "programs.h"
+#include "regmap.h"
+#include "robot_cmd.h"
+#include "robot_feed.h"
+#include "safety.h"
+
+struct event;
+struct event_base;
+struct evdns_base;
+struct mb_engine;
+struct mb_server;
+struct mb_tls;
+struct status_poll;
+
+struct bridge {
+	struct event_base *base;
+	struct evdns_base *dns;
+	struct config cfg;
+	struct robot_cmd *rc;
+	struct cmdq q;			/* rc, as the modules see it */
+	struct robot_feed *rf;
+	struct status_poll *sp;		/* status from get_data (status_poll.c) */
+	struct regmap *rm;
+	struct mb_engine *eng;
+	struct mb_server *srv;
+	struct mb_tls *tls;		/* modbus.tls; NULL: off */
+	struct log_ratelimit rl_ident;	/* "command X for client Y" */
+	struct event *tick_ev;
+	uint64_t start_ms;
+	int32_t next_line_id;
+
+	uint32_t boot_id;		/* bridge.boot_id: new at every start */
+	struct mailbox mbx, raw;
+	struct actions act;
+	struct outputs out;
+	struct feedctl fc;
+	struct safety sf;
+	struct motion mo;
+	struct programs pg;
+	struct devid dv;
+	struct bridge_status st;
+
+	bool stopping;
+	uint64_t stop_deadline_ms;
+	void (*stopped)(void *arg);
+	void *stopped_arg;
+	void (*changed)(void *arg);	/* link or safety state changed */
+	void *changed_arg;
+};
+
+#endif

@@ -1,0 +1,221 @@
+/*
+ * feedctl.c: the feed's period and fields, from the PLC.
+ *
+ * feed.period and feed.field[i] read what the controller says
+ * (get_port10000_delay_ms, getOptionalInfoConfig), read back once per
+ * connection, one command at a time so that the PLC's own commands are
+ * not crowded out, and again after every change.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cjson/cJSON.h>
+
+#include "feedctl.h"
+#include "cmdq.h"
+#include "regmap.h"
+#include "feed.h"
+#include "log.h"
+
+#define FIELD_UNKNOWN 0xFFFF
+
+static void feedctl_next(struct feedctl *fc);
+
+struct fc_ctx {
+	struct feedctl *fc;
+	int key;		/* feed_opt_keys index, -1 for the period */
+	bool chain;		/* part of the connect readback */
+};
+
+static struct fc_ctx *
+fc_ctx_new(struct feedctl *fc, int key, bool chain)
+{
+	struct fc_ctx *x = calloc(1, sizeof(*x));
+
+	if (x != NULL) {
+		x->fc = fc;
+		x->key = key;
+		x->chain = chain;
+	}
+	return x;
+}
+
+/* A readback reply: the value goes to its register. */
+static void
+fc_readback_done(const struct cmd_result *res, void *arg)
+{
+	struct fc_ctx *x = arg;
+	struct feedctl *fc = x->fc;
+	const cJSON *v = NULL;
+	double d;
+
+	if (res->status == CMDS_OK && res->reply != NULL)
+		v = cJSON_GetObjectItemCaseSensitive(res->reply,
+		    x->key < 0 ? "port10000_delay_ms" : "value");
+	if (cJSON_IsString(v))
+		d = atof(v->valuestring);
+	else if (cJSON_IsNumber(v))
+		d = v->valuedouble;
+	else
+		d = -1;
+	if (x->key < 0)
+		regmap_put_u16(fc->rm, MT_HOLDING, HR_FEED_PERIOD,
+		    d >= 0 && d <= 65535 ? (uint16_t)d : 0);
+	else
+		regmap_put_u16(fc->rm, MT_HOLDING,
+		    (uint16_t)(HR_FEED_FIELD + x->key),
+		    d == 0 || d == 1 ? (uint16_t)d : FIELD_UNKNOWN);
+	if (x->chain && res->status != CMDS_LINK_DOWN &&
+	    res->status != CMDS_CANCELLED)
+		feedctl_next(fc);
+	else if (x->chain)
+		fc->key = -1;
+	free(x);
+}
+
+/* Asks for the current value of the period (key -1) or a field. */
+static void
+fc_readback(struct feedctl *fc, int key, bool chain)
+{
+	struct fc_ctx *x = fc_ctx_new(fc, key, chain);
+	cJSON *req = cmdq_request(key < 0 ? "get_port10000_delay_ms" :
+	    "getOptionalInfoConfig");
+
+	if (x == NULL || req == NULL) {
+		free(x);
+		cJSON_Delete(req);
+		return;
+	}
+	if (key >= 0) {
+		cJSON_AddStringToObject(req, "section",
+		    feed_section_name(feed_opt_keys[key].section));
+		cJSON_AddStringToObject(req, "key", feed_opt_keys[key].key);
+	}
+	cmdq_submit(fc->q, req, 0, fc_readback_done, x);
+}
+
+/* The connect readback: the period first, then each key in turn. */
+static void
+feedctl_next(struct feedctl *fc)
+{
+	int key = fc->key;
+
+	if (key < 0 || (size_t)key >= feed_opt_keys_len) {
+		fc->key = -1;
+		log_debug("feed control: read back period and %zu fields",
+		    feed_opt_keys_len);
+		return;
+	}
+	fc->key = key + 1;
+	fc_readback(fc, key, true);
+}
+
+static void
+fc_set_done(const struct cmd_result *res, void *arg)
+{
+	struct fc_ctx *x = arg;
+
+	if (res->status != CMDS_OK)
+		log_warnx("feed control: %s failed: %s", res->cmdname,
+		    res->error_msg);
+	/* Whatever happened, show what the controller now says (x is NULL
+	   when its allocation failed: then the next connect reads back). */
+	if (x != NULL && res->status != CMDS_LINK_DOWN &&
+	    res->status != CMDS_CANCELLED)
+		fc_readback(x->fc, x->key, false);
+	free(x);
+}
+
+/* The rows read "not known" until the controller answers. */
+static void
+fc_reset(struct feedctl *fc)
+{
+	uint16_t i;
+
+	fc->key = -1;
+	regmap_put_u16(fc->rm, MT_HOLDING, HR_FEED_PERIOD, 0);
+	for (i = 0; i < feed_opt_keys_len; i++)
+		regmap_put_u16(fc->rm, MT_HOLDING, (uint16_t)(HR_FEED_FIELD + i),
+		    FIELD_UNKNOWN);
+}
+
+void
+feedctl_init(struct feedctl *fc, struct regmap *rm, const struct cmdq *q,
+    const struct config *cfg)
+{
+	fc->rm = rm;
+	fc->q = q;
+	fc->cfg = cfg;
+	fc->period_set = false;
+	fc_reset(fc);
+}
+
+void
+feedctl_link_up(struct feedctl *fc)
+{
+
+	fc_reset(fc);
+	if (fc->cfg->robot.feed_period_ms > 0) {
+		log_info("feed control: setting the feed period to %u ms",
+		    fc->cfg->robot.feed_period_ms);
+		feedctl_set_period(fc, fc->cfg->robot.feed_period_ms);
+	}
+	fc->key = 0;
+	fc_readback(fc, -1, true);
+}
+
+void
+feedctl_set_period(struct feedctl *fc, unsigned ms)
+{
+	cJSON *req = cmdq_request("set_port10000_delay_ms");
+
+	cJSON_AddNumberToObject(req, "port10000_delay_ms", ms);
+	cmdq_submit(fc->q, req, 0, fc_set_done, fc_ctx_new(fc, -1, false));
+}
+
+void
+feedctl_period_written(struct feedctl *fc)
+{
+	uint16_t v = regmap_get_u16(fc->rm, MT_HOLDING, HR_FEED_PERIOD);
+
+	log_info("feed control: PLC sets the feed period to %u ms", v);
+	feedctl_set_period(fc, v);
+}
+
+void
+feedctl_field_written(struct feedctl *fc, uint16_t addr, uint16_t n)
+{
+	unsigned a;
+
+	for (a = addr; a < (unsigned)addr + n; a++) {
+		unsigned key = a - HR_FEED_FIELD;
+		uint16_t v = regmap_get_u16(fc->rm, MT_HOLDING, (uint16_t)a);
+		cJSON *req;
+
+		if (a < HR_FEED_FIELD || key >= feed_opt_keys_len)
+			continue;
+		log_info("feed control: PLC switches %s %s", feed_opt_keys[key].key,
+		    v ? "on" : "off");
+		req = cmdq_request("setOptionalInfoConfig");
+		cJSON_AddStringToObject(req, "section",
+		    feed_section_name(feed_opt_keys[key].section));
+		cJSON_AddStringToObject(req, "key", feed_opt_keys[key].key);
+		cJSON_AddNumberToObject(req, "value", v);
+		cmdq_submit(fc->q, req, 0, fc_set_done,
+		    fc_ctx_new(fc, (int)key, false));
+	}
+}
+
+/*
+ * The rule robot.feed_stale_ms > robot.feed_period_ms holds for writes
+ * too: a period at or above the stale bound would make the feed flap
+ * stale between frames, so such a write gets exception 03 and is not
+ * sent (feed_stale_ms does not follow: it is the PLC's alarm bound).
+ */
+unsigned
+feedctl_period_ok(const struct feedctl *fc, uint16_t ms)
+{
+	return ms >= fc->cfg->robot.feed_stale_ms ? 3 : 0;
+}
+

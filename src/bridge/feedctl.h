@@ -1,0 +1,33 @@
+/*
+ * feedctl.h: the feed's period and fields, from the PLC.
+ */
+#ifndef JB_FEEDCTL_H
+#define JB_FEEDCTL_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "cmdq.h"
+#include "config.h"
+
+struct regmap;
+
+/* Owns the feed period and field rows; reads them back on connect. */
+struct feedctl {
+	struct regmap *rm;
+	const struct cmdq *q;
+	const struct config *cfg;	/* the running one */
+	int key;			/* readback position, -1 when idle */
+	bool period_set;		/* robot.feed_period_ms sent this link */
+};
+
+void feedctl_init(struct feedctl *fc, struct regmap *rm,
+    const struct cmdq *q, const struct config *cfg);
+void feedctl_link_up(struct feedctl *fc);
+void feedctl_set_period(struct feedctl *fc, unsigned ms);
+void feedctl_period_written(struct feedctl *fc);
+void feedctl_field_written(struct feedctl *fc, uint16_t addr, uint16_t n);
+/* 0, or exception 03 when a period would make the feed look stale. */
+unsigned feedctl_period_ok(const struct feedctl *fc, uint16_t ms);
+
+#endif

@@ -1,0 +1,270 @@
+/*
+ * programs.c: the integrator's registers that robot fieldbus interfaces
+ * have (UR, FANUC UOP, ABB system I/O): a speed override in percent, and
+ * programs selected by number.
+ *
+ * Both are written as desired state, so that a PLC may write its whole
+ * output image every cycle: the speed override sends rapid_rate only when
+ * the value written differs from the last one written, or for the first
+ * write from what the feed shows (one in flight at a time; changes
+ * meanwhile are coalesced into the latest), and the load
+ * and start coils act on a 0 -> 1 change of the value written only (a 1
+ * before any 0 since the bridge started does nothing). The
+ * coils read back what the PLC wrote; the outcome of the last load or
+ * start shows in program.state and program.error, the loaded number in
+ * program.loaded.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cjson/cJSON.h>
+
+#include "feed.h"
+#include "log.h"
+#include "programs.h"
+#include "regmap.h"
+
+enum { PG_LOAD, PG_START };
+
+void
+programs_init(struct programs *pg, const struct programs_ctx *ctx)
+{
+	memset(pg, 0, sizeof(*pg));
+	pg->rm = ctx->rm;
+	pg->q = ctx->q;
+	pg->mo = ctx->mo;
+	pg->cfg = ctx->cfg;
+	pg->st = ctx->st;
+}
+
+/* Shows the outcome of the last load or start (enum mbx_state codes). */
+static void
+programs_publish(struct programs *pg, enum mbx_state st, int32_t err)
+{
+	regmap_put_u16(pg->rm, MT_INPUT, IR_PROGRAM_STATE, (uint16_t)st);
+	regmap_put_u32(pg->rm, MT_INPUT, IR_PROGRAM_ERROR, (uint32_t)err);
+}
+
+/* The error a command's result maps to: 0, errorCode or a bridge error. */
+static int32_t
+programs_err(const struct cmd_result *res)
+{
+	if (res->status == CMDS_ROBOT_ERROR)
+		return res->error_code;
+	if (res->status != CMDS_OK)
+		return bridge_err_of_status(res->status);
+	return 0;
+}
+
+static void programs_send_override(struct programs *pg);
+
+static void
+programs_override_done(const struct cmd_result *res, void *arg)
+{
+	struct programs *pg = arg;
+	int32_t err = programs_err(res);
+
+	pg->ovr_inflight = false;
+	if (err != 0)
+		log_limited(&pg->rl, LOG_LVL_WARN, "speed override: "
+		    "rapid_rate failed: %s (%d)", res->error_msg, err);
+	if (pg->ovr_sent != pg->ovr_want)
+		programs_send_override(pg);	/* the latest value written */
+}
+
+static void
+programs_send_override(struct programs *pg)
+{
+	cJSON *req = cmdq_request("rapid_rate");
+
+	if (req == NULL)
+		return;
+	cJSON_AddNumberToObject(req, "rate_value", pg->ovr_want / 100.0);
+	pg->ovr_sent = pg->ovr_want;
+	pg->ovr_inflight = true;
+	log_info("speed override: %u %%", pg->ovr_want);
+	cmdq_submit(pg->q, req, 0, programs_override_done, pg);
+}
+
+/* The feed's rapidrate in percent, or -1 while it is not known. */
+static int
+programs_feed_percent(const struct programs *pg)
+{
+	const struct feed_snapshot *s = pg->st.snapshot(pg->st.arg);
+
+	if (s == NULL || !regmap_field_valid(pg->rm, FF_RAPIDRATE))
+		return -1;
+	return (int)lround(s->rapidrate * 100.0);
+}
+
+void
+programs_override_written(struct programs *pg)
+{
+	uint16_t v = regmap_get_u16(pg->rm, MT_HOLDING, HR_SPEED_OVERRIDE);
+
+	if (pg->ovr_known && v == pg->ovr_want)
+		return;		/* the same desired value: nothing to send */
+	if (!pg->ovr_known && !pg->ovr_inflight &&
+	    programs_feed_percent(pg) == v) {
+		/* The first write asks for what the robot has already. */
+		pg->ovr_known = true;
+		pg->ovr_want = pg->ovr_sent = v;
+		return;
+	}
+	pg->ovr_known = true;
+	pg->ovr_want = v;
+	if (!pg->ovr_inflight)
+		programs_send_override(pg);
+}
+
+unsigned
+programs_number_ok(const struct programs *pg, uint16_t v)
+{
+	/* 0 selects nothing; others must be in commands.programs. */
+	return v == 0 || config_program(pg->cfg, v) != NULL ? 0 : 3;
+}
+
+static void
+programs_load_done(const struct cmd_result *res, void *arg)
+{
+	struct programs *pg = arg;
+	int32_t err = programs_err(res);
+
+	pg->busy = false;
+	if (err != 0) {
+		log_warnx("program %u: load_program failed: %s (%d)",
+		    pg->loading, res->error_msg, err);
+		regmap_put_u16(pg->rm, MT_INPUT, IR_PROGRAM_LOADED, 0);
+		programs_publish(pg, MBX_ERROR, err);
+		return;
+	}
+	regmap_put_u16(pg->rm, MT_INPUT, IR_PROGRAM_LOADED, pg->loading);
+	programs_publish(pg, MBX_DONE, 0);
+}
+
+static void
+programs_start_done(const struct cmd_result *res, void *arg)
+{
+	struct programs *pg = arg;
+	int32_t err = programs_err(res);
+
+	pg->busy = false;
+	if (err != 0)
+		log_warnx("program %u: play_program failed: %s (%d)",
+		    pg->loading, res->error_msg, err);
+	programs_publish(pg, err != 0 ? MBX_ERROR : MBX_DONE, err);
+}
+
+/* The load coil went 0 -> 1: load_program with the selected number. */
+static void
+programs_load(struct programs *pg)
+{
+	uint16_t n = regmap_get_u16(pg->rm, MT_HOLDING, HR_PROGRAM_NUMBER);
+	const char *name = config_program(pg->cfg, n);
+	cJSON *req;
+
+	if (pg->busy) {
+		programs_publish(pg, MBX_REJECTED, BE_BUSY);
+		return;
+	}
+	if (name == NULL) {
+		log_warnx("program.load: number %u is not in commands.programs",
+		    n);
+		programs_publish(pg, MBX_REJECTED, BE_BAD_PARAMS);
+		return;
+	}
+	if (config_denied(pg->cfg, "load_program")) {
+		programs_publish(pg, MBX_REJECTED, BE_DENIED);
+		return;
+	}
+	req = cmdq_request("load_program");
+	if (req == NULL)
+		return;
+	cJSON_AddStringToObject(req, "programName", name);
+	pg->busy = true;
+	pg->loading = n;
+	/* Until the controller confirms, no number is loaded. */
+	regmap_put_u16(pg->rm, MT_INPUT, IR_PROGRAM_LOADED, 0);
+	programs_publish(pg, MBX_BUSY, 0);
+	log_info("program %u: load_program %s", n, name);
+	cmdq_submit(pg->q, req, 0, programs_load_done, pg);
+}
+
+/*
+ * The start coil went 0 -> 1: play_program, when the number selected is
+ * the one loaded (a start never runs some other program) and motion is
+ * allowed.
+ */
+static void
+programs_start(struct programs *pg)
+{
+	uint16_t n = regmap_get_u16(pg->rm, MT_HOLDING, HR_PROGRAM_NUMBER);
+	uint16_t loaded = regmap_get_u16(pg->rm, MT_INPUT, IR_PROGRAM_LOADED);
+	cJSON *req;
+	int check;
+
+	if (pg->busy) {
+		programs_publish(pg, MBX_REJECTED, BE_BUSY);
+		return;
+	}
+	if (n == 0 || n != loaded) {
+		log_warnx("program.start: program %u is not the one loaded "
+		    "(%u)", n, loaded);
+		programs_publish(pg, MBX_REJECTED, BE_BAD_PARAMS);
+		return;
+	}
+	if (config_denied(pg->cfg, "play_program")) {
+		programs_publish(pg, MBX_REJECTED, BE_DENIED);
+		return;
+	}
+	/* The motion gate, here and again when it is written (RC_MOTION). */
+	if ((check = motion_check(pg->mo, "play_program")) != 0) {
+		log_info("program.start refused: %s", bridge_err_name(check));
+		programs_publish(pg, MBX_REJECTED, check);
+		return;
+	}
+	req = cmdq_request("play_program");
+	if (req == NULL)
+		return;
+	pg->busy = true;
+	programs_publish(pg, MBX_BUSY, 0);
+	log_info("program %u: play_program", n);
+	cmdq_submit(pg->q, req, 0, programs_start_done, pg);
+}
+
+/*
+ * A write to program.load or program.start acts when it changes the value
+ * written from 0 to 1. The first write after the bridge started only sets
+ * the baseline when it is 1: a PLC that holds start at 1 across a bridge
+ * restart must not start the program again (write 0, then 1).
+ */
+void
+programs_coil_written(struct programs *pg, const struct reg_def *d)
+{
+	unsigned i = d->arg == PG_START ? 1 : 0;
+	bool v = regmap_get_u16(pg->rm, MT_COIL, d->addr) != 0;
+	bool was = pg->coil[i], seen = pg->coil_seen[i];
+
+	pg->coil[i] = v;
+	pg->coil_seen[i] = true;
+	if (v && !seen)
+		log_notice("%s: 1 as the first write since the bridge started "
+		    "does nothing; write 0, then 1", d->name);
+	if (!v || was || !seen)
+		return;		/* only a 0 -> 1 change acts */
+	if (i == 0)
+		programs_load(pg);
+	else
+		programs_start(pg);
+}
+
+void
+programs_link_down(struct programs *pg)
+{
+	/* A new connection may be a restarted controller: load again, and
+	   send the override again at the next write of it. */
+	regmap_put_u16(pg->rm, MT_INPUT, IR_PROGRAM_LOADED, 0);
+	pg->ovr_known = false;
+}
