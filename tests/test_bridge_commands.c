@@ -843,14 +843,14 @@ main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_fixture_covers_table),
-		cmocka_unit_test_setup_teardown(test_every_command, mbt_setup,
+		cmocka_unit_test_setup_teardown(test_every_command, mbt_setup_tolerant,
 		    mbt_teardown),
-		cmocka_unit_test_setup_teardown(test_shutdown_denied, mbt_setup,
+		cmocka_unit_test_setup_teardown(test_shutdown_denied, mbt_setup_tolerant,
 		    mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_typed_result_spots,
-		    mbt_setup, mbt_teardown),
+		    mbt_setup_tolerant, mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_string_param_bound,
-		    mbt_setup, mbt_teardown),
+		    mbt_setup_tolerant, mbt_teardown),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);

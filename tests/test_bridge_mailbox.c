@@ -31,6 +31,7 @@ edit_motion_timeout(struct config *c, void *arg)
 {
 	(void)arg;
 	c->commands.motion_timeout_ms = 500;
+	c->robot.feed_stale_ms = 2000;	/* not about staleness */
 }
 
 static int
@@ -1087,47 +1088,47 @@ main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test_setup_teardown(
-		    test_joint_move_busy_moving_done, mbt_setup, mbt_teardown),
+		    test_joint_move_busy_moving_done, mbt_setup_tolerant, mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_joint_move_milli,
-		    mbt_setup, mbt_teardown),
+		    mbt_setup_tolerant, mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_end_move_and_movel,
-		    mbt_setup, mbt_teardown),
+		    mbt_setup_tolerant, mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_jog_step_and_continuous,
-		    mbt_setup, mbt_teardown),
+		    mbt_setup_tolerant, mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_busy_while_moving,
-		    mbt_setup, mbt_teardown),
-		cmocka_unit_test_setup_teardown(test_busy_before_ack, mbt_setup,
+		    mbt_setup_tolerant, mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_busy_before_ack, mbt_setup_tolerant,
 		    mbt_teardown),
-		cmocka_unit_test_setup_teardown(test_robot_errors, mbt_setup,
+		cmocka_unit_test_setup_teardown(test_robot_errors, mbt_setup_tolerant,
 		    mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_bridge_rejections,
-		    mbt_setup, mbt_teardown),
-		cmocka_unit_test_setup_teardown(test_link_down, mbt_setup,
+		    mbt_setup_tolerant, mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_link_down, mbt_setup_tolerant,
 		    mbt_teardown),
-		cmocka_unit_test_setup_teardown(test_timeout, mbt_setup,
+		cmocka_unit_test_setup_teardown(test_timeout, mbt_setup_tolerant,
 		    mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_stopped_by_protective_stop,
-		    mbt_setup, mbt_teardown),
+		    mbt_setup_tolerant, mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_stopped_by_stop_coil,
-		    mbt_setup, mbt_teardown),
-		cmocka_unit_test_setup_teardown(test_raw, mbt_setup,
+		    mbt_setup_tolerant, mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_raw, mbt_setup_tolerant,
 		    mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_raw_keeps_cmd_results,
-		    mbt_setup, mbt_teardown),
+		    mbt_setup_tolerant, mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_single_write_submit,
-		    mbt_setup, mbt_teardown),
+		    mbt_setup_tolerant, mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_busy_reject_code,
-		    mbt_setup, mbt_teardown),
+		    mbt_setup_tolerant, mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_motion_timeout,
 		    setup_motion_timeout, mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_feed_drop_while_moving,
-		    mbt_setup, mbt_teardown),
-		cmocka_unit_test_setup_teardown(test_stop_before_ack, mbt_setup,
+		    mbt_setup_tolerant, mbt_teardown),
+		cmocka_unit_test_setup_teardown(test_stop_before_ack, mbt_setup_tolerant,
 		    mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_motion_without_motion_line,
-		    mbt_setup, mbt_teardown),
+		    mbt_setup_tolerant, mbt_teardown),
 		cmocka_unit_test_setup_teardown(test_pause_coil_while_moving,
-		    mbt_setup, mbt_teardown),
+		    mbt_setup_tolerant, mbt_teardown),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);

@@ -137,6 +137,8 @@ void mbt_fx_free(struct mbt_fx *f);
 /* CMocka setup (default config) and teardown for a struct mbt_fx. */
 int mbt_setup(void **state);
 int mbt_teardown(void **state);
+/* mbt_setup with robot.feed_stale_ms 2000, for tests not about staleness. */
+int mbt_setup_tolerant(void **state);
 /* A client of 127.0.0.1:port (2 s timeouts), or NULL. */
 struct _modbus *mbt_connect(uint16_t port);
 

@@ -102,6 +102,23 @@ mbt_setup(void **state)
 	return 0;
 }
 
+/* Tests that are not about staleness: a loaded machine (the sanitizer
+   build beside other work) can hold the feed back for longer than the
+   300 ms the tests use elsewhere, and a stale feed stops motion. */
+static void
+mbt_edit_tolerant(struct config *c, void *arg)
+{
+	(void)arg;
+	c->robot.feed_stale_ms = 2000;
+}
+
+int
+mbt_setup_tolerant(void **state)
+{
+	*state = mbt_fx_new(mbt_edit_tolerant, NULL);
+	return 0;
+}
+
 int
 mbt_teardown(void **state)
 {
