@@ -310,8 +310,8 @@ mb_client_tls_verified(struct mb_client *c)
 
 /*
  * TLS bytes arrived (or the socket took some): the handshake, then every
- * record OpenSSL can decrypt. SSL_read until it wants the socket again:
- * a record it holds whole raises no more read events.
+ * record OpenSSL can decrypt. SSL_read while OpenSSL holds bytes (it
+ * reads ahead: what it holds raises no more read events), then wait.
  */
 static void
 mb_client_tls_io(struct mb_client *c)
@@ -345,6 +345,11 @@ mb_client_tls_io(struct mb_client *c)
 		if (n > 0) {
 			if (mb_client_input(c, (size_t)n) == -1)
 				return;
+			/* Nothing buffered in OpenSSL: the socket's next read
+			   event brings the rest (saves a read() that would
+			   only say EAGAIN). */
+			if (!SSL_has_pending(c->ssl))
+				break;
 			continue;
 		}
 		e = SSL_get_error(c->ssl, n);

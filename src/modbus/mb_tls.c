@@ -184,6 +184,9 @@ mb_tls_ctx_new(struct mb_tls *tls, const struct config_tls *t, char *err,
 	    SSL_OP_NO_TICKET);
 	SSL_CTX_set_session_cache_mode(ctx, SSL_SESS_CACHE_OFF);
 	SSL_CTX_set_num_tickets(ctx, 0);
+	/* One read() takes whatever the socket holds, not a record header
+	   then its body: half the system calls per request. */
+	SSL_CTX_set_read_ahead(ctx, 1);
 	SSL_CTX_set_session_id_context(ctx, sid, sizeof(sid) - 1);
 	SSL_CTX_set_app_data(ctx, tls);
 	if (SSL_CTX_use_certificate_chain_file(ctx, t->cert) != 1) {
