@@ -51,6 +51,11 @@ SSL *mb_tls_accept(struct mb_tls *tls, int fd, struct mb_tls_peer *peer);
  * when refused (peer->why says why).
  */
 int mb_tls_handshake(SSL *ssl, bool *want_write);
+/*
+ * The rights of role ("" : a certificate without one) under the roles in
+ * use: 0 with *write set, or -1 when the role is not allowed (any more).
+ */
+int mb_tls_rights(const struct mb_tls *tls, const char *role, bool *write);
 /* The role of a DER certificate's role extension into role; 0, or -1
    when it has none or it is not a UTF8String (fuzz target, tests). */
 int mb_tls_cert_role(X509 *cert, char *role, size_t len);

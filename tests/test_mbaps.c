@@ -1150,6 +1150,51 @@ test_reload_certificates(void **state)
 	tb_stop(tb);
 }
 
+/* A reload with roles: operator read-only, then gone. */
+static void
+reload_roles_cb(struct tbridge *tb, void *arg)
+{
+	struct config cfg = tb->b->cfg;
+	int step = *(int *)arg;
+
+	snprintf(cfg.modbus.tls.roles[0].name,
+	    sizeof(cfg.modbus.tls.roles[0].name), "%s", step == 1 ? "operator" :
+	    "viewer");
+	cfg.modbus.tls.roles[0].write = false;
+	cfg.modbus.tls.n_roles = 1;
+	bridge_reload(tb->b, &cfg);
+}
+
+/* Established TLS clients take the reloaded roles: fewer rights at
+   once, closed when their role is gone. */
+static void
+test_reload_roles(void **state)
+{
+	static const struct tls_cfg cfg = {.per_host = 16};
+	static const uint8_t wr[] = {5, 0, 0, 0xff, 0};
+	struct tbridge *tb = tls_bridge(&cfg);
+	uint8_t rsp[16];
+	struct tcl *t;
+	int step;
+
+	(void)state;
+	t = tcl_open(tls_port(tb), pki, "op", 0);
+	assert_int_equal(tcl_req(t, wr, sizeof(wr), rsp, sizeof(rsp)), 5);
+	step = 1;
+	tb_call(tb, reload_roles_cb, &step);
+	expect_exception(t, wr, sizeof(wr), 0x01);
+	assert_int_equal(tcl_read_ir(t, 76, NULL), 4);
+	step = 2;
+	tb_call(tb, reload_roles_cb, &step);
+	assert_true(closed_within(t->fd, 2000));
+	tcl_close(t);
+	/* New connections with it are refused at the handshake. */
+	t = tcl_open(tls_port(tb), pki, "op", 0);
+	assert_int_equal(tcl_read_ir(t, 76, NULL), -1);
+	tcl_close(t);
+	tb_stop(tb);
+}
+
 /* The role extension: read back as it was written, or none. */
 static void
 test_cert_role(void **state)
@@ -1318,6 +1363,7 @@ main(void)
 		cmocka_unit_test(test_partial_record_frame_timeout),
 		cmocka_unit_test(test_jog_stops_with_its_tls_client),
 		cmocka_unit_test(test_reload_certificates),
+		cmocka_unit_test(test_reload_roles),
 		cmocka_unit_test(test_interop_python_ssl),
 		cmocka_unit_test(test_interop_s_client),
 		cmocka_unit_test(test_interop_pymodbus),

@@ -836,6 +836,15 @@ mb_server_reconfigure(struct mb_server *s, const struct mb_server_opts *o)
 			mb_client_close(c, "no longer in modbus.allow");
 			continue;
 		}
+		/* A TLS client's role under the roles now in use: one that is
+		   no longer allowed goes, as a host no longer allowed. */
+		if (c->ssl != NULL && c->hs_done && s->tls != NULL &&
+		    mb_tls_rights(s->tls, c->tp.role, &c->tp.write) == -1) {
+			mb_client_close(c, c->tp.role[0] != '\0' ? "its role is "
+			    "no longer in modbus.tls.roles" : "its certificate "
+			    "has no role (modbus.tls.require_role)");
+			continue;
+		}
 		c->read_only = (s->read_only.n > 0 &&
 		    acl_match(&s->read_only, (struct sockaddr *)&c->addr)) ||
 		    (c->ssl != NULL && !c->tp.write);

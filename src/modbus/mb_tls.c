@@ -120,7 +120,6 @@ mb_tls_verify_cb(int ok, X509_STORE_CTX *x)
 	    SSL_CTX_get_app_data(SSL_get_SSL_CTX(ssl)) : NULL;
 	X509 *cert = X509_STORE_CTX_get_current_cert(x);
 	char subject[192] = "?";
-	size_t i;
 
 	if (p == NULL || t == NULL)
 		return 0;
@@ -135,27 +134,38 @@ mb_tls_verify_cb(int ok, X509_STORE_CTX *x)
 	if (X509_STORE_CTX_get_error_depth(x) != 0 || cert == NULL)
 		return 1;
 	snprintf(p->subject, sizeof(p->subject), "%s", subject);
-	if (mb_tls_cert_role(cert, p->role, sizeof(p->role)) == -1) {
-		if (t->require_role) {
-			snprintf(p->why, sizeof(p->why), "certificate \"%s\" "
-			    "carries no role (extension " MB_TLS_ROLE_OID ", "
-			    "modbus.tls.require_role)", subject);
-			X509_STORE_CTX_set_error(x,
-			    X509_V_ERR_APPLICATION_VERIFICATION);
-			return 0;
-		}
-		p->write = true;	/* the CA alone authorises */
+	if (mb_tls_cert_role(cert, p->role, sizeof(p->role)) == -1)
+		p->role[0] = '\0';
+	if (mb_tls_rights(t, p->role, &p->write) == 0)
 		return 1;
-	}
-	for (i = 0; i < t->n_roles; i++)
-		if (strcmp(t->roles[i].name, p->role) == 0) {
-			p->write = t->roles[i].write;
-			return 1;
-		}
-	snprintf(p->why, sizeof(p->why), "certificate \"%s\": role \"%s\" is "
-	    "not in modbus.tls.roles", subject, p->role);
+	if (p->role[0] == '\0')
+		snprintf(p->why, sizeof(p->why), "certificate \"%s\" carries no "
+		    "role (extension " MB_TLS_ROLE_OID ", "
+		    "modbus.tls.require_role)", subject);
+	else
+		snprintf(p->why, sizeof(p->why), "certificate \"%s\": role "
+		    "\"%s\" is not in modbus.tls.roles", subject, p->role);
 	X509_STORE_CTX_set_error(x, X509_V_ERR_APPLICATION_VERIFICATION);
 	return 0;
+}
+
+int
+mb_tls_rights(const struct mb_tls *tls, const char *role, bool *write)
+{
+	size_t i;
+
+	if (role[0] == '\0') {
+		if (tls->require_role)
+			return -1;
+		*write = true;	/* the CA alone authorises */
+		return 0;
+	}
+	for (i = 0; i < tls->n_roles; i++)
+		if (strcmp(tls->roles[i].name, role) == 0) {
+			*write = tls->roles[i].write;
+			return 0;
+		}
+	return -1;
 }
 
 /* A context from t's files, or NULL with a message in err. */
