@@ -274,16 +274,23 @@ static unsigned
 plc_series(modbus_t *ctx, unsigned n, uint16_t code, const char *cmdname,
     struct proxy *p, size_t *cur_robot, size_t *cur_reply, struct series *s)
 {
-	uint16_t seq, regs[2], st[3];
+	uint16_t seq, regs[6], boot[2], st[3];
 	unsigned i, failed = 0;
 	uint64_t t0, tw, td, tr, tp;
 
-	if (modbus_read_registers(ctx, 1, 1, regs) != 1) {
-		fprintf(stderr, "bench_cmd: cannot read cmd.seq: %s\n",
-		    modbus_strerror(errno));
+	/* A submission carries bridge.boot_id (input 76..77), copied as the
+	   bridge shows it into cmd.boot_id (holding 4..5), or it is
+	   rejected. */
+	if (modbus_read_registers(ctx, 1, 1, regs) != 1 ||
+	    modbus_read_input_registers(ctx, 76, 2, boot) != 2) {
+		fprintf(stderr, "bench_cmd: cannot read cmd.seq or "
+		    "bridge.boot_id: %s\n", modbus_strerror(errno));
 		exit(1);
 	}
 	seq = regs[0];
+	regs[2] = regs[3] = 0;	/* float32 format, reserved */
+	regs[4] = boot[0];
+	regs[5] = boot[1];
 	if (p != NULL) {
 		/* skip what came before this series */
 		*cur_robot = recs_count(&p->to_robot);
@@ -298,7 +305,7 @@ plc_series(modbus_t *ctx, unsigned n, uint16_t code, const char *cmdname,
 		regs[0] = code;
 		regs[1] = seq;
 		t0 = bn_now_ns();
-		if (modbus_write_registers(ctx, 0, 2, regs) != 2) {
+		if (modbus_write_registers(ctx, 0, 6, regs) != 6) {
 			fprintf(stderr, "bench_cmd: seq %u: write failed: %s\n",
 			    seq, modbus_strerror(errno));
 			failed++;

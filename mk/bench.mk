@@ -17,6 +17,8 @@ BENCH_LOAD_CLIENTS ?= 16
 BENCH_LOAD_BASELINE_SECONDS ?= 10 # the same polling on the baseline server
 BENCH_LOAD_PERIOD_MS ?= 10	# each client: two FC 4 reads of 125 per period
 BENCH_FEED_PERIOD_MS ?= 8	# feed period during the load run
+BENCH_FEEDCPU_SECONDS ?= 10	# section 7: each feed-only CPU measurement
+BENCH_SECTIONS ?= 1 2 3 4 5 6 7	# which sections run (5 needs 1 and 3)
 
 BENCH_PROGS := baseline_server limit_server bench_modbus bench_cmd bench_feed \
 	echo freeport syscost
@@ -45,6 +47,8 @@ bench: bench-build
 	    BENCH_LOAD_BASELINE_SECONDS=$(strip $(BENCH_LOAD_BASELINE_SECONDS)) \
 	    BENCH_LOAD_PERIOD_MS=$(strip $(BENCH_LOAD_PERIOD_MS)) \
 	    BENCH_FEED_PERIOD_MS=$(strip $(BENCH_FEED_PERIOD_MS)) \
+	    BENCH_FEEDCPU_SECONDS=$(strip $(BENCH_FEEDCPU_SECONDS)) \
+	    BENCH_SECTIONS="$(strip $(BENCH_SECTIONS))" \
 	    bench/run
 
 # strace -c, callgrind and perf (where they work) over the hot paths;
