@@ -562,6 +562,34 @@ test_missing_file(void **state)
 	run_free(&r);
 }
 
+/* Certificate files that cannot be loaded are a bad configuration too:
+   --check-config and a start both exit 78 and name modbus.tls. */
+static void
+test_bad_tls_files(void **state)
+{
+	char path[160];
+	struct run r;
+
+	(void)state;
+	snprintf(path, sizeof(path), "%s/tls-missing.json", pt_tmpdir());
+	pt_write_file(path, "{\n  \"modbus\": {\n    \"port\": 0,\n"
+	    "    \"tls\": {\"port\": 0, \"cert\": \"/nonexistent/s.crt\", "
+	    "\"key\": \"/nonexistent/s.key\", \"ca\": \"/nonexistent/ca.crt\"}"
+	    "\n  }\n}\n");
+	run_daemon(&r, 10000, "-c", path, "--check-config", (char *)NULL);
+	if (r.status != CONFIG_EX_CONFIG)
+		fail_msg("--check-config: exit %d, expected 78: %s", r.status,
+		    r.err);
+	assert_non_null(strstr(r.err, "modbus.tls"));
+	assert_non_null(strstr(r.err, path));
+	run_free(&r);
+	run_daemon(&r, 10000, "-c", path, (char *)NULL);
+	if (r.status != CONFIG_EX_CONFIG)
+		fail_msg("start: exit %d, expected 78: %s", r.status, r.err);
+	assert_non_null(strstr(r.err, "modbus.tls"));
+	run_free(&r);
+}
+
 /* config_print into a string. */
 static char *
 print_config(const struct config *c)
@@ -786,11 +814,14 @@ test_round_trip(void **state)
 	assert_string_equal(pa, pb);
 	assert_string_equal(pa, full_config);	/* same layout as the file */
 
+	/* The binary checks the files the config names too: these
+	   certificates do not exist here (test_bad_tls_files; the shipped
+	   config, printed by the binary, is checked elsewhere). */
 	snprintf(path, sizeof(path), "%s/full.json", pt_tmpdir());
 	pt_write_file(path, full_config);
 	run_daemon(&r, 10000, "-c", path, "--check-config", (char *)NULL);
-	assert_int_equal(r.status, 0);
-	assert_string_equal(r.out, pa);
+	assert_int_equal(r.status, CONFIG_EX_CONFIG);
+	assert_non_null(strstr(r.err, "modbus.tls"));
 	run_free(&r);
 	free(pa);
 	free(pb);
@@ -1120,6 +1151,7 @@ main(void)
 	static const struct CMUnitTest fixed[] = {
 		cmocka_unit_test(test_bad_config_daemon_mode),
 		cmocka_unit_test(test_missing_file),
+		cmocka_unit_test(test_bad_tls_files),
 		cmocka_unit_test(test_shipped_is_defaults),
 		cmocka_unit_test(test_check_config_shipped),
 		cmocka_unit_test(test_check_config_empty_object),

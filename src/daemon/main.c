@@ -17,6 +17,7 @@
 #include "bridge.h"
 #include "config.h"
 #include "log.h"
+#include "mb_tls.h"
 #include "print.h"
 #include "regmap.h"
 
@@ -231,6 +232,20 @@ main(int argc, char **argv)
 	if (config_load(d.config_path, &cfg, err, sizeof(err)) == -1) {
 		fprintf(stderr, "jakabridged: %s\n", err);
 		return CONFIG_EX_CONFIG;
+	}
+	/* The certificate, key, CA and CRL files are part of the
+	   configuration: a bad one is refused like a bad key (exit 78, so
+	   systemd does not restart into the same failure). */
+	if (cfg.modbus.tls.cert[0] != '\0') {
+		struct mb_tls *t = mb_tls_new(&cfg.modbus.tls, err,
+		    sizeof(err));
+
+		if (t == NULL) {
+			fprintf(stderr, "jakabridged: %s: modbus.tls: %s\n",
+			    d.config_path, err);
+			return CONFIG_EX_CONFIG;
+		}
+		mb_tls_free(t);
 	}
 	if (check) {
 		config_print(&cfg, stdout);
