@@ -724,25 +724,7 @@ test_stopped_by_stop_coil(void **state)
 static uint16_t
 raw_submit(struct mbt_fx *f, const char *json, size_t len)
 {
-	uint16_t r[RAW_TEXT_REGS];
-	int n, k;
-
-	memset(r, 0, sizeof(r));
-	n = mbt_put_str(r, json, len);
-	n++;	/* and a NUL register after it */
-	for (k = 0; k < n; k += 120) {
-		int c = n - k > 120 ? 120 : n - k;
-
-		assert_int_equal(modbus_write_registers(f->mb, HR_RAW_TEXT + k,
-		    c, &r[k]), c);
-	}
-	assert_int_equal(modbus_write_register(f->mb, HR_RAW_LEN,
-	    (uint16_t)len), 1);
-	mbt_copy_boot_id(f->mb, HR_RAW_BOOT_ID);
-	f->raw_seq++;
-	assert_int_equal(modbus_write_register(f->mb, HR_RAW_SEQ, f->raw_seq),
-	    1);
-	return f->raw_seq;
+	return mbt_submit_raw(f->mb, &f->raw_seq, json, len);
 }
 
 static uint16_t

@@ -158,19 +158,8 @@ static uint16_t
 raw_submit(struct fx *f, const char *json)
 {
 	static uint16_t raw_seq;
-	uint16_t r[RAW_TEXT_REGS];
-	int n;
 
-	memset(r, 0, sizeof(r));
-	n = mbt_put_str(r, json, strlen(json)) + 1;
-	assert_true(n <= 120);
-	assert_int_equal(modbus_write_registers(f->mb, HR_RAW_TEXT, n, r), n);
-	assert_int_equal(modbus_write_register(f->mb, HR_RAW_LEN,
-	    (uint16_t)strlen(json)), 1);
-	mbt_copy_boot_id(f->mb, HR_RAW_BOOT_ID);
-	raw_seq++;
-	assert_int_equal(modbus_write_register(f->mb, HR_RAW_SEQ, raw_seq), 1);
-	return raw_seq;
+	return mbt_submit_raw(f->mb, &raw_seq, json, strlen(json));
 }
 
 /* --- mock access ---------------------------------------------------------- */

@@ -181,58 +181,6 @@ still_open(int fd)
 	return recv(fd, &c, 1, MSG_PEEK | MSG_DONTWAIT) > 0;
 }
 
-/* A TCP connection to 127.0.0.1:port from source address src. */
-static int
-connect_from(const char *src, uint16_t port)
-{
-	struct sockaddr_in sa, da;
-	int fd = socket(AF_INET, SOCK_STREAM, 0), one = 1;
-
-	if (fd == -1)
-		return -1;
-	memset(&sa, 0, sizeof(sa));
-	sa.sin_family = AF_INET;
-	inet_pton(AF_INET, src, &sa.sin_addr);
-	memset(&da, 0, sizeof(da));
-	da.sin_family = AF_INET;
-	da.sin_port = htons(port);
-	da.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-	if (bind(fd, (struct sockaddr *)&sa, sizeof(sa)) == -1 ||
-	    connect(fd, (struct sockaddr *)&da, sizeof(da)) == -1) {
-		close(fd);
-		return -1;
-	}
-	setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
-	return fd;
-}
-
-/* A libmodbus client on a socket connected from src. */
-static modbus_t *
-client_from(const char *src, uint16_t port)
-{
-	int fd = connect_from(src, port);
-	modbus_t *ctx;
-
-	if (fd == -1)
-		return NULL;
-	ctx = modbus_new_tcp("127.0.0.1", port);
-	if (ctx == NULL) {
-		close(fd);
-		return NULL;
-	}
-	modbus_set_socket(ctx, fd);
-	modbus_set_response_timeout(ctx, 2, 0);
-	return ctx;
-}
-
-static void
-client_free(modbus_t *ctx)
-{
-	if (ctx == NULL)
-		return;
-	modbus_close(ctx);
-	modbus_free(ctx);
-}
 
 /* ---------------------------------------------------------------------- */
 /* Bridge state */
@@ -312,7 +260,7 @@ group_teardown(void **state)
 {
 	struct fx *f = *state;
 
-	client_free(f->mb);
+	mbt_client_free(f->mb);
 	tb_stop(f->tb);
 	free(f);
 	return 0;
@@ -1012,7 +960,7 @@ test_stalled_client_does_not_block(void **state)
 		    (unsigned long long)t);
 	assert_true(srv_info(tb).st.closed_idle >= 1);
 	close(fd);
-	client_free(mb);
+	mbt_client_free(mb);
 	tb_stop(tb);
 }
 
@@ -1059,16 +1007,16 @@ test_max_clients(void **state)
 	assert_int_equal(mbt_read_ir_u32(d, 80), 1);
 
 	/* One leaves: a new one is accepted without evicting anybody. */
-	client_free(b);
+	mbt_client_free(b);
 	assert_true(wait_clients(tb, 1, 1000));
 	b = tb_client(tb);
 	assert_non_null(b);
 	assert_int_equal(modbus_read_input_registers(b, 0, 1, &v), 1);
 	assert_int_equal(srv_info(tb).st.evicted, 1);
 	assert_int_equal(modbus_read_input_registers(d, 0, 1, &v), 1);
-	client_free(a);
-	client_free(b);
-	client_free(d);
+	mbt_client_free(a);
+	mbt_client_free(b);
+	mbt_client_free(d);
 	tb_stop(tb);
 }
 
@@ -1115,7 +1063,7 @@ test_idle_timeout(void **state)
 	assert_int_equal(srv_info(tb).st.closed_idle, 1);
 	assert_int_equal(srv_info(tb).clients, 1);
 	close(fd);
-	client_free(mb);
+	mbt_client_free(mb);
 	tb_stop(tb);
 }
 
@@ -1142,7 +1090,7 @@ test_allow_list(void **state)
 	int fd;
 
 	(void)state;
-	fd = connect_from("127.0.0.2", tb->modbus_port);
+	fd = mbt_connect_from("127.0.0.2", tb->modbus_port);
 	assert_true(fd >= 0);
 	t0 = tu_now_ms();
 	assert_true(wait_closed(fd, 1000));
@@ -1150,20 +1098,20 @@ test_allow_list(void **state)
 	close(fd);
 	assert_int_equal(srv_info(tb).st.refused_acl, 1);
 	/* A libmodbus client from 127.0.0.2 gets no answer either. */
-	mb = client_from("127.0.0.2", tb->modbus_port);
+	mb = mbt_client_from("127.0.0.2", tb->modbus_port);
 	assert_non_null(mb);
 	modbus_set_response_timeout(mb, 0, 500000);
 	assert_int_equal(modbus_read_input_registers(mb, 0, 1, &v), -1);
-	client_free(mb);
+	mbt_client_free(mb);
 	assert_int_equal(srv_info(tb).st.refused_acl, 2);
 
 	/* 127.0.0.1 is served. */
-	mb = client_from("127.0.0.1", tb->modbus_port);
+	mb = mbt_client_from("127.0.0.1", tb->modbus_port);
 	assert_non_null(mb);
 	assert_int_equal(modbus_read_input_registers(mb, 0, 1, &v), 1);
 	assert_int_equal(v, REGMAP_VERSION);
 	assert_int_equal(modbus_write_register(mb, HR_CMD_PARAMS, 7), 1);
-	client_free(mb);
+	mbt_client_free(mb);
 	assert_int_equal(srv_info(tb).st.accepted, 1);
 	tb_stop(tb);
 }
@@ -1186,8 +1134,8 @@ test_read_only_list(void **state)
 	uint8_t b[4], one = 1;
 
 	(void)state;
-	rw = client_from("127.0.0.1", tb->modbus_port);
-	ro = client_from("127.0.0.2", tb->modbus_port);
+	rw = mbt_client_from("127.0.0.1", tb->modbus_port);
+	ro = mbt_client_from("127.0.0.2", tb->modbus_port);
 	assert_non_null(rw);
 	assert_non_null(ro);
 	/* 127.0.0.1 may write. */
@@ -1208,7 +1156,7 @@ test_read_only_list(void **state)
 	   business). */
 	{
 		uint8_t pdu[1] = {0x11}, rsp[300];
-		int fd = connect_from("127.0.0.2", tb->modbus_port);
+		int fd = mbt_connect_from("127.0.0.2", tb->modbus_port);
 
 		assert_true(fd >= 0);
 		assert_true(xfer(fd, 1, 0xFF, pdu, 1, rsp, sizeof(rsp)) > 11);
@@ -1243,8 +1191,8 @@ test_read_only_list(void **state)
 	/* And the writer still writes. */
 	assert_int_equal(modbus_write_bit(rw, CO_ARM, 1), 1);
 	assert_int_equal(modbus_write_bit(rw, CO_ARM, 0), 1);
-	client_free(ro);
-	client_free(rw);
+	mbt_client_free(ro);
+	mbt_client_free(rw);
 	tb_stop(tb);
 }
 
@@ -1276,7 +1224,7 @@ test_read_only_malformed_write(void **state)
 	int fd;
 
 	(void)state;
-	fd = connect_from("127.0.0.2", tb->modbus_port);
+	fd = mbt_connect_from("127.0.0.2", tb->modbus_port);
 	assert_true(fd >= 0);
 	for (i = 0; i < sizeof(cases) / sizeof(cases[0]); i++) {
 		uint8_t rsp[300];
@@ -1352,7 +1300,7 @@ test_unit_filter(void **state)
 		assert_int_equal(rsp[6], 1);
 	}
 	close(fd);
-	client_free(mb);
+	mbt_client_free(mb);
 	tb_stop(tb);
 }
 
@@ -1522,7 +1470,7 @@ test_word_orders(void **state)
 		encode32(wos[i], 0x7F800000u, nanr);
 		EXPECT_MB_EXC(modbus_write_registers(mb, 1000, 2, nanr),
 		    EMBXILVAL);
-		client_free(mb);
+		mbt_client_free(mb);
 		tb_stop(tb);
 	}
 }
@@ -1829,7 +1777,7 @@ test_emfile_pauses_accept(void **state)
 	assert_int_equal(now.st.accepted, before.st.accepted + 1);
 	assert_int_equal(modbus_read_input_registers(mb, 0, 1, &v), 1);
 	close(cfd);
-	client_free(mb);
+	mbt_client_free(mb);
 	tb_stop(tb);
 }
 

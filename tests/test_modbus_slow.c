@@ -54,58 +54,6 @@ static const uint8_t slow_req[] = {0x00, 0x01, 0x00, 0x00, 0x00, 0x06, 0x01,
 /* ---------------------------------------------------------------------- */
 /* Sockets */
 
-/* A TCP connection to 127.0.0.1:port from source address src. */
-static int
-connect_from(const char *src, uint16_t port)
-{
-	struct sockaddr_in sa, da;
-	int fd = socket(AF_INET, SOCK_STREAM, 0), one = 1;
-
-	if (fd == -1)
-		return -1;
-	memset(&sa, 0, sizeof(sa));
-	sa.sin_family = AF_INET;
-	inet_pton(AF_INET, src, &sa.sin_addr);
-	memset(&da, 0, sizeof(da));
-	da.sin_family = AF_INET;
-	da.sin_port = htons(port);
-	da.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-	if (bind(fd, (struct sockaddr *)&sa, sizeof(sa)) == -1 ||
-	    connect(fd, (struct sockaddr *)&da, sizeof(da)) == -1) {
-		close(fd);
-		return -1;
-	}
-	setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
-	return fd;
-}
-
-/* A libmodbus client on a socket connected from src. */
-static modbus_t *
-client_from(const char *src, uint16_t port)
-{
-	int fd = connect_from(src, port);
-	modbus_t *ctx;
-
-	if (fd == -1)
-		return NULL;
-	ctx = modbus_new_tcp("127.0.0.1", port);
-	if (ctx == NULL) {
-		close(fd);
-		return NULL;
-	}
-	modbus_set_socket(ctx, fd);
-	modbus_set_response_timeout(ctx, 2, 0);
-	return ctx;
-}
-
-static void
-client_free(modbus_t *ctx)
-{
-	if (ctx == NULL)
-		return;
-	modbus_close(ctx);
-	modbus_free(ctx);
-}
 
 /* Whether the peer closed fd: EOF or reset pending (data is discarded). */
 static bool
@@ -219,7 +167,7 @@ static uint64_t
 good_client_round(struct tbridge *tb)
 {
 	uint64_t t0 = tu_now_ms(), t;
-	modbus_t *mb = client_from("127.0.0.1", tb->modbus_port);
+	modbus_t *mb = mbt_client_from("127.0.0.1", tb->modbus_port);
 	uint16_t v = 0;
 	int rc;
 
@@ -227,7 +175,7 @@ good_client_round(struct tbridge *tb)
 		fail_msg("good client: connect failed: %s", strerror(errno));
 	rc = modbus_read_input_registers(mb, 0, 1, &v);
 	t = tu_now_ms() - t0;
-	client_free(mb);
+	mbt_client_free(mb);
 	if (rc != 1 || v != REGMAP_VERSION)
 		fail_msg("good client not answered (%s) after %llu ms",
 		    rc == 1 ? "wrong value" : modbus_strerror(errno),
@@ -258,7 +206,7 @@ test_frame_timeout(void **state)
 
 	(void)state;
 	/* Three bytes, then nothing. */
-	fd = connect_from("127.0.0.1", tb->modbus_port);
+	fd = mbt_connect_from("127.0.0.1", tb->modbus_port);
 	assert_true(fd >= 0);
 	assert_int_equal(tu_send_all(fd, slow_req, 3), 0);
 	t0 = tu_now_ms();
@@ -271,7 +219,7 @@ test_frame_timeout(void **state)
 	assert_int_equal(srv_stats(tb).closed_frame_timeout, 1);
 
 	/* A byte every 100 ms does not keep it open. */
-	trickle = connect_from("127.0.0.1", tb->modbus_port);
+	trickle = mbt_connect_from("127.0.0.1", tb->modbus_port);
 	assert_true(trickle >= 0);
 	t0 = tu_now_ms();
 	for (i = 0; i < sizeof(slow_req) - 1 && !peer_closed(trickle); i++) {
@@ -288,7 +236,7 @@ test_frame_timeout(void **state)
 	assert_int_equal(srv_stats(tb).closed_frame_timeout, 2);
 
 	/* Split with a 200 ms pause: whole in time, answered. */
-	fd = connect_from("127.0.0.1", tb->modbus_port);
+	fd = mbt_connect_from("127.0.0.1", tb->modbus_port);
 	assert_true(fd >= 0);
 	assert_int_equal(tu_send_all(fd, slow_req, 5), 0);
 	tu_sleep_ms(200);
@@ -307,10 +255,10 @@ test_frame_timeout(void **state)
 	assert_int_equal(srv_stats(tb).closed_frame_timeout, 2);
 
 	/* bridge.frame_timeouts (input 82) counts them. */
-	mb = client_from("127.0.0.1", tb->modbus_port);
+	mb = mbt_client_from("127.0.0.1", tb->modbus_port);
 	assert_non_null(mb);
 	assert_int_equal(mbt_read_ir_u32(mb, 82), 2);
-	client_free(mb);
+	mbt_client_free(mb);
 	tb_stop(tb);
 }
 
@@ -327,7 +275,7 @@ test_idle_counts_requests(void **state)
 	int fd;
 
 	(void)state;
-	fd = connect_from("127.0.0.1", tb->modbus_port);
+	fd = mbt_connect_from("127.0.0.1", tb->modbus_port);
 	assert_true(fd >= 0);
 	t0 = tu_now_ms();
 	while (tu_now_ms() - t0 < 3000) {
@@ -365,13 +313,13 @@ test_per_host_cap(void **state)
 	int a3;
 
 	(void)state;
-	a1 = client_from("127.0.0.2", tb->modbus_port);
-	a2 = client_from("127.0.0.2", tb->modbus_port);
+	a1 = mbt_client_from("127.0.0.2", tb->modbus_port);
+	a2 = mbt_client_from("127.0.0.2", tb->modbus_port);
 	assert_non_null(a1);
 	assert_non_null(a2);
 	assert_int_equal(modbus_read_input_registers(a1, 0, 1, &v), 1);
 	assert_int_equal(modbus_read_input_registers(a2, 0, 1, &v), 1);
-	a3 = connect_from("127.0.0.2", tb->modbus_port);
+	a3 = mbt_connect_from("127.0.0.2", tb->modbus_port);
 	assert_true(a3 >= 0);
 	t0 = tu_now_ms();
 	assert_int_equal(tu_send_all(a3, slow_req, sizeof(slow_req)), 0);
@@ -381,7 +329,7 @@ test_per_host_cap(void **state)
 	assert_int_equal(srv_stats(tb).refused_host, 1);
 	assert_int_equal(srv_stats(tb).evicted, 0);
 	/* Another host is not affected, and neither are the two. */
-	b1 = client_from("127.0.0.3", tb->modbus_port);
+	b1 = mbt_client_from("127.0.0.3", tb->modbus_port);
 	assert_non_null(b1);
 	assert_int_equal(modbus_read_input_registers(b1, 0, 1, &v), 1);
 	assert_int_equal(modbus_read_input_registers(a1, 0, 1, &v), 1);
@@ -389,15 +337,15 @@ test_per_host_cap(void **state)
 	/* bridge.host_cap_refusals (input 84). */
 	assert_int_equal(mbt_read_ir_u32(b1, 84), 1);
 	/* One of 127.0.0.2 leaves: the host may connect again. */
-	client_free(a1);
+	mbt_client_free(a1);
 	assert_true(wait_clients(tb, 2, 1000));
-	a4 = client_from("127.0.0.2", tb->modbus_port);
+	a4 = mbt_client_from("127.0.0.2", tb->modbus_port);
 	assert_non_null(a4);
 	assert_int_equal(modbus_read_input_registers(a4, 0, 1, &v), 1);
 	assert_int_equal(srv_stats(tb).refused_host, 1);
-	client_free(a2);
-	client_free(a4);
-	client_free(b1);
+	mbt_client_free(a2);
+	mbt_client_free(a4);
+	mbt_client_free(b1);
 	tb_stop(tb);
 }
 
@@ -414,19 +362,19 @@ test_eviction_order(void **state)
 	int silent;
 
 	(void)state;
-	a = client_from("127.0.0.2", tb->modbus_port);
-	b = client_from("127.0.0.3", tb->modbus_port);
+	a = mbt_client_from("127.0.0.2", tb->modbus_port);
+	b = mbt_client_from("127.0.0.3", tb->modbus_port);
 	assert_non_null(a);
 	assert_non_null(b);
 	assert_int_equal(modbus_read_input_registers(a, 0, 1, &v), 1);
 	tu_sleep_ms(20);
 	assert_int_equal(modbus_read_input_registers(b, 0, 1, &v), 1);
-	silent = connect_from("127.0.0.4", tb->modbus_port);
+	silent = mbt_connect_from("127.0.0.4", tb->modbus_port);
 	assert_true(silent >= 0);
 	assert_true(wait_clients(tb, 3, 1000));
 
 	/* d: the silent one (newest, but never asked) makes room. */
-	d = client_from("127.0.0.5", tb->modbus_port);
+	d = mbt_client_from("127.0.0.5", tb->modbus_port);
 	assert_non_null(d);
 	assert_int_equal(modbus_read_input_registers(d, 0, 1, &v), 1);
 	assert_true(wait_closed(silent, 1000));
@@ -437,7 +385,7 @@ test_eviction_order(void **state)
 	assert_int_equal(modbus_read_input_registers(d, 0, 1, &v), 1);
 
 	/* e: b asked longest ago (a and d asked since). */
-	e = client_from("127.0.0.6", tb->modbus_port);
+	e = mbt_client_from("127.0.0.6", tb->modbus_port);
 	assert_non_null(e);
 	assert_int_equal(modbus_read_input_registers(e, 0, 1, &v), 1);
 	assert_int_equal(srv_stats(tb).evicted, 2);
@@ -448,7 +396,7 @@ test_eviction_order(void **state)
 	assert_int_equal(modbus_read_input_registers(d, 0, 1, &v), 1);
 
 	/* g: now e's request is the oldest (a and d asked after it). */
-	g = client_from("127.0.0.7", tb->modbus_port);
+	g = mbt_client_from("127.0.0.7", tb->modbus_port);
 	assert_non_null(g);
 	assert_int_equal(modbus_read_input_registers(g, 0, 1, &v), 1);
 	EXPECT_MB_EXC_RESET(e);
@@ -456,11 +404,11 @@ test_eviction_order(void **state)
 	assert_int_equal(modbus_read_input_registers(d, 0, 1, &v), 1);
 	assert_int_equal(srv_stats(tb).evicted, 3);
 	assert_int_equal(mbt_read_ir_u32(a, 80), 3);
-	client_free(a);
-	client_free(b);
-	client_free(d);
-	client_free(e);
-	client_free(g);
+	mbt_client_free(a);
+	mbt_client_free(b);
+	mbt_client_free(d);
+	mbt_client_free(e);
+	mbt_client_free(g);
 	tb_stop(tb);
 }
 
@@ -490,7 +438,7 @@ attack_step(struct attacker *at, size_t n, uint16_t port, unsigned gap_ms)
 			a->fd = -1;
 		}
 		if (a->fd < 0) {
-			a->fd = connect_from(a->src, port);
+			a->fd = mbt_connect_from(a->src, port);
 			a->sent = 0;
 			a->next_ms = now;
 			a->connects++;
@@ -543,7 +491,7 @@ test_slowloris_many_hosts(void **state)
 		at[i].fd = -1;
 	}
 	/* A PLC asks as soon as it is connected. */
-	plc = client_from("127.0.0.1", tb->modbus_port);
+	plc = mbt_client_from("127.0.0.1", tb->modbus_port);
 	assert_non_null(plc);
 	assert_int_equal(modbus_read_input_registers(plc, 0, 1, &v), 1);
 	t0 = tu_now_ms();
@@ -581,7 +529,7 @@ test_slowloris_many_hosts(void **state)
 	assert_int_equal(st.refused_full, 0);
 	assert_true(srv_clients(tb) <= 16);
 	attack_stop(at, 40);
-	client_free(plc);
+	mbt_client_free(plc);
 	tb_stop(tb);
 }
 

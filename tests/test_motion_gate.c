@@ -237,28 +237,6 @@ fx_stop(struct fx *f)
 	free(f);
 }
 
-/* A raw command: text, its length, the boot id, a new seq. */
-static uint16_t
-raw_submit(modbus_t *mb, uint16_t *seq, const char *json, size_t len)
-{
-	uint16_t r[RAW_TEXT_REGS];
-	int n, k;
-
-	memset(r, 0, sizeof(r));
-	n = mbt_put_str(r, json, len) + 1;
-	for (k = 0; k < n; k += 120) {
-		int c = n - k > 120 ? 120 : n - k;
-
-		assert_int_equal(modbus_write_registers(mb, HR_RAW_TEXT + k, c,
-		    &r[k]), c);
-	}
-	assert_int_equal(modbus_write_register(mb, HR_RAW_LEN, (uint16_t)len),
-	    1);
-	mbt_copy_boot_id(mb, HR_RAW_BOOT_ID);
-	(*seq)++;
-	assert_int_equal(modbus_write_register(mb, HR_RAW_SEQ, *seq), 1);
-	return *seq;
-}
 
 static void
 joint_params(uint16_t *p, double j1)
@@ -316,7 +294,7 @@ submit_motion(struct fx *f, enum path p)
 		mbt_submit(f->mb, &f->seq, "joint_move", prm);
 		return "joint_move";
 	case P_RAW:
-		raw_submit(f->mb, &f->raw_seq, raw_move, strlen(raw_move));
+		mbt_submit_raw(f->mb, &f->raw_seq, raw_move, strlen(raw_move));
 		return "joint_move";
 	case P_PLAY:
 		mbt_action_edge(f->mb, 4);
@@ -326,7 +304,7 @@ submit_motion(struct fx *f, enum path p)
 		mbt_submit(f->mb, &f->seq, "jog", prm);
 		return "jog";
 	case P_RAW_JOG:
-		raw_submit(f->mb, &f->raw_seq, raw_jog, strlen(raw_jog));
+		mbt_submit_raw(f->mb, &f->raw_seq, raw_jog, strlen(raw_jog));
 		return "jog";
 	}
 	return NULL;
@@ -591,7 +569,7 @@ test_raw_strict(void **state)
 	(void)state;
 	for (i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
 		t = rec_len(f);
-		seq = raw_submit(f->mb, &f->raw_seq, bad[i], strlen(bad[i]));
+		seq = mbt_submit_raw(f->mb, &f->raw_seq, bad[i], strlen(bad[i]));
 		mbt_read_irs(f->mb, IR_RAW, MBO_BLOCK_REGS, r);
 		if (r[MBO_ACK_SEQ] != seq || r[MBO_STATE] != MBX_REJECTED ||
 		    r[MBO_ERROR_SOURCE] != ES_BRIDGE)
@@ -605,7 +583,7 @@ test_raw_strict(void **state)
 	}
 	/* A NUL inside raw.len. */
 	t = rec_len(f);
-	seq = raw_submit(f->mb, &f->raw_seq, "{\"cmdName\":\"get_version\"}\0x",
+	seq = mbt_submit_raw(f->mb, &f->raw_seq, "{\"cmdName\":\"get_version\"}\0x",
 	    27);
 	assert_int_equal(mbt_read_ir(f->mb, IR_RAW + MBO_STATE), MBX_REJECTED);
 	assert_int_equal(rec_len(f), t);
@@ -615,7 +593,7 @@ test_raw_strict(void **state)
 		static const char spaced[] =
 		    "  {\"cmdName\" : \"get_version\" }\n";
 
-		seq = raw_submit(f->mb, &f->raw_seq, spaced, strlen(spaced));
+		seq = mbt_submit_raw(f->mb, &f->raw_seq, spaced, strlen(spaced));
 	}
 	assert_true(mbt_wait_ir(f->mb, IR_RAW + MBO_RUN_STATE, MBX_DONE, 2000));
 	assert_int_equal(mbt_read_ir(f->mb, IR_RAW + MBO_DONE_SEQ), seq);
@@ -636,7 +614,7 @@ test_raw_motion_tracked(void **state)
 	uint16_t seq;
 
 	(void)state;
-	seq = raw_submit(f->mb, &f->raw_seq, move, strlen(move));
+	seq = mbt_submit_raw(f->mb, &f->raw_seq, move, strlen(move));
 	assert_true(mbt_wait_ir(f->mb, IR_RAW + MBO_STATE, MBX_MOVING, 1000));
 	assert_true(mbt_wait_ir(f->mb, IR_RAW + MBO_STATE, MBX_DONE, 5000));
 	assert_int_equal(mbt_read_ir(f->mb, IR_RAW + MBO_DONE_SEQ), seq);

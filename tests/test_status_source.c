@@ -572,21 +572,7 @@ test_robot_state_v15(void **state)
 static uint16_t
 raw_submit(struct mbt_fx *f, const char *json)
 {
-	uint16_t r[64];
-	size_t len = strlen(json);
-	int n;
-
-	assert_true(len < 2 * sizeof(r) / sizeof(r[0]) - 2);
-	memset(r, 0, sizeof(r));
-	n = mbt_put_str(r, json, len) + 1;
-	assert_int_equal(modbus_write_registers(f->mb, HR_RAW_TEXT, n, r), n);
-	assert_int_equal(modbus_write_register(f->mb, HR_RAW_LEN,
-	    (uint16_t)len), 1);
-	mbt_copy_boot_id(f->mb, HR_RAW_BOOT_ID);
-	f->raw_seq++;
-	assert_int_equal(modbus_write_register(f->mb, HR_RAW_SEQ, f->raw_seq),
-	    1);
-	return f->raw_seq;
+	return mbt_submit_raw(f->mb, &f->raw_seq, json, strlen(json));
 }
 
 static uint16_t

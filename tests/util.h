@@ -139,6 +139,12 @@ int mbt_setup(void **state);
 int mbt_teardown(void **state);
 /* mbt_setup with robot.feed_stale_ms 2000, for tests not about staleness. */
 int mbt_setup_tolerant(void **state);
+/* A TCP connection to 127.0.0.1:port from source address src (127/8). */
+int mbt_connect_from(const char *src, uint16_t port);
+/* A libmodbus client (2 s timeouts) on a socket connected from src. */
+struct _modbus *mbt_client_from(const char *src, uint16_t port);
+/* Closes and frees a client; NULL does nothing. */
+void mbt_client_free(struct _modbus *ctx);
 /* A client of 127.0.0.1:port (2 s timeouts), or NULL. */
 struct _modbus *mbt_connect(uint16_t port);
 
@@ -198,6 +204,10 @@ void mbt_copy_boot_id(struct _modbus *mb, int hr);
    seq. */
 uint16_t mbt_submit_code(struct _modbus *mb, uint16_t *seq, uint16_t code,
     const uint16_t *params, int n);
+/* Raw text (len bytes, 120 registers a write), raw.len, the boot id, then
+   ++*seq; returns the new seq. */
+uint16_t mbt_submit_raw(struct _modbus *mb, uint16_t *seq, const char *json,
+    size_t len);
 /* Submits name with its whole parameter block (params may be NULL). */
 uint16_t mbt_submit(struct _modbus *mb, uint16_t *seq, const char *name,
     const uint16_t *params);

@@ -546,3 +546,79 @@ lt_cmd_up(void *rc)
 {
 	return robot_cmd_state(rc) == LINK_UP;
 }
+
+/* A TCP connection to 127.0.0.1:port from source address src. */
+int
+mbt_connect_from(const char *src, uint16_t port)
+{
+	struct sockaddr_in sa, da;
+	int fd = socket(AF_INET, SOCK_STREAM, 0), one = 1;
+
+	if (fd == -1)
+		return -1;
+	memset(&sa, 0, sizeof(sa));
+	sa.sin_family = AF_INET;
+	inet_pton(AF_INET, src, &sa.sin_addr);
+	memset(&da, 0, sizeof(da));
+	da.sin_family = AF_INET;
+	da.sin_port = htons(port);
+	da.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+	if (bind(fd, (struct sockaddr *)&sa, sizeof(sa)) == -1 ||
+	    connect(fd, (struct sockaddr *)&da, sizeof(da)) == -1) {
+		close(fd);
+		return -1;
+	}
+	setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
+	return fd;
+}
+
+/* A libmodbus client on a socket connected from src. */
+modbus_t *
+mbt_client_from(const char *src, uint16_t port)
+{
+	int fd = mbt_connect_from(src, port);
+	modbus_t *ctx;
+
+	if (fd == -1)
+		return NULL;
+	ctx = modbus_new_tcp("127.0.0.1", port);
+	if (ctx == NULL) {
+		close(fd);
+		return NULL;
+	}
+	modbus_set_socket(ctx, fd);
+	modbus_set_response_timeout(ctx, 2, 0);
+	return ctx;
+}
+
+void
+mbt_client_free(modbus_t *ctx)
+{
+	if (ctx == NULL)
+		return;
+	modbus_close(ctx);
+	modbus_free(ctx);
+}
+
+/* A raw command: text, its length, the boot id, a new seq. */
+uint16_t
+mbt_submit_raw(modbus_t *mb, uint16_t *seq, const char *json, size_t len)
+{
+	uint16_t r[RAW_TEXT_REGS];
+	int n, k;
+
+	memset(r, 0, sizeof(r));
+	n = mbt_put_str(r, json, len) + 1;
+	for (k = 0; k < n; k += 120) {
+		int c = n - k > 120 ? 120 : n - k;
+
+		assert_int_equal(modbus_write_registers(mb, HR_RAW_TEXT + k, c,
+		    &r[k]), c);
+	}
+	assert_int_equal(modbus_write_register(mb, HR_RAW_LEN, (uint16_t)len),
+	    1);
+	mbt_copy_boot_id(mb, HR_RAW_BOOT_ID);
+	(*seq)++;
+	assert_int_equal(modbus_write_register(mb, HR_RAW_SEQ, *seq), 1);
+	return *seq;
+}
