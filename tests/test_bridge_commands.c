@@ -33,6 +33,7 @@
 #include <modbus.h>
 
 #include "bridge.h"
+#include "cmd_codec.h"
 #include "cmd_table.h"
 #include "mock.h"
 #include "regmap.h"
@@ -60,38 +61,6 @@ cb_last(struct tbridge *tb, void *arg)
 
 /* --- JSON helpers --------------------------------------------------------- */
 
-static bool
-is_index(const char *seg)
-{
-	if (*seg == '\0')
-		return false;
-	for (; *seg != '\0'; seg++)
-		if (*seg < '0' || *seg > '9')
-			return false;
-	return true;
-}
-
-/* The value at a dotted path ("a.b", "rules.0.x"), or NULL. */
-static const cJSON *
-at_path(const cJSON *root, const char *path)
-{
-	char buf[160], *seg, *next;
-	const cJSON *node = root;
-
-	snprintf(buf, sizeof(buf), "%s", path);
-	for (seg = buf; node != NULL && seg != NULL; seg = next) {
-		next = strchr(seg, '.');
-		if (next != NULL)
-			*next++ = '\0';
-		if (cJSON_IsArray(node) && is_index(seg))
-			node = cJSON_GetArrayItem(node, atoi(seg));
-		else if (cJSON_IsObject(node))
-			node = cJSON_GetObjectItemCaseSensitive(node, seg);
-		else
-			node = NULL;
-	}
-	return node;
-}
 
 /* A JSON value as a number: numbers, bools and numeric strings. */
 static bool
@@ -251,7 +220,7 @@ encode(const struct cmd_def *c, const cJSON *req, uint16_t *regs,
 	for (i = 0; i < c->n_params; i++) {
 		const struct cmd_arg *a = &c->params[i];
 		unsigned n = cmd_arg_regs(a);
-		const cJSON *v = at_path(req, a->path);
+		const cJSON *v = cmd_codec_get_path(req, a->path);
 		uint16_t *r;
 		double d;
 
@@ -388,7 +357,7 @@ results_match(const struct cmd_def *c, const cJSON *reply,
 		off = cmd_arg_start(a, off);
 		r = res + off;
 		off += n;
-		v = at_path(reply, a->path);
+		v = cmd_codec_get_path(reply, a->path);
 		if (a->type == CV_STR) {
 			char want[600], got[600];
 			char *text = NULL;

@@ -727,20 +727,6 @@ raw_submit(struct mbt_fx *f, const char *json, size_t len)
 	return mbt_submit_raw(f->mb, &f->raw_seq, json, len);
 }
 
-static uint16_t
-wait_raw_end(struct mbt_fx *f, unsigned ms)
-{
-	uint64_t end = tu_now_ms() + ms;
-	uint16_t st;
-
-	for (;;) {
-		st = mbt_read_ir(f->mb, IR_RAW + MBO_STATE);
-		if (st == MBX_DONE || st == MBX_ERROR || st == MBX_REJECTED ||
-		    tu_now_ms() > end)
-			return st;
-		tu_sleep_ms(5);
-	}
-}
 
 static void
 test_raw(void **state)
@@ -755,7 +741,7 @@ test_raw(void **state)
 	cJSON *j;
 
 	seq = raw_submit(f, ok, strlen(ok));
-	assert_int_equal(wait_raw_end(f, 2000), MBX_DONE);
+	assert_int_equal(mbt_wait_raw_end(f->mb, 2000), MBX_DONE);
 	mbt_read_irs(f->mb, IR_RAW, 6, r);
 	assert_int_equal(r[MBO_ACK_SEQ], seq);
 	assert_int_equal(r[MBO_DONE_SEQ], seq);
@@ -792,7 +778,7 @@ test_raw(void **state)
 
 	/* A robot error through raw: error, source robot. */
 	seq = raw_submit(f, err, strlen(err));
-	assert_int_equal(wait_raw_end(f, 2000), MBX_ERROR);
+	assert_int_equal(mbt_wait_raw_end(f->mb, 2000), MBX_ERROR);
 	mbt_read_irs(f->mb, IR_RAW, 6, r);
 	assert_int_equal(r[MBO_DONE_SEQ], seq);
 	assert_int_equal(r[MBO_ERROR_SOURCE], ES_ROBOT);
@@ -822,7 +808,7 @@ test_raw(void **state)
 
 	/* And a good one again. */
 	seq = raw_submit(f, ok, strlen(ok));
-	assert_int_equal(wait_raw_end(f, 2000), MBX_DONE);
+	assert_int_equal(mbt_wait_raw_end(f->mb, 2000), MBX_DONE);
 	assert_int_equal(mbt_read_ir(f->mb, IR_RAW + MBO_DONE_SEQ), seq);
 }
 
@@ -840,7 +826,7 @@ test_raw_keeps_cmd_results(void **state)
 	mbt_read_irs(f->mb, IR_CMD_RESULT, 48, before);
 	assert_int_equal(before[0], ('J' << 8) | 'K');	/* "JKROBOT" */
 	raw_submit(f, raw, strlen(raw));
-	assert_int_equal(wait_raw_end(f, 2000), MBX_DONE);
+	assert_int_equal(mbt_wait_raw_end(f->mb, 2000), MBX_DONE);
 	mbt_read_irs(f->mb, IR_CMD_RESULT, 48, after);
 	if (memcmp(before, after, sizeof(before)) != 0)
 		fail_msg("raw get_robot_state rewrote cmd.result of "

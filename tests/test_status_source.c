@@ -575,20 +575,6 @@ raw_submit(struct mbt_fx *f, const char *json)
 	return mbt_submit_raw(f->mb, &f->raw_seq, json, strlen(json));
 }
 
-static uint16_t
-wait_raw_end(struct mbt_fx *f, unsigned ms)
-{
-	uint64_t end = tu_now_ms() + ms;
-	uint16_t st;
-
-	for (;;) {
-		st = mbt_read_ir(f->mb, IR_RAW + MBO_STATE);
-		if (st == MBX_DONE || st == MBX_ERROR || st == MBX_REJECTED ||
-		    tu_now_ms() > end)
-			return st;
-		tu_sleep_ms(5);
-	}
-}
 
 /*
  * A 1.5 controller: its smaller feed leaves the fields it lacks invalid
@@ -636,13 +622,13 @@ test_v15_controller(void **state)
 	   answer to one is checked against the mock in
 	   test_mock_conformance. */
 	raw_submit(f, "{\"cmdName\": \"no_such_command\"}");
-	assert_int_equal(wait_raw_end(f, 2000), MBX_REJECTED);
+	assert_int_equal(mbt_wait_raw_end(f->mb, 2000), MBX_REJECTED);
 	mbt_read_irs(f->mb, IR_RAW, 6, r);
 	assert_int_equal(r[MBO_ERROR_SOURCE], ES_BRIDGE);
 	assert_int_equal(mbt_i32(&r[MBO_ERROR]), BE_BAD_JSON);
 	/* The link stays in step: the next command gets its own reply. */
 	raw_submit(f, "{\"cmdName\": \"get_robot_state\"}");
-	assert_int_equal(wait_raw_end(f, 2000), MBX_DONE);
+	assert_int_equal(mbt_wait_raw_end(f->mb, 2000), MBX_DONE);
 	t = mbt_reply_text(f->mb, IR_RAW_REPLY_LEN, IR_RAW_REPLY, NULL);
 	assert_non_null(strstr(t, "\"enable\": \"robot_enabled\""));
 	free(t);

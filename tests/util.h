@@ -213,6 +213,8 @@ uint16_t mbt_submit(struct _modbus *mb, uint16_t *seq, const char *name,
     const uint16_t *params);
 /* Waits for cmd.state done, error or rejected; returns the last state. */
 uint16_t mbt_wait_cmd_end(struct _modbus *mb, unsigned ms);
+/* Waits for raw.state done, error or rejected; returns the last state. */
+uint16_t mbt_wait_raw_end(struct _modbus *mb, unsigned ms);
 /* A reply-text block (length at len_addr, the truncated flag after it)
    as a malloc'd string; *trunc gets the flag unless trunc is NULL. */
 char *mbt_reply_text(struct _modbus *mb, int len_addr, int text_addr,

@@ -404,6 +404,21 @@ mbt_wait_cmd_end(modbus_t *mb, unsigned ms)
 	}
 }
 
+uint16_t
+mbt_wait_raw_end(modbus_t *mb, unsigned ms)
+{
+	uint64_t end = now_ms() + ms;
+	uint16_t st;
+
+	for (;;) {
+		st = mbt_read_ir(mb, IR_RAW + MBO_STATE);
+		if (st == MBX_DONE || st == MBX_ERROR || st == MBX_REJECTED ||
+		    now_ms() > end)
+			return st;
+		tu_sleep_ms(5);
+	}
+}
+
 char *
 mbt_reply_text(modbus_t *mb, int len_addr, int text_addr, bool *trunc)
 {

@@ -127,9 +127,8 @@ codec_set_path(cJSON *root, const char *path, cJSON *item)
 	codec_place(node, seg, item);
 }
 
-/* The value at a dotted path under root, or NULL. */
-static const cJSON *
-codec_get_path(const cJSON *root, const char *path)
+const cJSON *
+cmd_codec_get_path(const cJSON *root, const char *path)
 {
 	char buf[128], *seg, *next;
 	const cJSON *node = root;
@@ -436,7 +435,7 @@ cmd_codec_results(const struct cmd_def *c, const cJSON *reply, uint16_t *regs,
 			return 0;
 		r = regs + off;
 		off += regs_a;
-		v = codec_get_path(reply, a->path);
+		v = cmd_codec_get_path(reply, a->path);
 		if (v == NULL)
 			continue;	/* left out: reads 0 */
 		if (a->type == CV_STR) {

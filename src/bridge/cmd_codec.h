@@ -39,6 +39,9 @@ struct cJSON *cmd_codec_request(const struct cmd_def *c, const uint16_t *regs,
 int cmd_codec_results(const struct cmd_def *c, const struct cJSON *reply,
     uint16_t *regs, size_t nregs, const struct codec_opts *o);
 /* The value of one parameter register before the request is built. */
+/* The value at a dotted path ("a.b", "rules.0.x") under root, or NULL. */
+const struct cJSON *cmd_codec_get_path(const struct cJSON *root,
+    const char *path);
 int32_t cmd_codec_param_i32(const struct cmd_def *c, const char *path,
     const uint16_t *regs, size_t nregs, const struct codec_opts *o);
 
