@@ -35,14 +35,16 @@ COMMON_SRCS := src/util/log.c src/robot/jsplit.c src/util/json_wire.c \
 DAEMON_SRCS := src/daemon/config.c src/modbus/acl.c src/robot/cmd_table.c \
 	src/bridge/cmd_codec.c src/robot/robot_link.c src/robot/robot_cmd.c \
 	src/robot/robot_feed.c src/robot/feed_decode.c src/robot/reply.c \
-	src/modbus/regmap_table.c src/modbus/regmap.c src/modbus/mbap.c \
+	src/points/points.c src/modbus/regmap_table.c src/modbus/regmap.c \
+	src/modbus/mbap.c \
 	src/modbus/mb_engine.c src/modbus/mb_server.c src/modbus/mb_tls.c \
 	src/bridge/bridge.c \
 	src/bridge/mailbox.c src/bridge/actions.c src/bridge/feedctl.c \
 	src/bridge/safety.c src/daemon/print.c src/daemon/print_st.c \
 	src/bridge/programs.c src/bridge/devid.c src/bridge/motion.c \
 	src/bridge/outputs.c src/bridge/raw_check.c src/bridge/boot_id.c \
-	src/bridge/status_poll.c src/bridge/bridge_err.c src/bridge/cmdq.c
+	src/bridge/status_poll.c src/bridge/bridge_err.c src/bridge/cmdq.c \
+	src/status/status_sock.c
 
 MOCK_SRCS := src/mock/mock.c src/mock/mock_state.c src/mock/mock_feed.c \
 	src/mock/mock_cmds.c src/mock/mock_cmds_util.c \

@@ -84,7 +84,7 @@ fm_refresh(void *arg, enum mb_table t, uint16_t addr, uint16_t n)
 {
 	(void)arg;
 	FM_CHECK(t < MT__COUNT);
-	(void)regmap_status_overlaps(t, addr, n);
+	(void)regmap_sampled_overlaps(t, addr, n);
 }
 
 static void

@@ -40,4 +40,17 @@ void bridge_status_line(struct bridge *b, char *buf, size_t len);
    queued or in flight (what a test waits for before it starts). */
 bool bridge_idle(const struct bridge *b);
 
+/*
+ * For a front end beside Modbus (status_sock.c): the bridge's points, the
+ * sampled ones brought up to date first, and the robot's last status with
+ * the fields valid now (present in it and the status fresh; bit n is enum
+ * feed_field n). The snapshot is NULL before the first one.
+ */
+struct points;
+struct feed_snapshot;
+struct points *bridge_points(struct bridge *b);
+void bridge_refresh_points(struct bridge *b);
+const struct feed_snapshot *bridge_robot_status(struct bridge *b,
+    uint64_t *valid);
+
 #endif

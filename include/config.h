@@ -123,6 +123,10 @@ struct config {
 	struct {
 		int level;			/* enum log_level */
 	} log;
+
+	struct {
+		char socket[108];		/* sun_path; "" none */
+	} status;
 };
 
 void config_defaults(struct config *c);

@@ -42,7 +42,7 @@ enum reg_access {
 enum reg_src {
 	RS_NONE,	/* owned by a module that writes it directly */
 	RS_FEED,	/* struct feed_snapshot, off/vkind; field = validity */
-	RS_STATUS,	/* struct bridge_status, off/vkind */
+	RS_POINT,	/* the bridge's point `point` (points.h) */
 	RS_VALID,	/* feed field validity bits */
 };
 
@@ -97,38 +97,8 @@ struct reg_def {
 	int16_t arg;
 	const char *cmd;	/* command a write sends */
 	int32_t min, max;	/* values a write may carry (holding) */
-};
-
-/*
- * The bridge's own values that rows of source RS_STATUS show; the bridge
- * refreshes it before answering a request.
- */
-struct bridge_status {
-	uint16_t map_version;
-	uint16_t ver_major, ver_minor, ver_patch;
-	uint32_t uptime_s;
-	uint16_t heartbeat;		/* +1 every 100 ms */
-	uint16_t cmd_link, feed_link;	/* enum link_state */
-	uint16_t cmd_link_up, feed_link_up, feed_fresh;
-	uint32_t feed_age_ms;		/* 0xffffffff before the first frame */
-	uint32_t frames, decode_errors, len_mismatch;
-	uint32_t cmd_reconnects, feed_reconnects;
-	uint32_t robot_errcode;		/* last errcode the feed reported */
-	char robot_errmsg[64];
-	uint16_t robot_error;		/* robot_errcode != 0 */
-	uint16_t clients;
-	uint16_t cmd_queue;		/* commands queued or in flight */
-	uint32_t cmds_ok, cmds_failed;
-	uint16_t safety_state;		/* enum safety_state */
-	uint16_t hb_fault, armed;
-	uint16_t word_order;		/* enum word_order */
-	uint32_t modbus_requests, modbus_exceptions;
-	uint32_t boot_id;
-	uint16_t ready;			/* links up, feed fresh */
-	uint16_t motion_ready;		/* ready and the robot may move */
-	uint16_t ready_word;		/* bit 0 ready, bit 1 motion_ready */
-	uint16_t status_source;		/* enum status_src (status_poll.h) */
-	uint32_t mb_evictions, mb_frame_timeouts, mb_host_refusals;
+	int16_t point;		/* enum point_id, RS_POINT rows */
+	uint16_t elem;		/* the point's first element this row shows */
 };
 
 /* Table sizes: addresses 0..size-1 answer. Room is left to grow. */
@@ -250,7 +220,7 @@ struct regmap *regmap_new(enum word_order wo);
 void regmap_free(struct regmap *rm);
 struct _modbus_mapping_t *regmap_mapping(struct regmap *rm);
 enum word_order regmap_word_order(const struct regmap *rm);
-/* The caller re-applies feed and status after a change. */
+/* The caller re-applies the feed after a change; points follow here. */
 void regmap_set_word_order(struct regmap *rm, enum word_order wo);
 /*
  * Every feed row from one frame; absent fields read 0. The validity rows
@@ -265,9 +235,15 @@ void regmap_apply_feed(struct regmap *rm, const struct feed_snapshot *s);
 void regmap_set_fresh(struct regmap *rm, bool fresh);
 bool regmap_row_failsafe(const struct reg_def *d);
 bool regmap_field_valid(const struct regmap *rm, int field);
-void regmap_apply_status(struct regmap *rm, const struct bridge_status *st);
-/* Whether addr..addr+n-1 of t holds a row the bridge status fills. */
-bool regmap_status_overlaps(enum mb_table t, uint16_t addr, uint16_t n);
+/*
+ * The Modbus view of the point store: every RS_POINT row shows its point
+ * in the configured word order from now on, following the store's change
+ * hooks. 0, or -1 when the store has no room for another hook.
+ */
+struct points;
+int regmap_attach_points(struct regmap *rm, struct points *ps);
+/* Whether addr..addr+n-1 of t holds a row of a sampled point. */
+bool regmap_sampled_overlaps(enum mb_table t, uint16_t addr, uint16_t n);
 /* Shows the feed's value again in a writable feed row (after a write). */
 void regmap_restore_row(struct regmap *rm, const struct reg_def *d,
     const struct feed_snapshot *s);

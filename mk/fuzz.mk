@@ -42,6 +42,7 @@ FUZZ_LDLIBS := $(shell $(PKG_CONFIG) --libs $(FUZZ_PKGS) 2>/dev/null) -lm
 FUZZ_LIB_SRCS := src/robot/jsplit.c src/robot/feed_decode.c \
 	src/robot/feed_fields.c src/robot/reply.c src/modbus/mbap.c \
 	src/modbus/mb_engine.c src/modbus/regmap.c src/modbus/regmap_table.c \
+	src/points/points.c \
 	src/util/log.c src/daemon/config.c src/modbus/acl.c \
 	src/robot/cmd_table.c src/bridge/cmd_codec.c src/util/json_wire.c \
 	src/bridge/raw_check.c src/modbus/mb_server.c src/modbus/mb_tls.c

@@ -75,7 +75,7 @@ static const struct bad_case bad_cases[] = {
 	    "  \"plc\": {}\n"
 	    "}\n",
 	    ":3: plc: unknown section (known: robot, modbus, commands, safety, "
-	    "log)", false},
+	    "log, status)", false},
 	{"section_not_an_object",
 	    "{\n"
 	    "  \"robot\": \"10.0.0.5\"\n"
@@ -714,7 +714,7 @@ test_check_config_every_key(void **state)
 		cJSON_Delete(def);
 	}
 	assert_int_equal(n_printed, i);
-	assert_int_equal(cJSON_GetArraySize(root), 5);
+	assert_int_equal(cJSON_GetArraySize(root), 6);	/* the sections */
 	cJSON_Delete(root);
 	run_free(&r);
 }
@@ -774,6 +774,9 @@ static const char *const full_config =
     "  },\n"
     "  \"log\": {\n"
     "    \"level\": \"debug\"\n"
+    "  },\n"
+    "  \"status\": {\n"
+    "    \"socket\": \"/run/jakabridge/status.sock\"\n"
     "  }\n"
     "}\n";
 

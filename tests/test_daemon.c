@@ -15,10 +15,13 @@
 
 #include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
+
+#include <poll.h>
 
 #include <errno.h>
 #include <math.h>
@@ -29,6 +32,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include <cjson/cJSON.h>
 #include <modbus.h>
 
 #include "regmap.h"
@@ -225,10 +229,13 @@ write_config(const struct fixture *f, uint16_t modbus_port,
 	    "  },\n"
 	    "  \"log\": {\n"
 	    "    \"level\": \"%s\"\n"
+	    "  },\n"
+	    "  \"status\": {\n"
+	    "    \"socket\": \"%s/status.sock\"\n"
 	    "  }\n"
 	    "}\n",
 	    f->cmd_port, f->feed_port, f->o->command_timeout_ms, modbus_port,
-	    max_clients, level);
+	    max_clients, level, f->dir);
 	assert_int_equal(fclose(cf), 0);
 	/* Replace in one step: a reload never reads half a file. */
 	assert_int_equal(rename(tmp, f->cfg_path), 0);
@@ -503,6 +510,115 @@ test_serves_status_and_actions(void **state)
 		assert_true(isfinite(deg) && fabsf(deg) <= 720.0f);
 	}
 	assert_int_equal(read_di(f->mb, DI_VALID), 1);
+}
+
+/* The whole answer of the status socket, parsed (NULL: none in 5 s). */
+static cJSON *
+status_get(struct fixture *f)
+{
+	struct sockaddr_un sun = {.sun_family = AF_UNIX};
+	char buf[65536];
+	size_t len = 0;
+	ssize_t n;
+	struct pollfd pfd;
+	uint64_t end = tu_now_ms() + 5000;
+	int fd;
+
+	snprintf(sun.sun_path, sizeof(sun.sun_path), "%s/status.sock", f->dir);
+	fd = socket(AF_UNIX, SOCK_STREAM, 0);
+	assert_true(fd >= 0);
+	if (connect(fd, (struct sockaddr *)&sun, sizeof(sun)) == -1)
+		fail_log(f, "connect %s: %s", sun.sun_path, strerror(errno));
+	/* Until the bridge closes: one JSON object, then EOF. */
+	for (;;) {
+		pfd = (struct pollfd){.fd = fd, .events = POLLIN};
+		if (tu_now_ms() >= end || poll(&pfd, 1, 100) < 0 ||
+		    len == sizeof(buf) - 1)
+			break;
+		if (pfd.revents == 0)
+			continue;
+		if ((n = read(fd, buf + len, sizeof(buf) - 1 - len)) <= 0)
+			break;
+		len += (size_t)n;
+	}
+	close(fd);
+	buf[len] = '\0';
+	return cJSON_Parse(buf);
+}
+
+static double
+status_num(const cJSON *root, const char *obj, const char *key)
+{
+	const cJSON *v = cJSON_GetObjectItemCaseSensitive(
+	    cJSON_GetObjectItemCaseSensitive(root, obj), key);
+
+	if (!cJSON_IsNumber(v))
+		fail_msg("%s.%s is not a number", obj, key);
+	return v->valuedouble;
+}
+
+static const cJSON *
+status_item(const cJSON *root, const char *obj, const char *key)
+{
+	const cJSON *v = cJSON_GetObjectItemCaseSensitive(
+	    cJSON_GetObjectItemCaseSensitive(root, obj), key);
+
+	if (v == NULL)
+		fail_msg("%s.%s missing", obj, key);
+	return v;
+}
+
+/*
+ * The second front end: the JSON status socket shows the same points the
+ * register map shows, and "not known" (null) where Modbus reads invalid.
+ */
+static void
+test_status_socket(void **state)
+{
+	struct fixture *f = *state;
+	cJSON *st;
+	uint16_t regs[2];
+	uint64_t end;
+	bool fresh;
+
+	action(f, CO_ACTION + 0, "power_on");
+	wait_di(f, 303, 1, "robot.powered_on");
+	st = status_get(f);
+	assert_non_null(st);
+	assert_int_equal(status_num(st, "points", "bridge.map_version"),
+	    REGMAP_VERSION);
+	assert_int_equal(status_num(st, "points", "bridge.cmd_link"),
+	    read_ir(f->mb, 7));
+	assert_int_equal(modbus_read_input_registers(f->mb, IR_BOOT_ID, 2,
+	    regs), 2);
+	assert_true(status_num(st, "points", "bridge.boot_id") ==
+	    (double)((uint32_t)regs[0] << 16 | regs[1]));
+	assert_true(cJSON_IsTrue(status_item(st, "points", "bridge.ready")));
+	assert_true(cJSON_IsTrue(cJSON_GetArrayItem(status_item(st, "points",
+	    "action.done"), 0)));
+	assert_true(cJSON_IsTrue(status_item(st, "robot", "fresh")));
+	assert_int_equal(status_num(st, "robot", "powered_on"), 1);
+	assert_int_equal(cJSON_GetArraySize(status_item(st, "robot",
+	    "joint_actual_position")), 6);
+	cJSON_Delete(st);
+
+	/* The robot gone: its fields are not known, the points say why. */
+	kill_child(&f->mock);
+	end = tu_now_ms() + WAIT_MS;
+	while (read_ir(f->mb, 9) != 0) {
+		if (tu_now_ms() >= end)
+			fail_log(f, "the feed did not go stale");
+		tu_sleep_ms(10);
+	}
+	st = status_get(f);
+	assert_non_null(st);
+	fresh = cJSON_IsTrue(status_item(st, "robot", "fresh"));
+	assert_false(fresh);
+	assert_true(cJSON_IsNull(status_item(st, "robot", "powered_on")));
+	assert_true(cJSON_IsFalse(status_item(st, "points",
+	    "bridge.feed_fresh")));
+	assert_true(cJSON_IsFalse(status_item(st, "points", "bridge.ready")));
+	cJSON_Delete(st);
 }
 
 /* SIGHUP with a reloadable and a restart-only change. */
@@ -804,6 +920,8 @@ main(void)
 		cmocka_unit_test_setup_teardown(
 		    test_reconnects_after_mock_restart, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_sigterm_clean_stop, setup,
+		    teardown),
+		cmocka_unit_test_setup_teardown(test_status_socket, setup,
 		    teardown),
 		{"test_sigterm_bounded_with_command_in_flight",
 		    test_sigterm_bounded_with_command_in_flight, setup,

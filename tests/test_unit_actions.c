@@ -32,6 +32,7 @@ setup(void **state)
 	memset(&f, 0, sizeof(f));
 	ub_init(&f.ub);
 	c = (struct actions_ctx){
+		.ps = f.ub.ps,
 		.rm = f.ub.rm,
 		.q = &f.ub.fq.q,
 		.mo = &f.ub.mo,
@@ -79,17 +80,17 @@ coil_of(const char *name)
 	return 0;
 }
 
+/* Element i of an action status point (P_ACTION_BUSY, _DONE, _FAILED). */
 static bool
-di(struct fix *f, uint16_t base, unsigned i)
+di(struct fix *f, enum point_id p, unsigned i)
 {
-	return regmap_get_u16(f->ub.rm, MT_DISCRETE, (uint16_t)(base + i)) != 0;
+	return points_get(f->ub.ps, p, i) != 0;
 }
 
 static int32_t
 err_of(struct fix *f, unsigned i)
 {
-	return (int32_t)regmap_get_u32(f->ub.rm, MT_INPUT,
-	    (uint16_t)(IR_ACTION_ERROR + 2 * i));
+	return (int32_t)points_get(f->ub.ps, P_ACTION_ERROR, i);
 }
 
 static void
@@ -106,19 +107,19 @@ test_edges(void **state)
 	coil(f, i, false);
 	coil(f, i, true);
 	assert_int_equal(fq_count(&f->ub.fq, "power_on"), 1);
-	assert_true(di(f, DI_ACTION_BUSY, i));
+	assert_true(di(f, P_ACTION_BUSY, i));
 	coil(f, i, true);			/* a level, not an event */
 	assert_int_equal(f->ub.fq.n, 1);
 	fq_answer(&f->ub.fq, 0, CMDS_OK, 0, NULL);
-	assert_false(di(f, DI_ACTION_BUSY, i));
-	assert_true(di(f, DI_ACTION_DONE, i));
-	assert_false(di(f, DI_ACTION_FAILED, i));
+	assert_false(di(f, P_ACTION_BUSY, i));
+	assert_true(di(f, P_ACTION_DONE, i));
+	assert_false(di(f, P_ACTION_FAILED, i));
 
 	coil(f, i, false);
 	coil(f, i, true);
 	fq_answer(&f->ub.fq, 1, CMDS_ROBOT_ERROR, 5, NULL);
-	assert_true(di(f, DI_ACTION_FAILED, i));
-	assert_false(di(f, DI_ACTION_DONE, i));
+	assert_true(di(f, P_ACTION_FAILED, i));
+	assert_false(di(f, P_ACTION_DONE, i));
 	assert_int_equal(err_of(f, i), 5);
 }
 
@@ -134,7 +135,7 @@ test_motion_gate(void **state)
 	coil(f, i, false);
 	coil(f, i, true);
 	assert_int_equal(f->ub.fq.n, 0);
-	assert_true(di(f, DI_ACTION_FAILED, i));
+	assert_true(di(f, P_ACTION_FAILED, i));
 	assert_int_equal(err_of(f, i), BE_STATE_UNKNOWN);
 
 	ub_at_rest(&f->ub);
@@ -145,7 +146,7 @@ test_motion_gate(void **state)
 	/* While it is in flight, something of ours may be moving. */
 	assert_true(motion_active(&f->ub.mo));
 	fq_answer(&f->ub.fq, 0, CMDS_OK, 0, NULL);
-	assert_true(di(f, DI_ACTION_DONE, i));
+	assert_true(di(f, P_ACTION_DONE, i));
 }
 
 /* The stop coil runs on its first 1 as well, ahead of the queue, and
@@ -165,10 +166,10 @@ test_stop(void **state)
 	assert_true(fq_at(&f->ub.fq, 1)->flags & RC_URGENT);
 	assert_true(fq_at(&f->ub.fq, 0)->cancelled);
 	fq_flush(&f->ub.fq);
-	assert_true(di(f, DI_ACTION_FAILED, play));
+	assert_true(di(f, P_ACTION_FAILED, play));
 	assert_int_equal(err_of(f, play), BE_STOPPED);
 	fq_answer(&f->ub.fq, 1, CMDS_OK, 0, NULL);
-	assert_true(di(f, DI_ACTION_DONE, stop));
+	assert_true(di(f, P_ACTION_DONE, stop));
 }
 
 static void
@@ -183,7 +184,7 @@ test_denied(void **state)
 	coil(f, i, false);
 	coil(f, i, true);
 	assert_int_equal(f->ub.fq.n, 0);
-	assert_true(di(f, DI_ACTION_FAILED, i));
+	assert_true(di(f, P_ACTION_FAILED, i));
 	assert_int_equal(err_of(f, i), BE_DENIED);
 }
 

@@ -50,6 +50,7 @@ setup(void **state)
 	memset(&f, 0, sizeof(f));
 	ub_init(&f.ub);
 	c = (struct mailbox_ctx){
+		.ps = f.ub.ps,
 		.rm = f.ub.rm,
 		.q = &f.ub.fq.q,
 		.mo = &f.ub.mo,
@@ -59,7 +60,7 @@ setup(void **state)
 		.arg = &f,
 	};
 	assert_int_equal(mailbox_init(&f.m, false, &c), 0);
-	regmap_put_u32(f.ub.rm, MT_INPUT, IR_BOOT_ID, BOOT_ID);
+	points_set(f.ub.ps, P_BOOT_ID, 0, BOOT_ID);
 	regmap_put_u32(f.ub.rm, MT_HOLDING, HR_CMD_BOOT_ID, BOOT_ID);
 	*state = &f;
 	return 0;
@@ -93,17 +94,11 @@ submit(struct fix *f, const char *name, uint16_t seq)
 	mailbox_seq_written(&f->m);
 }
 
-static uint16_t
-ir(struct fix *f, uint16_t off)
+/* A point the mailbox publishes (P_CMD_x). */
+static int64_t
+pt(struct fix *f, enum point_id p)
 {
-	return regmap_get_u16(f->ub.rm, MT_INPUT, (uint16_t)(IR_CMD + off));
-}
-
-static int32_t
-ir_err(struct fix *f, uint16_t off)
-{
-	return (int32_t)regmap_get_u32(f->ub.rm, MT_INPUT,
-	    (uint16_t)(IR_CMD + off));
+	return points_get(f->ub.ps, p, 0);
 }
 
 static void
@@ -115,13 +110,13 @@ test_done(void **state)
 	assert_int_equal(f->ub.fq.n, 1);
 	assert_string_equal(fq_at(&f->ub.fq, 0)->name, "get_robot_state");
 	assert_false(fq_at(&f->ub.fq, 0)->flags & RC_MOTION);
-	assert_int_equal(ir(f, MBO_STATE), MBX_BUSY);
-	assert_int_equal(ir(f, MBO_BUSY), 1);
+	assert_int_equal(pt(f, P_CMD_STATE), MBX_BUSY);
+	assert_int_equal(pt(f, P_CMD_BUSY), 1);
 	fq_answer(&f->ub.fq, 0, CMDS_OK, 0, NULL);
-	assert_int_equal(ir(f, MBO_STATE), MBX_DONE);
-	assert_int_equal(ir(f, MBO_ACK_SEQ), 1);
-	assert_int_equal(ir(f, MBO_DONE_SEQ), 1);
-	assert_int_equal(ir(f, MBO_BUSY), 0);
+	assert_int_equal(pt(f, P_CMD_STATE), MBX_DONE);
+	assert_int_equal(pt(f, P_CMD_ACK_SEQ), 1);
+	assert_int_equal(pt(f, P_CMD_DONE_SEQ), 1);
+	assert_int_equal(pt(f, P_CMD_BUSY), 0);
 	/* The same seq again runs nothing. */
 	mailbox_seq_written(&f->m);
 	assert_int_equal(f->ub.fq.n, 1);
@@ -135,20 +130,20 @@ test_rejections(void **state)
 	/* A block written for an earlier run of the bridge. */
 	regmap_put_u32(f->ub.rm, MT_HOLDING, HR_CMD_BOOT_ID, BOOT_ID + 1);
 	submit(f, "get_robot_state", 1);
-	assert_int_equal(ir(f, MBO_STATE), MBX_REJECTED);
-	assert_int_equal(ir_err(f, MBO_ERROR), BE_STALE_BOOT_ID);
+	assert_int_equal(pt(f, P_CMD_STATE), MBX_REJECTED);
+	assert_int_equal(pt(f, P_CMD_ERROR), BE_STALE_BOOT_ID);
 	regmap_put_u32(f->ub.rm, MT_HOLDING, HR_CMD_BOOT_ID, BOOT_ID);
 
 	submit(f, NULL, 2);
-	assert_int_equal(ir(f, MBO_STATE), MBX_REJECTED);
-	assert_int_equal(ir_err(f, MBO_ERROR), BE_UNKNOWN_CODE);
-	assert_int_equal(ir(f, MBO_ERROR_SOURCE), ES_BRIDGE);
+	assert_int_equal(pt(f, P_CMD_STATE), MBX_REJECTED);
+	assert_int_equal(pt(f, P_CMD_ERROR), BE_UNKNOWN_CODE);
+	assert_int_equal(pt(f, P_CMD_ERROR_SOURCE), ES_BRIDGE);
 
 	snprintf(f->ub.cfg.commands.deny[0], sizeof(f->ub.cfg.commands.deny[0]),
 	    "get_robot_state");
 	f->ub.cfg.commands.n_deny = 1;
 	submit(f, "get_robot_state", 3);
-	assert_int_equal(ir_err(f, MBO_ERROR), BE_DENIED);
+	assert_int_equal(pt(f, P_CMD_ERROR), BE_DENIED);
 	f->ub.cfg.commands.n_deny = 0;
 	assert_int_equal(f->ub.fq.n, 0);
 
@@ -157,13 +152,13 @@ test_rejections(void **state)
 	submit(f, "get_robot_state", 4);
 	submit(f, "get_robot_state", 5);
 	assert_int_equal(f->ub.fq.n, 1);
-	assert_int_equal(ir(f, MBO_ACK_SEQ), 5);
-	assert_int_equal(ir(f, MBO_STATE), MBX_REJECTED);
-	assert_int_equal(ir_err(f, MBO_ERROR), BE_BUSY);
+	assert_int_equal(pt(f, P_CMD_ACK_SEQ), 5);
+	assert_int_equal(pt(f, P_CMD_STATE), MBX_REJECTED);
+	assert_int_equal(pt(f, P_CMD_ERROR), BE_BUSY);
 	fq_answer(&f->ub.fq, 0, CMDS_OK, 0, NULL);
-	assert_int_equal(ir(f, MBO_RUN_SEQ), 4);
-	assert_int_equal(ir(f, MBO_RUN_STATE), MBX_DONE);
-	assert_int_equal(ir(f, MBO_STATE), MBX_REJECTED);
+	assert_int_equal(pt(f, P_CMD_RUN_SEQ), 4);
+	assert_int_equal(pt(f, P_CMD_RUN_STATE), MBX_DONE);
+	assert_int_equal(pt(f, P_CMD_STATE), MBX_REJECTED);
 }
 
 static void
@@ -173,14 +168,14 @@ test_robot_error(void **state)
 
 	submit(f, "get_robot_state", 1);
 	fq_answer(&f->ub.fq, 0, CMDS_ROBOT_ERROR, 2, NULL);
-	assert_int_equal(ir(f, MBO_STATE), MBX_ERROR);
-	assert_int_equal(ir(f, MBO_ERROR_SOURCE), ES_ROBOT);
-	assert_int_equal(ir_err(f, MBO_ERROR), 2);
+	assert_int_equal(pt(f, P_CMD_STATE), MBX_ERROR);
+	assert_int_equal(pt(f, P_CMD_ERROR_SOURCE), ES_ROBOT);
+	assert_int_equal(pt(f, P_CMD_ERROR), 2);
 
 	submit(f, "get_robot_state", 2);
 	fq_answer(&f->ub.fq, 1, CMDS_TIMEOUT, 0, NULL);
-	assert_int_equal(ir(f, MBO_ERROR_SOURCE), ES_BRIDGE);
-	assert_int_equal(ir_err(f, MBO_ERROR), BE_TIMEOUT);
+	assert_int_equal(pt(f, P_CMD_ERROR_SOURCE), ES_BRIDGE);
+	assert_int_equal(pt(f, P_CMD_ERROR), BE_TIMEOUT);
 }
 
 /* A motion waits for the feed, not for the acknowledgement. */
@@ -191,8 +186,8 @@ test_motion_tracked(void **state)
 
 	/* Without fresh status the gate refuses it: nothing is sent. */
 	submit(f, "joint_move", 1);
-	assert_int_equal(ir(f, MBO_STATE), MBX_REJECTED);
-	assert_int_equal(ir_err(f, MBO_ERROR), BE_STATE_UNKNOWN);
+	assert_int_equal(pt(f, P_CMD_STATE), MBX_REJECTED);
+	assert_int_equal(pt(f, P_CMD_ERROR), BE_STATE_UNKNOWN);
 	assert_int_equal(f->ub.fq.n, 0);
 
 	ub_at_rest(&f->ub);
@@ -200,22 +195,22 @@ test_motion_tracked(void **state)
 	assert_int_equal(f->ub.fq.n, 1);
 	assert_true(fq_at(&f->ub.fq, 0)->flags & RC_MOTION);
 	fq_answer(&f->ub.fq, 0, CMDS_OK, 0, NULL);
-	assert_int_equal(ir(f, MBO_STATE), MBX_MOVING);
+	assert_int_equal(pt(f, P_CMD_STATE), MBX_MOVING);
 	/* Moving, then in position: done. */
 	f->ub.snap.inpos = 0;
 	mailbox_on_feed(&f->m, &f->ub.snap);
-	assert_int_equal(ir(f, MBO_STATE), MBX_MOVING);
+	assert_int_equal(pt(f, P_CMD_STATE), MBX_MOVING);
 	f->ub.snap.inpos = 1;
 	mailbox_on_feed(&f->m, &f->ub.snap);
-	assert_int_equal(ir(f, MBO_STATE), MBX_DONE);
+	assert_int_equal(pt(f, P_CMD_STATE), MBX_DONE);
 
 	/* A protective stop in the feed ends a motion in error. */
 	submit(f, "joint_move", 3);
 	fq_answer(&f->ub.fq, 1, CMDS_OK, 0, NULL);
 	f->ub.snap.protective_stop = 1;
 	mailbox_on_feed(&f->m, &f->ub.snap);
-	assert_int_equal(ir(f, MBO_STATE), MBX_ERROR);
-	assert_int_equal(ir_err(f, MBO_ERROR), BE_STOPPED);
+	assert_int_equal(pt(f, P_CMD_STATE), MBX_ERROR);
+	assert_int_equal(pt(f, P_CMD_ERROR), BE_STOPPED);
 }
 
 /* motion_stop ends a moving command at once, with its code, and sends
@@ -229,16 +224,16 @@ test_stop_while_moving(void **state)
 	submit(f, "joint_move", 1);
 	fq_write(&f->ub.fq, 0);
 	fq_answer(&f->ub.fq, 0, CMDS_OK, 0, NULL);
-	assert_int_equal(ir(f, MBO_STATE), MBX_MOVING);
+	assert_int_equal(pt(f, P_CMD_STATE), MBX_MOVING);
 	assert_true(motion_active(&f->ub.mo));
 	motion_stop(&f->ub.mo, BE_STOPPED, "test", "stop_program");
-	assert_int_equal(ir(f, MBO_STATE), MBX_ERROR);
-	assert_int_equal(ir_err(f, MBO_ERROR), BE_STOPPED);
+	assert_int_equal(pt(f, P_CMD_STATE), MBX_ERROR);
+	assert_int_equal(pt(f, P_CMD_ERROR), BE_STOPPED);
 	assert_int_equal(fq_count(&f->ub.fq, "stop_program"), 1);
 	assert_true(fq_at(&f->ub.fq, 1)->flags & RC_URGENT);
 	assert_false(fq_at(&f->ub.fq, 1)->flags & RC_MOTION);
 	fq_flush(&f->ub.fq);
-	assert_int_equal(ir(f, MBO_STATE), MBX_ERROR);
+	assert_int_equal(pt(f, P_CMD_STATE), MBX_ERROR);
 }
 
 /* Stopped before the acknowledgement: a queued motion is removed (it
@@ -251,19 +246,19 @@ test_stop_before_ack(void **state)
 	ub_at_rest(&f->ub);
 	submit(f, "joint_move", 1);
 	motion_stop(&f->ub.mo, BE_NOT_ARMED, "test", NULL);
-	assert_int_equal(ir(f, MBO_STATE), MBX_BUSY);
+	assert_int_equal(pt(f, P_CMD_STATE), MBX_BUSY);
 	fq_flush(&f->ub.fq);			/* asserts exactly once */
-	assert_int_equal(ir(f, MBO_STATE), MBX_ERROR);
-	assert_int_equal(ir_err(f, MBO_ERROR), BE_NOT_ARMED);
+	assert_int_equal(pt(f, P_CMD_STATE), MBX_ERROR);
+	assert_int_equal(pt(f, P_CMD_ERROR), BE_NOT_ARMED);
 
 	submit(f, "joint_move", 2);
 	fq_write(&f->ub.fq, 1);
 	motion_stop(&f->ub.mo, BE_WATCHDOG, "test", NULL);
 	fq_flush(&f->ub.fq);
-	assert_int_equal(ir(f, MBO_STATE), MBX_BUSY);
+	assert_int_equal(pt(f, P_CMD_STATE), MBX_BUSY);
 	fq_answer(&f->ub.fq, 1, CMDS_OK, 0, NULL);
-	assert_int_equal(ir(f, MBO_STATE), MBX_ERROR);
-	assert_int_equal(ir_err(f, MBO_ERROR), BE_WATCHDOG);
+	assert_int_equal(pt(f, P_CMD_STATE), MBX_ERROR);
+	assert_int_equal(pt(f, P_CMD_ERROR), BE_WATCHDOG);
 	assert_false(motion_active(&f->ub.mo));
 }
 
@@ -280,12 +275,12 @@ test_motion_timeout(void **state)
 	f->ub.snap.inpos = 0;			/* moving, and not arriving */
 	mailbox_on_feed(&f->m, &f->ub.snap);
 	end = now_ms() + 5000;
-	while (ir(f, MBO_STATE) == MBX_MOVING && now_ms() < end) {
+	while (pt(f, P_CMD_STATE) == MBX_MOVING && now_ms() < end) {
 		mailbox_tick(&f->m);
 		tu_sleep_ms(5);
 	}
-	assert_int_equal(ir(f, MBO_STATE), MBX_ERROR);
-	assert_int_equal(ir_err(f, MBO_ERROR), BE_MOTION_TIMEOUT);
+	assert_int_equal(pt(f, P_CMD_STATE), MBX_ERROR);
+	assert_int_equal(pt(f, P_CMD_ERROR), BE_MOTION_TIMEOUT);
 	assert_int_equal(fq_count(&f->ub.fq, "stop_program"), 1);
 }
 

@@ -210,7 +210,9 @@ ub_init(struct unit_bridge *ub)
 	memset(ub, 0, sizeof(*ub));
 	config_defaults(&ub->cfg);
 	ub->rm = regmap_new(WO_ABCD);
+	ub->ps = points_new();
 	assert_non_null(ub->rm);
+	assert_non_null(ub->ps);
 	fq_init(&ub->fq);
 	safety_init(&ub->sf, &ub->cfg, &sh);
 	motion_init(&ub->mo, &ub->cfg, &ub->fq.q, &ub->sf, &ms);
@@ -221,6 +223,7 @@ ub_free(struct unit_bridge *ub)
 {
 	fq_free(&ub->fq);
 	regmap_free(ub->rm);
+	points_free(ub->ps);
 }
 
 void

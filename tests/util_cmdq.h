@@ -16,6 +16,7 @@
 #include "config.h"
 #include "feed.h"
 #include "motion.h"
+#include "points.h"
 #include "regmap.h"
 #include "safety.h"
 
@@ -64,7 +65,8 @@ size_t fq_count(const struct fake_cmdq *fq, const char *name);
  */
 struct unit_bridge {
 	struct config cfg;
-	struct regmap *rm;
+	struct regmap *rm;		/* what the PLC writes */
+	struct points *ps;		/* what the modules publish */
 	struct fake_cmdq fq;
 	struct safety sf;
 	struct motion mo;

@@ -29,12 +29,10 @@ static void
 action_publish(struct actions *a, unsigned i, bool busy, bool done,
     bool failed, int32_t err)
 {
-	regmap_put_u16(a->ctx.rm, MT_DISCRETE, (uint16_t)(DI_ACTION_BUSY + i), busy);
-	regmap_put_u16(a->ctx.rm, MT_DISCRETE, (uint16_t)(DI_ACTION_DONE + i), done);
-	regmap_put_u16(a->ctx.rm, MT_DISCRETE, (uint16_t)(DI_ACTION_FAILED + i),
-	    failed);
-	regmap_put_u32(a->ctx.rm, MT_INPUT, (uint16_t)(IR_ACTION_ERROR + 2 * i),
-	    (uint32_t)err);
+	points_set(a->ctx.ps, P_ACTION_BUSY, i, busy);
+	points_set(a->ctx.ps, P_ACTION_DONE, i, done);
+	points_set(a->ctx.ps, P_ACTION_FAILED, i, failed);
+	points_set(a->ctx.ps, P_ACTION_ERROR, i, err);
 }
 
 static void

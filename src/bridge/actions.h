@@ -10,10 +10,12 @@
 #include "cmdq.h"
 #include "config.h"
 #include "motion.h"
+#include "points.h"
 #include "regmap.h"
 
 struct actions_ctx {
-	struct regmap *rm;		/* coils in, action.* status out */
+	struct regmap *rm;		/* the coils the PLC writes */
+	struct points *ps;		/* action.* status out */
 	const struct cmdq *q;
 	struct motion *mo;
 	const struct config *cfg;	/* the running one */

@@ -104,87 +104,142 @@ bridge_feed_is(const struct bridge *b, enum feed_field f, bool v)
 
 /* bridge.ready and robot.motion_ready: one bit for what a PLC ANDs. */
 static void
-bridge_refresh_ready(struct bridge *b)
+bridge_refresh_ready(struct bridge *b, bool armed)
 {
-	struct bridge_status *st = &b->st;
+	struct points *ps = b->ps;
 	const struct feed_snapshot *s = status_poll_snapshot(b->sp);
+	bool ready, motion_ready, errcode_known;
 
-	st->ready = st->cmd_link_up && st->feed_link_up && st->feed_fresh;
+	errcode_known = regmap_field_valid(b->rm, FF_ERRCODE) && s != NULL;
+	ready = points_get(ps, P_CMD_LINK_UP, 0) &&
+	    points_get(ps, P_FEED_LINK_UP, 0) && points_get(ps, P_FEED_FRESH, 0);
 	/* armed and the motion gate (tracking not lost, no stop shown). */
-	st->motion_ready = st->ready && st->armed && motion_check(&b->mo, "") == 0 &&
+	motion_ready = ready && armed && motion_check(&b->mo, "") == 0 &&
 	    bridge_feed_is(b, FF_POWERED_ON, true) &&
 	    bridge_feed_is(b, FF_ENABLED, true) &&
 	    bridge_feed_is(b, FF_EMERGENCY_STOP, false) &&
 	    bridge_feed_is(b, FF_PROTECTIVE_STOP, false) &&
-	    regmap_field_valid(b->rm, FF_ERRCODE) && s != NULL &&
-	    s->errcode == 0;
-	st->ready_word = (uint16_t)(st->ready | st->motion_ready << 1);
+	    errcode_known && s->errcode == 0;
+	points_set(ps, P_READY, 0, ready);
+	points_set(ps, P_MOTION_READY, 0, motion_ready);
+	points_set(ps, P_READY_WORD, 0, ready | motion_ready << 1);
 	/* robot.error too reads 0 while errcode is not known (fail-safe). */
-	st->robot_error = regmap_field_valid(b->rm, FF_ERRCODE) && s != NULL &&
-	    s->errcode != 0;
+	points_set(ps, P_ROBOT_ERROR, 0, errcode_known && s->errcode != 0);
 }
 
-/* Brings the bridge's own registers (uptime, links, counters) up to date. */
+/* Saturates a count or an age at what a 32-bit point holds. */
+static int64_t
+bridge_u32(uint64_t v)
+{
+	return v > UINT32_MAX ? UINT32_MAX : (int64_t)v;
+}
+
+/* Brings the sampled points (uptime, links, counters) up to date. */
 static void
 bridge_refresh_status(struct bridge *b)
 {
-	struct bridge_status *st = &b->st;
+	struct points *ps = b->ps;
 	const struct robot_feed_stats *fs = robot_feed_stats(b->rf);
 	const struct robot_cmd_stats *cs = robot_cmd_stats(b->rc);
 	const struct mb_engine_stats *es = mb_engine_stats(b->eng);
-	uint64_t up = now_ms() - b->start_ms, age = robot_feed_age_ms(b->rf);
+	const struct status_poll_view *spv;
+	uint64_t up = now_ms() - b->start_ms, failed = 0, exceptions = 0;
+	bool armed = safety_check(&b->sf) == 0;
 	size_t i;
 
-	st->uptime_s = (uint32_t)(up / 1000);
-	st->heartbeat = (uint16_t)(up / 100);
-	st->cmd_link = (uint16_t)robot_cmd_state(b->rc);
-	st->feed_link = (uint16_t)robot_feed_state(b->rf);
-	st->cmd_link_up = st->cmd_link == LINK_UP;
-	st->feed_link_up = st->feed_link == LINK_UP;
-	st->feed_fresh = robot_feed_fresh(b->rf);
-	st->feed_age_ms = age > UINT32_MAX ? UINT32_MAX : (uint32_t)age;
-	st->frames = (uint32_t)fs->frames;
-	st->decode_errors = (uint32_t)(fs->bad_frames + fs->decode.type_errors +
-	    cs->bad_json);
-	st->len_mismatch =
-	    (uint32_t)robot_feed_link_stats(b->rf)->split.len_mismatch;
-	st->cmd_reconnects = (uint32_t)robot_cmd_link_stats(b->rc)->connects;
-	st->feed_reconnects = (uint32_t)robot_feed_link_stats(b->rf)->connects;
-	st->clients = (uint16_t)(b->srv != NULL ? mb_server_clients(b->srv) : 0);
-	st->cmd_queue = (uint16_t)(robot_cmd_queued(b->rc) +
-	    robot_cmd_in_flight(b->rc));
-	st->cmds_ok = (uint32_t)cs->by_status[CMDS_OK];
-	st->cmds_failed = 0;
+	spv = status_poll_view(b->sp);
+	points_set(ps, P_UPTIME, 0, (int64_t)(up / 1000));
+	points_set(ps, P_HEARTBEAT, 0, (int64_t)(up / 100));
+	points_set(ps, P_CMD_LINK, 0, robot_cmd_state(b->rc));
+	points_set(ps, P_FEED_LINK, 0, robot_feed_state(b->rf));
+	points_set(ps, P_CMD_LINK_UP, 0, robot_cmd_state(b->rc) == LINK_UP);
+	points_set(ps, P_FEED_LINK_UP, 0, robot_feed_state(b->rf) == LINK_UP);
+	/* The freshness follows the source in use, so that a PLC that trusts
+	   bridge.feed_fresh keeps working without port 10000. */
+	points_set(ps, P_FEED_FRESH, 0, spv->polling ? spv->fresh :
+	    robot_feed_fresh(b->rf));
+	points_set(ps, P_FEED_AGE, 0, bridge_u32(spv->polling ? spv->age_ms :
+	    robot_feed_age_ms(b->rf)));
+	points_set(ps, P_STATUS_SOURCE, 0, spv->source);
+	points_set(ps, P_FRAMES, 0, bridge_u32(fs->frames));
+	points_set(ps, P_DECODE_ERRORS, 0, bridge_u32(fs->bad_frames +
+	    fs->decode.type_errors + cs->bad_json + spv->type_errors));
+	points_set(ps, P_LEN_MISMATCH, 0,
+	    bridge_u32(robot_feed_link_stats(b->rf)->split.len_mismatch));
+	points_set(ps, P_CMD_RECONNECTS, 0,
+	    bridge_u32(robot_cmd_link_stats(b->rc)->connects));
+	points_set(ps, P_FEED_RECONNECTS, 0,
+	    bridge_u32(robot_feed_link_stats(b->rf)->connects));
+	points_set(ps, P_CLIENTS, 0, b->srv != NULL ?
+	    (int64_t)mb_server_clients(b->srv) : 0);
+	points_set(ps, P_CMD_QUEUE, 0, (int64_t)(robot_cmd_queued(b->rc) +
+	    robot_cmd_in_flight(b->rc)));
+	points_set(ps, P_CMDS_OK, 0, bridge_u32(cs->by_status[CMDS_OK]));
 	for (i = CMDS_ROBOT_ERROR; i < CMDS__COUNT; i++)
-		st->cmds_failed += (uint32_t)cs->by_status[i];
-	st->safety_state = (uint16_t)safety_state(&b->sf);
-	st->hb_fault = safety_state(&b->sf) == SS_FAULT;
-	st->armed = safety_check(&b->sf) == 0;
-	st->word_order = (uint16_t)regmap_word_order(b->rm);
-	st->boot_id = b->boot_id;
-	st->modbus_requests = (uint32_t)es->requests;
-	st->modbus_exceptions = 0;
+		failed += cs->by_status[i];
+	points_set(ps, P_CMDS_FAILED, 0, bridge_u32(failed));
+	points_set(ps, P_SAFETY_STATE, 0, safety_state(&b->sf));
+	points_set(ps, P_HB_FAULT, 0, safety_state(&b->sf) == SS_FAULT);
+	points_set(ps, P_ARMED, 0, armed);
+	points_set(ps, P_WORD_ORDER, 0, regmap_word_order(b->rm));
+	points_set(ps, P_MODBUS_REQUESTS, 0, bridge_u32(es->requests));
 	for (i = 0; i < 16; i++)
-		st->modbus_exceptions += (uint32_t)es->exceptions[i];
+		exceptions += es->exceptions[i];
+	points_set(ps, P_MODBUS_EXCEPTIONS, 0, bridge_u32(exceptions));
 	if (b->srv != NULL) {
 		const struct mb_server_stats *ms = mb_server_stats(b->srv);
 
-		st->mb_evictions = (uint32_t)ms->evicted;
-		st->mb_frame_timeouts = (uint32_t)ms->closed_frame_timeout;
-		st->mb_host_refusals = (uint32_t)ms->refused_host;
+		points_set(ps, P_MB_EVICTIONS, 0, bridge_u32(ms->evicted));
+		points_set(ps, P_MB_FRAME_TIMEOUTS, 0,
+		    bridge_u32(ms->closed_frame_timeout));
+		points_set(ps, P_MB_HOST_REFUSALS, 0,
+		    bridge_u32(ms->refused_host));
 	}
-	status_poll_refresh(b->sp, st);
-	bridge_refresh_ready(b);
-	regmap_apply_status(b->rm, st);
+	bridge_refresh_ready(b, armed);
 }
 
-/* Before a read: refresh the status rows only if the read covers one. */
+void
+bridge_refresh_points(struct bridge *b)
+{
+	bridge_refresh_status(b);
+}
+
+struct points *
+bridge_points(struct bridge *b)
+{
+	return b->ps;
+}
+
+const struct feed_snapshot *
+bridge_robot_status(struct bridge *b, uint64_t *valid)
+{
+	const struct feed_snapshot *s = status_poll_snapshot(b->sp);
+
+	*valid = s != NULL && status_poll_fresh(b->sp) ? s->present : 0;
+	return s;
+}
+
+/* The points that do not change while the bridge runs. */
+static void
+bridge_fixed_points(struct bridge *b)
+{
+	unsigned short v[3] = {0, 0, 0};
+	unsigned i;
+
+	sscanf(JB_VERSION, "%hu.%hu.%hu", &v[0], &v[1], &v[2]);
+	points_set(b->ps, P_MAP_VERSION, 0, REGMAP_VERSION);
+	for (i = 0; i < 3; i++)
+		points_set(b->ps, P_VERSION, i, v[i]);
+	points_set(b->ps, P_BOOT_ID, 0, b->boot_id);
+}
+
+/* Before a read: refresh the sampled points only if the read covers one. */
 static void
 bridge_refresh(void *arg, enum mb_table t, uint16_t addr, uint16_t n)
 {
 	struct bridge *b = arg;
 
-	if (regmap_status_overlaps(t, addr, n))
+	if (regmap_sampled_overlaps(t, addr, n))
 		bridge_refresh_status(b);
 }
 
@@ -326,17 +381,12 @@ bridge_apply_status(struct bridge *b, const struct feed_snapshot *s)
 {
 	regmap_apply_feed(b->rm, s);
 	regmap_set_fresh(b->rm, true);
-	if (feed_has(s, FF_ERRCODE)) {
-		b->st.robot_errcode = s->errcode;
-		b->st.robot_error = s->errcode != 0;
-	}
-	if (feed_has(s, FF_ERRMSG)) {
-		/* Keep the first 64 characters: the register block's size. */
-		size_t n = strnlen(s->errmsg, sizeof(b->st.robot_errmsg) - 1);
-
-		memcpy(b->st.robot_errmsg, s->errmsg, n);
-		b->st.robot_errmsg[n] = '\0';
-	}
+	/* The last error the controller reported stays until another. */
+	if (feed_has(s, FF_ERRCODE))
+		points_set(b->ps, P_ROBOT_ERRCODE, 0, (uint32_t)s->errcode);
+	if (feed_has(s, FF_ERRMSG))
+		points_set_str(b->ps, P_ROBOT_ERRMSG, s->errmsg,
+		    strnlen(s->errmsg, sizeof(s->errmsg)));
 	motion_on_feed(&b->mo, s);
 	mailbox_on_feed(&b->mbx, s);
 	mailbox_on_feed(&b->raw, s);
@@ -495,6 +545,7 @@ bridge_wire(struct bridge *b)
 		.arg = b,
 	};
 	const struct mailbox_ctx mc = {
+		.ps = b->ps,
 		.rm = b->rm,
 		.q = &b->q,
 		.mo = &b->mo,
@@ -504,6 +555,7 @@ bridge_wire(struct bridge *b)
 		.arg = b,
 	};
 	const struct programs_ctx pc = {
+		.ps = b->ps,
 		.rm = b->rm,
 		.q = &b->q,
 		.mo = &b->mo,
@@ -511,12 +563,14 @@ bridge_wire(struct bridge *b)
 		.st = ms,
 	};
 	const struct outputs_ctx oc = {
+		.ps = b->ps,
 		.rm = b->rm,
 		.q = &b->q,
 		.cfg = &b->cfg,
 		.st = ms,
 	};
 	const struct actions_ctx ac = {
+		.ps = b->ps,
 		.rm = b->rm,
 		.q = &b->q,
 		.mo = &b->mo,
@@ -608,6 +662,7 @@ bridge_new(struct event_base *base, const struct config *cfg)
 	fo.link = lo;
 	fo.link.port = (uint16_t)cfg->robot.feed_port;
 	fo.stale_ms = cfg->robot.feed_stale_ms;
+	b->ps = points_new();
 	b->rm = regmap_new(cfg->modbus.float_word_order);
 	b->rc = robot_cmd_new(base, b->dns, &co);
 	b->rf = robot_feed_new(base, b->dns, &fo, bridge_feed_frame,
@@ -625,7 +680,9 @@ bridge_new(struct event_base *base, const struct config *cfg)
 		.arg = b,
 	};
 	b->sp = status_poll_new(&spc);
-	if (b->rm == NULL || b->rc == NULL || b->rf == NULL ||
+	if (b->ps == NULL || b->rm == NULL ||
+	    regmap_attach_points(b->rm, b->ps) != 0 || b->rc == NULL ||
+	    b->rf == NULL ||
 	    b->tick_ev == NULL || b->sp == NULL)
 		goto fail;
 	b->eng = mb_engine_new(b->rm, &hooks, b);
@@ -651,9 +708,7 @@ bridge_new(struct event_base *base, const struct config *cfg)
 		goto fail;
 	b->boot_id = boot_id_take();
 	log_notice("bridge: boot id %u", b->boot_id);
-	b->st.map_version = REGMAP_VERSION;
-	sscanf(JB_VERSION, "%hu.%hu.%hu", &b->st.ver_major, &b->st.ver_minor,
-	    &b->st.ver_patch);
+	bridge_fixed_points(b);
 	feedctl_init(&b->fc, b->rm, &b->q, &b->cfg);
 	bridge_refresh_status(b);
 	event_add(b->tick_ev, &tick);
@@ -680,6 +735,7 @@ bridge_free(struct bridge *b)
 	if (b->tick_ev != NULL)
 		event_free(b->tick_ev);
 	regmap_free(b->rm);
+	points_free(b->ps);
 	if (b->dns != NULL)
 		evdns_base_free(b->dns, 0);
 	free(b);

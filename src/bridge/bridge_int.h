@@ -61,7 +61,7 @@ struct bridge {
 	struct motion mo;
 	struct programs pg;
 	struct devid dv;
-	struct bridge_status st;
+	struct points *ps;		/* the bridge's values (points.h) */
 
 	bool stopping;
 	uint64_t stop_deadline_ms;

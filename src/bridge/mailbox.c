@@ -72,12 +72,9 @@ mailbox_init(struct mailbox *m, bool raw, const struct mailbox_ctx *ctx)
 	memset(m, 0, sizeof(*m));
 	m->ctx = *ctx;
 	m->raw = raw;
-	m->ir = raw ? IR_RAW : IR_CMD;
+	m->pbase = raw ? P_RAW_STATE : P_CMD_STATE;
 	m->hr_seq = raw ? HR_RAW_SEQ : HR_CMD_SEQ;
 	m->hr_boot = raw ? HR_RAW_BOOT_ID : HR_CMD_BOOT_ID;
-	m->reply_len_addr = raw ? IR_RAW_REPLY_LEN : IR_CMD_REPLY_LEN;
-	m->reply_trunc_addr = raw ? IR_RAW_REPLY_TRUNC : IR_CMD_REPLY_TRUNC;
-	m->reply_addr = raw ? IR_RAW_REPLY : IR_CMD_REPLY;
 	return motion_add_owner(ctx->mo, &o);
 }
 
@@ -87,10 +84,13 @@ mbx_name(const struct mailbox *m)
 	return m->raw ? "raw" : "mailbox";
 }
 
+/* Point x of this mailbox's outcome points (P_CMD_x or P_RAW_x). */
+#define MBX_POINT(m, x) POINT_MAILBOX((m)->pbase, x)
+
 static void
-mbx_put(struct mailbox *m, uint16_t off, uint16_t v)
+mbx_put(struct mailbox *m, enum point_id p, int64_t v)
 {
-	regmap_put_u16(m->ctx.rm, MT_INPUT, (uint16_t)(m->ir + off), v);
+	points_set(m->ctx.ps, p, 0, v);
 }
 
 /* The outcome registers: what became of the seq the PLC wrote last. */
@@ -98,11 +98,10 @@ static void
 mbx_outcome(struct mailbox *m, uint16_t seq,
     enum mbx_state st, enum err_source src, int32_t err)
 {
-	mbx_put(m, MBO_ACK_SEQ, seq);
-	mbx_put(m, MBO_STATE, (uint16_t)st);
-	mbx_put(m, MBO_ERROR_SOURCE, (uint16_t)src);
-	regmap_put_u32(m->ctx.rm, MT_INPUT, (uint16_t)(m->ir + MBO_ERROR),
-	    (uint32_t)err);
+	mbx_put(m, MBX_POINT(m, ACK_SEQ), seq);
+	mbx_put(m, MBX_POINT(m, STATE), st);
+	mbx_put(m, MBX_POINT(m, ERROR_SOURCE), src);
+	mbx_put(m, MBX_POINT(m, ERROR), err);
 }
 
 /*
@@ -115,42 +114,34 @@ mbx_publish(struct mailbox *m, enum mbx_state st,
 {
 	m->state = st;
 	m->running = st == MBX_BUSY || st == MBX_MOVING;
-	mbx_put(m, MBO_RUN_SEQ, m->seq);
-	mbx_put(m, MBO_RUN_STATE, (uint16_t)st);
-	mbx_put(m, MBO_RUN_ERROR_SOURCE, (uint16_t)src);
-	regmap_put_u32(m->ctx.rm, MT_INPUT, (uint16_t)(m->ir + MBO_RUN_ERROR),
-	    (uint32_t)err);
-	mbx_put(m, MBO_RUN_CODE, m->cmd != NULL ? m->cmd->code : 0);
-	mbx_put(m, MBO_BUSY, m->running);
+	mbx_put(m, MBX_POINT(m, RUN_SEQ), m->seq);
+	mbx_put(m, MBX_POINT(m, RUN_STATE), st);
+	mbx_put(m, MBX_POINT(m, RUN_ERROR_SOURCE), src);
+	mbx_put(m, MBX_POINT(m, RUN_ERROR), err);
+	mbx_put(m, MBX_POINT(m, RUN_CODE), m->cmd != NULL ? m->cmd->code : 0);
+	mbx_put(m, MBX_POINT(m, BUSY), m->running);
 	if (!m->raw)
-		regmap_put_u16(m->ctx.rm, MT_DISCRETE, DI_CMD_BUSY, m->running);
+		mbx_put(m, P_CMD_RUNNING, m->running);
 	if (m->last_seq == m->seq)
 		mbx_outcome(m, m->seq, st, src, err);
 }
 
-/*
- * Puts a reply's text into the reply block (truncated when too long),
- * writing only the registers the new text or the old one used.
- */
+/* A reply's text (truncated when too long), its length and the flag. */
 static void
 mbx_reply_text(struct mailbox *m, const char *raw,
     size_t len)
 {
-	size_t cap = 2 * REPLY_TEXT_REGS;
+	enum point_id text = MBX_POINT(m, REPLY_TEXT);
+	size_t cap = point_defs[text].count;
 	bool trunc = len > cap;
-	uint16_t regs;
 
 	if (raw == NULL)
 		len = 0;
 	if (trunc)
 		len = cap;
-	regs = (uint16_t)((len + 1) / 2);
-	regmap_put_str(m->ctx.rm, MT_INPUT, m->reply_addr,
-	    regs > m->reply_regs ? regs : m->reply_regs, raw != NULL ? raw : "",
-	    len);
-	m->reply_regs = regs;
-	regmap_put_u16(m->ctx.rm, MT_INPUT, m->reply_len_addr, (uint16_t)len);
-	regmap_put_u16(m->ctx.rm, MT_INPUT, m->reply_trunc_addr, trunc);
+	points_set_str(m->ctx.ps, text, raw != NULL ? raw : "", len);
+	mbx_put(m, MBX_POINT(m, REPLY_LEN), (int64_t)len);
+	mbx_put(m, MBX_POINT(m, REPLY_TRUNC), trunc);
 }
 
 /* Ends the running command: done, or error with a source and code. */
@@ -158,9 +149,8 @@ static void
 mbx_finish(struct mailbox *m, enum mbx_state st,
     enum err_source src, int32_t err)
 {
-	mbx_put(m, MBO_DONE_SEQ, m->seq);
-	regmap_put_u32(m->ctx.rm, MT_INPUT, (uint16_t)(m->ir + MBO_ELAPSED),
-	    (uint32_t)(now_ms() - m->submit_ms));
+	mbx_put(m, MBX_POINT(m, DONE_SEQ), m->seq);
+	mbx_put(m, MBX_POINT(m, ELAPSED), (int64_t)(now_ms() - m->submit_ms));
 	m->abort = m->wait_stop = false;
 	mbx_publish(m, st, src, err);
 	if (st == MBX_ERROR)
@@ -250,10 +240,8 @@ mbx_result(const struct cmd_result *res, void *arg)
 static bool
 mbx_boot_ok(struct mailbox *m)
 {
-	return regmap_get_u16(m->ctx.rm, MT_HOLDING, m->hr_boot) ==
-	    regmap_get_u16(m->ctx.rm, MT_INPUT, IR_BOOT_ID) &&
-	    regmap_get_u16(m->ctx.rm, MT_HOLDING, (uint16_t)(m->hr_boot + 1)) ==
-	    regmap_get_u16(m->ctx.rm, MT_INPUT, IR_BOOT_ID + 1);
+	return regmap_get_u32(m->ctx.rm, MT_HOLDING, m->hr_boot) ==
+	    (uint32_t)points_get(m->ctx.ps, P_BOOT_ID, 0);
 }
 
 /* Builds the raw request: the checked object. NULL with err if bad. */
@@ -340,7 +328,7 @@ mbx_start(struct mailbox *m, uint16_t seq)
 
 	if (!m->raw)
 		code = regmap_get_u16(m->ctx.rm, MT_HOLDING, HR_CMD_CODE);
-	mbx_put(m, MBO_CODE, code);
+	mbx_put(m, MBX_POINT(m, ACK_CODE), code);
 	if (!mbx_boot_ok(m)) {
 		mbx_reject(m, seq, BE_STALE_BOOT_ID, "the block's boot id is "
 		    "not bridge.boot_id (written for an earlier run of the "
@@ -356,7 +344,7 @@ mbx_start(struct mailbox *m, uint16_t seq)
 	req = m->raw ? mbx_raw_request(m, err, sizeof(err)) :
 	    mbx_typed_request(m, code, err, sizeof(err));
 	if (m->raw && m->cmd != NULL)
-		mbx_put(m, MBO_CODE, m->cmd->code);
+		mbx_put(m, MBX_POINT(m, ACK_CODE), m->cmd->code);
 	if (req == NULL) {
 		m->cmd = prev;	/* the run registers still name the last run */
 		mbx_reject(m, seq, m->raw ? BE_BAD_JSON :

@@ -1,8 +1,11 @@
 /*
  * mailbox.h: the typed command mailbox and the raw passthrough (one
- * struct mailbox each). A mailbox reads its request block and writes its
- * status block in the register map, submits through the command queue,
- * asks the motion gate, and registers with it as a motion owner.
+ * struct mailbox each). A mailbox reads its request block in the register
+ * map (the Modbus front end's way to carry a command), publishes its
+ * outcome as points, submits through the command queue, asks the motion
+ * gate, and registers with it as a motion owner. The result words are
+ * Modbus encoding (the command table's layout, word order): those it
+ * writes into the map.
  */
 #ifndef JB_MAILBOX_H
 #define JB_MAILBOX_H
@@ -14,6 +17,7 @@
 #include "cmdq.h"
 #include "config.h"
 #include "motion.h"
+#include "points.h"
 #include "regmap.h"
 
 struct cmd_def;
@@ -21,7 +25,8 @@ struct feed_snapshot;
 
 /* What a mailbox needs from the rest of the bridge. */
 struct mailbox_ctx {
-	struct regmap *rm;
+	struct points *ps;		/* the outcome points */
+	struct regmap *rm;		/* the request block, the results */
 	const struct cmdq *q;
 	struct motion *mo;
 	const struct config *cfg;	/* the running one */
@@ -35,9 +40,7 @@ struct mailbox_ctx {
 struct mailbox {
 	struct mailbox_ctx ctx;
 	bool raw;
-	uint16_t ir;			/* IR_CMD or IR_RAW */
-	uint16_t reply_len_addr, reply_trunc_addr, reply_addr;
-	uint16_t reply_regs;		/* registers the reply text uses */
+	enum point_id pbase;		/* P_CMD_STATE or P_RAW_STATE */
 	uint16_t hr_seq;		/* HR_CMD_SEQ or HR_RAW_SEQ */
 	uint16_t hr_boot;		/* HR_CMD_BOOT_ID or HR_RAW_BOOT_ID */
 	uint16_t last_seq;		/* the seq register as last seen */

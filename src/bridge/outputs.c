@@ -112,8 +112,7 @@ out_pending_row(struct outputs *out, const struct reg_def *d,
 		pending = o->busy || !out_feed_value(d, s, i, &v) ||
 		    !out_same(digital, v, o->want);
 	}
-	regmap_put_u16(out->rm, MT_DISCRETE, (uint16_t)(DI_OUT_PENDING + bit),
-	    pending);
+	points_set(out->ps, P_OUTPUT_PENDING, (unsigned)bit, pending);
 }
 
 static void out_send(struct outputs *out, bool digital, unsigned type,
@@ -314,6 +313,7 @@ outputs_init(struct outputs *out, const struct outputs_ctx *ctx)
 {
 	memset(out, 0, sizeof(*out));
 	out->rm = ctx->rm;
+	out->ps = ctx->ps;
 	out->q = ctx->q;
 	out->cfg = ctx->cfg;
 	out->st = ctx->st;

@@ -12,6 +12,7 @@
 #include "feed.h"
 #include "log.h"
 #include "motion.h"
+#include "points.h"
 
 struct regmap;
 struct reg_def;
@@ -28,7 +29,8 @@ struct output_state {
 #define OUT_MAX		256
 
 struct outputs_ctx {
-	struct regmap *rm;
+	struct regmap *rm;		/* the outputs the PLC writes */
+	struct points *ps;		/* robot.output_pending out */
 	const struct cmdq *q;
 	const struct config *cfg;	/* robot.outputs, the running one */
 	struct motion_status st;	/* what the feed reports */
@@ -36,6 +38,7 @@ struct outputs_ctx {
 
 struct outputs {
 	struct regmap *rm;
+	struct points *ps;
 	const struct cmdq *q;
 	const struct config *cfg;
 	struct motion_status st;

@@ -33,6 +33,7 @@ programs_init(struct programs *pg, const struct programs_ctx *ctx)
 {
 	memset(pg, 0, sizeof(*pg));
 	pg->rm = ctx->rm;
+	pg->ps = ctx->ps;
 	pg->q = ctx->q;
 	pg->mo = ctx->mo;
 	pg->cfg = ctx->cfg;
@@ -43,8 +44,8 @@ programs_init(struct programs *pg, const struct programs_ctx *ctx)
 static void
 programs_publish(struct programs *pg, enum mbx_state st, int32_t err)
 {
-	regmap_put_u16(pg->rm, MT_INPUT, IR_PROGRAM_STATE, (uint16_t)st);
-	regmap_put_u32(pg->rm, MT_INPUT, IR_PROGRAM_ERROR, (uint32_t)err);
+	points_set(pg->ps, P_PROGRAM_STATE, 0, st);
+	points_set(pg->ps, P_PROGRAM_ERROR, 0, err);
 }
 
 /* The error a command's result maps to: 0, errorCode or a bridge error. */
@@ -136,11 +137,11 @@ programs_load_done(const struct cmd_result *res, void *arg)
 	if (err != 0) {
 		log_warnx("program %u: load_program failed: %s (%d)",
 		    pg->loading, res->error_msg, err);
-		regmap_put_u16(pg->rm, MT_INPUT, IR_PROGRAM_LOADED, 0);
+		points_set(pg->ps, P_PROGRAM_LOADED, 0, 0);
 		programs_publish(pg, MBX_ERROR, err);
 		return;
 	}
-	regmap_put_u16(pg->rm, MT_INPUT, IR_PROGRAM_LOADED, pg->loading);
+	points_set(pg->ps, P_PROGRAM_LOADED, 0, pg->loading);
 	programs_publish(pg, MBX_DONE, 0);
 }
 
@@ -186,7 +187,7 @@ programs_load(struct programs *pg)
 	pg->busy = true;
 	pg->loading = n;
 	/* Until the controller confirms, no number is loaded. */
-	regmap_put_u16(pg->rm, MT_INPUT, IR_PROGRAM_LOADED, 0);
+	points_set(pg->ps, P_PROGRAM_LOADED, 0, 0);
 	programs_publish(pg, MBX_BUSY, 0);
 	log_info("program %u: load_program %s", n, name);
 	cmdq_submit(pg->q, req, 0, programs_load_done, pg);
@@ -201,7 +202,7 @@ static void
 programs_start(struct programs *pg)
 {
 	uint16_t n = regmap_get_u16(pg->rm, MT_HOLDING, HR_PROGRAM_NUMBER);
-	uint16_t loaded = regmap_get_u16(pg->rm, MT_INPUT, IR_PROGRAM_LOADED);
+	uint16_t loaded = (uint16_t)points_get(pg->ps, P_PROGRAM_LOADED, 0);
 	cJSON *req;
 	int check;
 
@@ -265,6 +266,6 @@ programs_link_down(struct programs *pg)
 {
 	/* A new connection may be a restarted controller: load again, and
 	   send the override again at the next write of it. */
-	regmap_put_u16(pg->rm, MT_INPUT, IR_PROGRAM_LOADED, 0);
+	points_set(pg->ps, P_PROGRAM_LOADED, 0, 0);
 	pg->ovr_known = false;
 }

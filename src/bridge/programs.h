@@ -11,12 +11,14 @@
 #include "config.h"
 #include "log.h"
 #include "motion.h"
+#include "points.h"
 
 struct regmap;
 struct reg_def;
 
 struct programs_ctx {
-	struct regmap *rm;
+	struct regmap *rm;		/* program.number, the coils */
+	struct points *ps;		/* program.* status out */
 	const struct cmdq *q;
 	struct motion *mo;		/* program.start is a motion */
 	const struct config *cfg;	/* commands.programs, the running one */
@@ -25,6 +27,7 @@ struct programs_ctx {
 
 struct programs {
 	struct regmap *rm;
+	struct points *ps;
 	const struct cmdq *q;
 	struct motion *mo;
 	const struct config *cfg;

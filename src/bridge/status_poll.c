@@ -47,6 +47,7 @@ struct status_poll {
 	unsigned skip;		/* periods to wait after an error reply */
 	struct feed_snapshot snap;
 	struct feed_decode_stats dstats;
+	struct status_poll_view view;	/* status_poll_view() fills it */
 	struct status_poll_stats st;
 	struct log_ratelimit rl;
 };
@@ -337,20 +338,18 @@ status_poll_snapshot(const struct status_poll *sp)
 	return robot_feed_snapshot(sp->c.rf);
 }
 
-void
-status_poll_refresh(const struct status_poll *sp, struct bridge_status *st)
+const struct status_poll_view *
+status_poll_view(struct status_poll *sp)
 {
-	uint64_t age;
+	struct status_poll_view *v = &sp->view;
 
-	st->status_source = (uint16_t)status_poll_source(sp);
-	st->decode_errors += (uint32_t)sp->dstats.type_errors;
-	if (!sp->polling)
-		return;
-	/* The freshness rows follow the source in use, so that a PLC that
-	   trusts bridge.feed_fresh keeps working without port 10000. */
-	st->feed_fresh = sp->fresh;
-	age = sp->last_ok_ms != 0 ? now_ms() - sp->last_ok_ms : UINT64_MAX;
-	st->feed_age_ms = age > UINT32_MAX ? UINT32_MAX : (uint32_t)age;
+	v->source = (uint16_t)status_poll_source(sp);
+	v->type_errors = sp->dstats.type_errors;
+	v->polling = sp->polling;
+	v->fresh = sp->fresh;
+	v->age_ms = sp->last_ok_ms != 0 ? now_ms() - sp->last_ok_ms :
+	    UINT64_MAX;
+	return v;
 }
 
 const struct status_poll_stats *

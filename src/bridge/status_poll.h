@@ -14,7 +14,6 @@
 
 #include "config.h"
 
-struct bridge_status;
 struct event_base;
 struct robot_cmd;
 struct robot_feed;
@@ -69,9 +68,15 @@ bool status_poll_live(const struct status_poll *sp);
 enum status_src status_poll_source(const struct status_poll *sp);
 /* The last snapshot of the source in use, or NULL. */
 const struct feed_snapshot *status_poll_snapshot(const struct status_poll *sp);
-/* Freshness, age and source rows of the bridge's own registers. */
-void status_poll_refresh(const struct status_poll *sp,
-    struct bridge_status *st);
+/* What the status source tells the bridge's points. */
+struct status_poll_view {
+	uint16_t source;		/* enum status_src */
+	bool polling;			/* get_data is the source: */
+	bool fresh;			/*   its freshness */
+	uint64_t age_ms;		/*   and age (UINT64_MAX: none yet) */
+	uint64_t type_errors;		/* get_data values of a wrong type */
+};
+const struct status_poll_view *status_poll_view(struct status_poll *sp);
 const struct status_poll_stats *status_poll_stats(const struct status_poll *sp);
 
 #endif

@@ -188,10 +188,16 @@ static const struct ck config_keys[] = {
 	{CK_LEVEL, OFF(log.level), 0, 0, 0, NULL, {"log.level", "string", "\"notice\"",
 	    "error, warning, notice, info, debug", true,
 	    "Least severe level logged; each -v raises it one step."}},
+	{CK_STR, OFF(status.socket), SZ(status.socket), 0, 0, NULL,
+	    {"status.socket", "string", "\"\"", "a path, or \"\" for none",
+	    false, "A UNIX socket that answers every connection with the "
+	    "bridge's points and the robot's status as one JSON object, then "
+	    "closes (docs/ARCHITECTURE.md: a second front end)."}},
 };
 #define N_KEYS (sizeof(config_keys) / sizeof(config_keys[0]))
 static const char *const config_sections[] = {"robot", "modbus", "commands",
-    "safety", "log"};
+    "safety", "log", "status"};
+#define N_SECTIONS (sizeof(config_sections) / sizeof(config_sections[0]))
 
 static void
 config_tls_defaults(struct config_tls *t)
@@ -826,7 +832,9 @@ config_set(struct config_ctx *x, const struct ck *k, const cJSON *v,
 
 	switch (k->type) {
 	case CK_STR:
-		if (!cJSON_IsString(v) || v->valuestring[0] == '\0')
+		/* "" only where it is the default: "none" (status.socket). */
+		if (!cJSON_IsString(v) || (v->valuestring[0] == '\0' &&
+		    strcmp(k->doc.def, "\"\"") != 0))
 			return config_fail(x, k->doc.path, "expected a non-empty "
 			    "string (%s), got %s", k->doc.range,
 			    cJSON_IsString(v) ? "\"\"" : config_type_of(v));
@@ -1107,12 +1115,12 @@ config_parse(const char *name, const char *text, struct config *c, char *err,
 		goto out;
 	}
 	cJSON_ArrayForEach(sec, root) {
-		for (i = 0; i < 5; i++)
+		for (i = 0; i < N_SECTIONS; i++)
 			if (strcmp(sec->string, config_sections[i]) == 0)
 				break;
-		if (i == 5) {
+		if (i == N_SECTIONS) {
 			config_fail(&x, sec->string, "unknown section (known: "
-			    "robot, modbus, commands, safety, log)");
+			    "robot, modbus, commands, safety, log, status)");
 			goto out;
 		}
 		for (dup = sec->next; dup != NULL; dup = dup->next)

@@ -20,6 +20,7 @@
 #include "mb_tls.h"
 #include "print.h"
 #include "regmap.h"
+#include "status_sock.h"
 
 #define STOP_BOUND_MS 2000	/* commands in flight get this long on exit */
 
@@ -34,6 +35,7 @@ struct daemon_ctx {
 	bool stopping;
 	uint64_t watchdog_usec;
 	struct event *watchdog_ev;
+	struct status_sock *status;	/* status.socket, or NULL */
 	char last_status[256];
 };
 
@@ -126,6 +128,35 @@ signal_cb(evutil_socket_t sig, short what, void *arg)
 	bridge_shutdown(d->b, STOP_BOUND_MS, stopped_cb, d);
 }
 
+static void
+main_refresh_points(void *arg)
+{
+	bridge_refresh_points(arg);
+}
+
+static const struct feed_snapshot *
+main_robot_status(void *arg, uint64_t *valid)
+{
+	return bridge_robot_status(arg, valid);
+}
+
+/* The second front end, the JSON status socket, when configured. */
+static int
+main_status_sock(struct daemon_ctx *d, const struct config *cfg)
+{
+	const struct status_sock_ctx ctx = {
+		.ps = bridge_points(d->b),
+		.refresh = main_refresh_points,
+		.robot = main_robot_status,
+		.arg = d->b,
+	};
+
+	if (cfg->status.socket[0] == '\0')
+		return 0;
+	d->status = status_sock_new(d->base, cfg->status.socket, &ctx);
+	return d->status != NULL ? 0 : -1;
+}
+
 /* The events, the bridge and the loop, whichever exist. */
 static void
 main_free(struct daemon_ctx *d, struct event **sig)
@@ -137,6 +168,7 @@ main_free(struct daemon_ctx *d, struct event **sig)
 			event_free(sig[i]);
 	if (d->watchdog_ev != NULL)
 		event_free(d->watchdog_ev);
+	status_sock_free(d->status);
 	bridge_free(d->b);
 	event_base_free(d->base);
 }
@@ -267,7 +299,7 @@ main(int argc, char **argv)
 		event_base_free(d.base);
 		return 1;
 	}
-	if (main_signals(&d, sig) == -1) {
+	if (main_signals(&d, sig) == -1 || main_status_sock(&d, &cfg) == -1) {
 		main_free(&d, sig);
 		return 1;
 	}

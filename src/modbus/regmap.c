@@ -1,10 +1,11 @@
 /*
- * regmap.c: the register map's engine. It fills a libmodbus mapping from
- * the table's rows: feed rows from a snapshot, status rows from the
- * bridge's counters, validity bits from which fields are present and
- * whether the feed is fresh. Modules that own a block (mailbox, feed
- * control) write it through the put/get helpers here, so that every
- * 32-bit value honours modbus.float_word_order.
+ * regmap.c: the register map's engine, the Modbus view of the bridge's
+ * data. It fills a libmodbus mapping from the table's rows: feed rows from
+ * a snapshot, point rows from the point store as its points change,
+ * validity bits from which fields are present and whether the feed is
+ * fresh. What only Modbus has (the mailbox's parameter and result words,
+ * the feed control registers) is written through the put/get helpers
+ * here, so that every 32-bit value honours modbus.float_word_order.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -13,7 +14,10 @@
 #include <modbus.h>
 
 #include "feed.h"
+#include "points.h"
 #include "regmap.h"
+
+#define REGMAP_POINT_ROWS 128	/* rows that show a point */
 
 struct regmap {
 	modbus_mapping_t *mb;
@@ -21,6 +25,8 @@ struct regmap {
 	uint64_t valid;		/* feed fields present in the last frame */
 	bool fresh;
 	bool dirty;		/* absent rows may hold values: zero them */
+	struct points *ps;	/* the point rows' source, once attached */
+	uint16_t str_regs[REGMAP_POINT_ROWS];	/* text rows: registers used */
 };
 
 const char *
@@ -80,12 +86,33 @@ static const struct reg_def **const regmap_index[MT__COUNT] = {
 	regmap_index_holding,
 };
 
+/* The rows of each point, in table order: first[p] .. first[p + 1] - 1. */
+static const struct reg_def *regmap_point_rows[REGMAP_POINT_ROWS];
+static uint16_t regmap_point_first[P__COUNT + 1];
+
+static void
+regmap_index_points(void)
+{
+	size_t i, n = 0;
+	int p;
+
+	for (p = 0; p < P__COUNT; p++) {
+		regmap_point_first[p] = (uint16_t)n;
+		for (i = 0; i < regmap_rows_len; i++)
+			if (regmap_rows[i].src == RS_POINT &&
+			    regmap_rows[i].point == p && n < REGMAP_POINT_ROWS)
+				regmap_point_rows[n++] = &regmap_rows[i];
+	}
+	regmap_point_first[P__COUNT] = (uint16_t)n;
+}
+
 static void __attribute__((constructor))
 regmap_build_index(void)
 {
 	size_t i;
 	unsigned a;
 
+	regmap_index_points();
 	for (i = 0; i < regmap_rows_len; i++) {
 		const struct reg_def *d = &regmap_rows[i];
 
@@ -142,11 +169,15 @@ regmap_word_order(const struct regmap *rm)
 	return rm->wo;
 }
 
+static void regmap_fill_points(struct regmap *rm);
+
 void
 regmap_set_word_order(struct regmap *rm, enum word_order wo)
 {
 	rm->wo = wo;
 	rm->dirty = true;
+	if (rm->ps != NULL)
+		regmap_fill_points(rm);
 }
 
 /* The 16-bit registers of a table, or NULL for bit tables. */
@@ -583,14 +614,15 @@ regmap_field_valid(const struct regmap *rm, int field)
 }
 
 bool
-regmap_status_overlaps(enum mb_table t, uint16_t addr, uint16_t n)
+regmap_sampled_overlaps(enum mb_table t, uint16_t addr, uint16_t n)
 {
 	unsigned a;
 
 	for (a = addr; a < (unsigned)addr + n && a < regmap_size[t]; a++) {
 		const struct reg_def *d = regmap_index[t][a];
 
-		if (d != NULL && d->src == RS_STATUS)
+		if (d != NULL && d->src == RS_POINT &&
+		    point_sampled((enum point_id)d->point))
 			return true;
 		if (d != NULL)
 			a = d->addr + reg_def_regs(d) - 1u;	/* next row */
@@ -598,17 +630,70 @@ regmap_status_overlaps(enum mb_table t, uint16_t addr, uint16_t n)
 	return false;
 }
 
-void
-regmap_apply_status(struct regmap *rm, const struct bridge_status *st)
+/*
+ * Element i of the r-th point row (a string: the registers the new text
+ * or the old one uses, not the whole 2048-register reply block).
+ */
+static void
+regmap_fill_point(struct regmap *rm, size_t r, unsigned i)
 {
-	size_t i;
+	const struct reg_def *d = regmap_point_rows[r];
+	enum point_id p = (enum point_id)d->point;
 
-	for (i = 0; i < regmap_rows_len; i++) {
-		const struct reg_def *d = &regmap_rows[i];
+	if (d->type == RT_STR) {
+		size_t len;
+		const char *s = points_get_str(rm->ps, p, &len);
+		uint16_t regs = (uint16_t)((len + 1) / 2);
 
-		if (d->src == RS_STATUS)
-			regmap_fill_row(rm, d, st, d->count);
+		regmap_put_str(rm, d->table, d->addr,
+		    regs > rm->str_regs[r] ? regs : rm->str_regs[r], s, len);
+		rm->str_regs[r] = regs;
+		return;
 	}
+	regmap_put_value(rm, d, i, (double)points_get(rm->ps, p, d->elem + i));
+}
+
+static void
+regmap_fill_points(struct regmap *rm)
+{
+	size_t r;
+	unsigned i;
+
+	for (r = 0; r < regmap_point_first[P__COUNT]; r++) {
+		const struct reg_def *d = regmap_point_rows[r];
+
+		if (d->type == RT_STR)	/* every register, whatever it held */
+			rm->str_regs[r] = (uint16_t)reg_def_regs(d);
+		for (i = 0; i < (d->type == RT_STR ? 1u : d->count); i++)
+			regmap_fill_point(rm, r, i);
+	}
+}
+
+/* A point changed: the rows that show element i follow. */
+static void
+regmap_point_changed(void *arg, enum point_id p, unsigned i)
+{
+	struct regmap *rm = arg;
+	size_t r;
+
+	for (r = regmap_point_first[p]; r < regmap_point_first[p + 1]; r++) {
+		const struct reg_def *d = regmap_point_rows[r];
+
+		if (d->type == RT_STR)
+			regmap_fill_point(rm, r, 0);
+		else if (i >= d->elem && i < d->elem + d->count)
+			regmap_fill_point(rm, r, i - d->elem);
+	}
+}
+
+int
+regmap_attach_points(struct regmap *rm, struct points *ps)
+{
+	if (points_watch(ps, regmap_point_changed, rm) == -1)
+		return -1;
+	rm->ps = ps;
+	regmap_fill_points(rm);
+	return 0;
 }
 
 void

@@ -20,10 +20,10 @@
 #include <string.h>
 
 #include "feed.h"
+#include "points.h"
 #include "regmap.h"
 
 #define FOFF(m) ((uint16_t)offsetof(struct feed_snapshot, m))
-#define SOFF(m) ((uint16_t)offsetof(struct bridge_status, m))
 
 /* A value from the feed. */
 #define FEED(n, t, a, ty, c, u, f, key, m, vk, sc, d)                          \
@@ -36,12 +36,13 @@
 	FEED(n, MT_INPUT, a, RT_F32, c, u, f, key, m, VK_F64, 1, d)
 #define FEED_MILLI(n, a, c, u, f, key, m, d)                                   \
 	FEED(n, MT_INPUT, a, RT_I32, c, u, f, key, m, VK_F64, 1000, d)
-/* A bridge value. */
-#define STAT(n, t, a, ty, c, u, m, vk, d)                                      \
+/* A point of the bridge (points.h), elements e.. of it. */
+#define POINT_AT(n, t, a, ty, c, u, pt, e, d)                                  \
 	{.name = n, .table = t, .addr = a, .type = ty, .count = c, .unit = u, \
-	    .access = RA_R, .maps_to = "bridge", .desc = d, .src = RS_STATUS, \
-	    .field = -1, .off = SOFF(m), .vkind = vk, .scale = 1, \
-	    .wr = RW_NONE}
+	    .access = RA_R, .maps_to = "bridge", .desc = d, .src = RS_POINT, \
+	    .field = -1, .point = pt, .elem = e, .scale = 1, .wr = RW_NONE}
+#define POINT(n, t, a, ty, c, u, pt, d)                                        \
+	POINT_AT(n, t, a, ty, c, u, pt, 0, d)
 /* A block written by the module that owns it. */
 #define BLOCK(n, t, a, ty, c, u, acc, w, d)                                    \
 	{.name = n, .table = t, .addr = a, .type = ty, .count = c, .unit = u, \
@@ -143,12 +144,12 @@ const struct reg_def regmap_rows[] = {
 	    "tio_key", tio_key, VK_U8, 1, "Tool buttons"),
 	FEED("robot.relay_io", MT_DISCRETE, 272, RT_BOOL, 2, "", FS(RELAY_IO),
 	    "relay_io", relay_io, VK_U8, 1, "Cabinet relay states"),
-	STAT("bridge.cmd_link_up", MT_DISCRETE, 300, RT_BOOL, 1, "", cmd_link_up,
-	    VK_U16, "Command link (port 10001) up"),
-	STAT("bridge.feed_link_up", MT_DISCRETE, 301, RT_BOOL, 1, "",
-	    feed_link_up, VK_U16, "Feed link (port 10000) up"),
-	STAT("bridge.feed_is_fresh", MT_DISCRETE, 302, RT_BOOL, 1, "", feed_fresh,
-	    VK_U16, "A feed frame arrived within robot.feed_stale_ms"),
+	POINT("bridge.cmd_link_up", MT_DISCRETE, 300, RT_BOOL, 1, "",
+	    P_CMD_LINK_UP, "Command link (port 10001) up"),
+	POINT("bridge.feed_link_up", MT_DISCRETE, 301, RT_BOOL, 1, "",
+	    P_FEED_LINK_UP, "Feed link (port 10000) up"),
+	POINT("bridge.feed_is_fresh", MT_DISCRETE, 302, RT_BOOL, 1, "",
+	    P_FEED_FRESH, "A feed frame arrived within robot.feed_stale_ms"),
 	FEED("robot.powered_on", MT_DISCRETE, 303, RT_BOOL, 1, "",
 	    FS(POWERED_ON), "powered_on", powered_on, VK_I32, 1, "Arm power on"),
 	FEED("robot.enabled", MT_DISCRETE, 304, RT_BOOL, 1, "", FS(ENABLED),
@@ -169,56 +170,56 @@ const struct reg_def regmap_rows[] = {
 	FEED("robot.drag_status", MT_DISCRETE, 310, RT_BOOL, 1, "",
 	    FS(DRAG_STATUS), "drag_status", drag_status, VK_U8, 1,
 	    "Hand-guiding (drag) mode"),
-	STAT("safety.hb_fault", MT_DISCRETE, 311, RT_BOOL, 1, "", hb_fault,
-	    VK_U16, "Heartbeat fault latched: motion refused until reset"),
-	STAT("safety.armed", MT_DISCRETE, 312, RT_BOOL, 1, "", armed, VK_U16,
+	POINT("safety.hb_fault", MT_DISCRETE, 311, RT_BOOL, 1, "", P_HB_FAULT,
+	    "Heartbeat fault latched: motion refused until reset"),
+	POINT("safety.armed", MT_DISCRETE, 312, RT_BOOL, 1, "", P_ARMED,
 	    "Motion allowed by the arming rules"),
-	STAT("robot.error", MT_DISCRETE, 313, RT_BOOL, 1, "", robot_error,
-	    VK_U16, "The feed reports a controller error (errcode != 0); 0 "
-	    "while errcode is invalid or the feed stale"),
-	BLOCK("cmd.running", MT_DISCRETE, DI_CMD_BUSY, RT_BOOL, 1, "", RA_R, RW_NONE,
-	    "A mailbox command is running (busy or moving)"),
-	STAT("bridge.ready", MT_DISCRETE, DI_BRIDGE_READY, RT_BOOL, 1, "",
-	    ready, VK_U16, "Both robot links up and the feed fresh"),
-	STAT("robot.motion_ready", MT_DISCRETE, DI_MOTION_READY, RT_BOOL, 1, "",
-	    motion_ready, VK_U16, "A motion may start: bridge.ready, powered "
-	    "on, enabled, no emergency stop, no protective stop, no "
-	    "controller error (each from a valid feed field) and "
-	    "safety.armed"),
-	BLOCK("action.failed", MT_DISCRETE, DI_ACTION_FAILED, RT_BOOL, N_ACTIONS,
-	    "", RA_R, RW_NONE, "Per action coil (same order): its last command "
-	    "failed; see action.error"),
-	BLOCK("action.busy", MT_DISCRETE, DI_ACTION_BUSY, RT_BOOL, N_ACTIONS,
-	    "", RA_R, RW_NONE, "Per action coil: its command was sent and is "
+	POINT("robot.error", MT_DISCRETE, 313, RT_BOOL, 1, "", P_ROBOT_ERROR,
+	    "The feed reports a controller error (errcode != 0); 0 while "
+	    "errcode is invalid or the feed stale"),
+	POINT("cmd.running", MT_DISCRETE, DI_CMD_BUSY, RT_BOOL, 1, "",
+	    P_CMD_RUNNING, "A mailbox command is running (busy or moving)"),
+	POINT("bridge.ready", MT_DISCRETE, DI_BRIDGE_READY, RT_BOOL, 1, "",
+	    P_READY, "Both robot links up and the feed fresh"),
+	POINT("robot.motion_ready", MT_DISCRETE, DI_MOTION_READY, RT_BOOL, 1,
+	    "", P_MOTION_READY, "A motion may start: bridge.ready, powered on, "
+	    "enabled, no emergency stop, no protective stop, no controller "
+	    "error (each from a valid feed field) and safety.armed"),
+	POINT("action.failed", MT_DISCRETE, DI_ACTION_FAILED, RT_BOOL,
+	    N_ACTIONS, "", P_ACTION_FAILED, "Per action coil (same order): its "
+	    "last command failed; see action.error"),
+	POINT("action.busy", MT_DISCRETE, DI_ACTION_BUSY, RT_BOOL, N_ACTIONS,
+	    "", P_ACTION_BUSY, "Per action coil: its command was sent and is "
 	    "not answered yet"),
-	BLOCK("action.done", MT_DISCRETE, DI_ACTION_DONE, RT_BOOL, N_ACTIONS,
-	    "", RA_R, RW_NONE, "Per action coil: its last command succeeded"),
-	BLOCK("robot.dout_pending", MT_DISCRETE, DI_OUT_PENDING + 0, RT_BOOL, 1,
-	    "", RA_R, RW_NONE, "robot.dout: an output the PLC wrote does not "
-	    "show in the feed yet (sent, refused, or not reported)"),
-	BLOCK("robot.tio_dout_pending", MT_DISCRETE, DI_OUT_PENDING + 1, RT_BOOL,
-	    1, "", RA_R, RW_NONE, "robot.tio_dout: written, not yet in the feed"),
-	BLOCK("robot.mb_slave_dout_pending", MT_DISCRETE, DI_OUT_PENDING + 2,
-	    RT_BOOL, 1, "", RA_R, RW_NONE, "robot.mb_slave_dout: written, not "
+	POINT("action.done", MT_DISCRETE, DI_ACTION_DONE, RT_BOOL, N_ACTIONS,
+	    "", P_ACTION_DONE, "Per action coil: its last command succeeded"),
+	POINT_AT("robot.dout_pending", MT_DISCRETE, DI_OUT_PENDING + 0, RT_BOOL,
+	    1, "", P_OUTPUT_PENDING, 0, "robot.dout: an output the PLC wrote "
+	    "does not show in the feed yet (sent, refused, or not reported)"),
+	POINT_AT("robot.tio_dout_pending", MT_DISCRETE, DI_OUT_PENDING + 1,
+	    RT_BOOL, 1, "", P_OUTPUT_PENDING, 1, "robot.tio_dout: written, not "
 	    "yet in the feed"),
-	BLOCK("robot.pn_dev_dout_pending", MT_DISCRETE, DI_OUT_PENDING + 3,
-	    RT_BOOL, 1, "", RA_R, RW_NONE, "robot.pn_dev_dout: written, not yet "
-	    "in the feed"),
-	BLOCK("robot.eip_adpt_dout_pending", MT_DISCRETE, DI_OUT_PENDING + 4,
-	    RT_BOOL, 1, "", RA_R, RW_NONE, "robot.eip_adpt_dout: written, not "
-	    "yet in the feed"),
-	BLOCK("robot.aout_pending", MT_DISCRETE, DI_OUT_PENDING + 5, RT_BOOL, 1,
-	    "", RA_R, RW_NONE, "robot.aout_set (and its milli mirror): written, "
+	POINT_AT("robot.mb_slave_dout_pending", MT_DISCRETE, DI_OUT_PENDING + 2,
+	    RT_BOOL, 1, "", P_OUTPUT_PENDING, 2, "robot.mb_slave_dout: "
+	    "written, not yet in the feed"),
+	POINT_AT("robot.pn_dev_dout_pending", MT_DISCRETE, DI_OUT_PENDING + 3,
+	    RT_BOOL, 1, "", P_OUTPUT_PENDING, 3, "robot.pn_dev_dout: written, "
 	    "not yet in the feed"),
-	BLOCK("robot.mb_slave_aout_pending", MT_DISCRETE, DI_OUT_PENDING + 6,
-	    RT_BOOL, 1, "", RA_R, RW_NONE, "robot.mb_slave_aout_set: written, "
-	    "not yet in the feed"),
-	BLOCK("robot.pn_dev_aout_pending", MT_DISCRETE, DI_OUT_PENDING + 7,
-	    RT_BOOL, 1, "", RA_R, RW_NONE, "robot.pn_dev_aout_set: written, not "
-	    "yet in the feed"),
-	BLOCK("robot.eip_adpt_aout_pending", MT_DISCRETE, DI_OUT_PENDING + 8,
-	    RT_BOOL, 1, "", RA_R, RW_NONE, "robot.eip_adpt_aout_set: written, "
-	    "not yet in the feed"),
+	POINT_AT("robot.eip_adpt_dout_pending", MT_DISCRETE, DI_OUT_PENDING + 4,
+	    RT_BOOL, 1, "", P_OUTPUT_PENDING, 4, "robot.eip_adpt_dout: "
+	    "written, not yet in the feed"),
+	POINT_AT("robot.aout_pending", MT_DISCRETE, DI_OUT_PENDING + 5, RT_BOOL,
+	    1, "", P_OUTPUT_PENDING, 5, "robot.aout_set (and its milli "
+	    "mirror): written, not yet in the feed"),
+	POINT_AT("robot.mb_slave_aout_pending", MT_DISCRETE, DI_OUT_PENDING + 6,
+	    RT_BOOL, 1, "", P_OUTPUT_PENDING, 6, "robot.mb_slave_aout_set: "
+	    "written, not yet in the feed"),
+	POINT_AT("robot.pn_dev_aout_pending", MT_DISCRETE, DI_OUT_PENDING + 7,
+	    RT_BOOL, 1, "", P_OUTPUT_PENDING, 7, "robot.pn_dev_aout_set: "
+	    "written, not yet in the feed"),
+	POINT_AT("robot.eip_adpt_aout_pending", MT_DISCRETE, DI_OUT_PENDING + 8,
+	    RT_BOOL, 1, "", P_OUTPUT_PENDING, 8, "robot.eip_adpt_aout_set: "
+	    "written, not yet in the feed"),
 	FEED("robot.mb_slave_din", MT_DISCRETE, 400, RT_BOOL, 128, "",
 	    FS(MB_SLAVE_DIN), "mb_slave_din", mb_slave_din, VK_U8, 1,
 	    "Modbus slave IO inputs"),
@@ -246,80 +247,81 @@ const struct reg_def regmap_rows[] = {
 	    "Joint dragged close to its limit"),
 
 	/* Input registers: the bridge. */
-	STAT("bridge.map_version", MT_INPUT, 0, RT_U16, 1, "", map_version,
-	    VK_U16, "Register map version (this document)"),
-	STAT("bridge.version", MT_INPUT, 1, RT_U16, 3, "", ver_major, VK_U16,
+	POINT("bridge.map_version", MT_INPUT, 0, RT_U16, 1, "", P_MAP_VERSION,
+	    "Register map version (this document)"),
+	POINT("bridge.version", MT_INPUT, 1, RT_U16, 3, "", P_VERSION,
 	    "Software version: major, minor, patch"),
-	STAT("bridge.uptime", MT_INPUT, 4, RT_U32, 1, "s", uptime_s, VK_U32,
-	    "Seconds since the bridge started"),
-	STAT("bridge.heartbeat", MT_INPUT, 6, RT_U16, 1, "", heartbeat, VK_U16,
+	POINT("bridge.uptime", MT_INPUT, 4, RT_U32, 1, "s", P_UPTIME, "Seconds "
+	    "since the bridge started"),
+	POINT("bridge.heartbeat", MT_INPUT, 6, RT_U16, 1, "", P_HEARTBEAT,
 	    "Counts up every 100 ms while the bridge runs (wraps)"),
-	STAT("bridge.cmd_link", MT_INPUT, 7, RT_U16, 1, "", cmd_link, VK_U16,
+	POINT("bridge.cmd_link", MT_INPUT, 7, RT_U16, 1, "", P_CMD_LINK,
 	    "Command link: 0 disconnected, 1 connecting, 2 up, 3 backoff"),
-	STAT("bridge.feed_link", MT_INPUT, 8, RT_U16, 1, "", feed_link, VK_U16,
+	POINT("bridge.feed_link", MT_INPUT, 8, RT_U16, 1, "", P_FEED_LINK,
 	    "Feed link: 0 disconnected, 1 connecting, 2 up, 3 backoff"),
-	STAT("bridge.feed_fresh", MT_INPUT, 9, RT_U16, 1, "", feed_fresh,
-	    VK_U16, "1 fresh, 0 stale"),
-	STAT("bridge.feed_age", MT_INPUT, 10, RT_U32, 1, "ms", feed_age_ms,
-	    VK_U32, "Age of the last feed frame (0xFFFFFFFF: none yet)"),
-	STAT("bridge.frames", MT_INPUT, 12, RT_U32, 1, "", frames, VK_U32,
-	    "Feed frames decoded"),
-	STAT("bridge.decode_errors", MT_INPUT, 14, RT_U32, 1, "", decode_errors,
-	    VK_U32, "Robot frames that were not JSON, or values of a wrong type"),
-	STAT("bridge.cmd_reconnects", MT_INPUT, 16, RT_U32, 1, "",
-	    cmd_reconnects, VK_U32, "Command link connections made"),
-	STAT("bridge.feed_reconnects", MT_INPUT, 18, RT_U32, 1, "",
-	    feed_reconnects, VK_U32, "Feed link connections made"),
-	STAT("robot.errcode", MT_INPUT, 20, RT_U32, 1, "", robot_errcode, VK_U32,
+	POINT("bridge.feed_fresh", MT_INPUT, 9, RT_U16, 1, "", P_FEED_FRESH,
+	    "1 fresh, 0 stale"),
+	POINT("bridge.feed_age", MT_INPUT, 10, RT_U32, 1, "ms", P_FEED_AGE,
+	    "Age of the last feed frame (0xFFFFFFFF: none yet)"),
+	POINT("bridge.frames", MT_INPUT, 12, RT_U32, 1, "", P_FRAMES, "Feed "
+	    "frames decoded"),
+	POINT("bridge.decode_errors", MT_INPUT, 14, RT_U32, 1, "",
+	    P_DECODE_ERRORS, "Robot frames that were not JSON, or values of a "
+	    "wrong type"),
+	POINT("bridge.cmd_reconnects", MT_INPUT, 16, RT_U32, 1, "",
+	    P_CMD_RECONNECTS, "Command link connections made"),
+	POINT("bridge.feed_reconnects", MT_INPUT, 18, RT_U32, 1, "",
+	    P_FEED_RECONNECTS, "Feed link connections made"),
+	POINT("robot.errcode", MT_INPUT, 20, RT_U32, 1, "", P_ROBOT_ERRCODE,
 	    "Last controller error code from the feed (hex string as number)"),
-	STAT("robot.errmsg", MT_INPUT, 22, RT_STR, 64, "", robot_errmsg, VK_STR,
+	POINT("robot.errmsg", MT_INPUT, 22, RT_STR, 64, "", P_ROBOT_ERRMSG,
 	    "Last controller error message (first 64 characters)"),
-	STAT("bridge.len_mismatch", MT_INPUT, 54, RT_U32, 1, "", len_mismatch,
-	    VK_U32, "Feed frames whose \"len\" did not match their size"),
-	STAT("bridge.clients", MT_INPUT, 56, RT_U16, 1, "", clients, VK_U16,
+	POINT("bridge.len_mismatch", MT_INPUT, 54, RT_U32, 1, "",
+	    P_LEN_MISMATCH, "Feed frames whose \"len\" did not match their "
+	    "size"),
+	POINT("bridge.clients", MT_INPUT, 56, RT_U16, 1, "", P_CLIENTS,
 	    "Modbus clients connected"),
-	STAT("bridge.cmd_queue", MT_INPUT, 57, RT_U16, 1, "", cmd_queue, VK_U16,
+	POINT("bridge.cmd_queue", MT_INPUT, 57, RT_U16, 1, "", P_CMD_QUEUE,
 	    "Robot commands queued or in flight"),
-	STAT("bridge.cmds_ok", MT_INPUT, 58, RT_U32, 1, "", cmds_ok, VK_U32,
-	    "Robot commands that succeeded"),
-	STAT("bridge.cmds_failed", MT_INPUT, 60, RT_U32, 1, "", cmds_failed,
-	    VK_U32, "Robot commands that failed (any reason)"),
-	STAT("safety.state", MT_INPUT, 62, RT_U16, 1, "", safety_state, VK_U16,
-	    "Heartbeat watchdog: 0 off, 1 waiting for heartbeat, 2 ok, 3 fault"),
-	STAT("safety.motion_allowed", MT_INPUT, 63, RT_U16, 1, "", armed, VK_U16,
+	POINT("bridge.cmds_ok", MT_INPUT, 58, RT_U32, 1, "", P_CMDS_OK, "Robot "
+	    "commands that succeeded"),
+	POINT("bridge.cmds_failed", MT_INPUT, 60, RT_U32, 1, "", P_CMDS_FAILED,
+	    "Robot commands that failed (any reason)"),
+	POINT("safety.state", MT_INPUT, 62, RT_U16, 1, "", P_SAFETY_STATE,
+	    "Heartbeat watchdog: 0 off, 1 waiting for heartbeat, 2 ok, 3 "
+	    "fault"),
+	POINT("safety.motion_allowed", MT_INPUT, 63, RT_U16, 1, "", P_ARMED,
 	    "1 when motion is allowed by the arming rules"),
-	STAT("bridge.word_order", MT_INPUT, 64, RT_U16, 1, "", word_order,
-	    VK_U16, "32-bit word order: 0 ABCD, 1 CDAB, 2 BADC, 3 DCBA"),
-	STAT("bridge.ready_word", MT_INPUT, 65, RT_U16, 1, "", ready_word,
-	    VK_U16, "bit 0 bridge.ready, bit 1 robot.motion_ready (the "
-	    "discrete inputs 315 and 316, for masters that read registers "
-	    "only)"),
-	STAT("bridge.modbus_requests", MT_INPUT, 66, RT_U32, 1, "",
-	    modbus_requests, VK_U32, "Modbus requests answered (map 1: 65)"),
-	STAT("bridge.modbus_exceptions", MT_INPUT, 68, RT_U32, 1, "",
-	    modbus_exceptions, VK_U32, "Modbus exception responses sent (map "
-	    "1: 67)"),
-	STAT("bridge.evictions", MT_INPUT, 80, RT_U32, 1, "", mb_evictions,
-	    VK_U32, "Modbus clients closed to make room for a new one "
+	POINT("bridge.word_order", MT_INPUT, 64, RT_U16, 1, "", P_WORD_ORDER,
+	    "32-bit word order: 0 ABCD, 1 CDAB, 2 BADC, 3 DCBA"),
+	POINT("bridge.ready_word", MT_INPUT, 65, RT_U16, 1, "", P_READY_WORD,
+	    "bit 0 bridge.ready, bit 1 robot.motion_ready (the discrete inputs "
+	    "315 and 316, for masters that read registers only)"),
+	POINT("bridge.modbus_requests", MT_INPUT, 66, RT_U32, 1, "",
+	    P_MODBUS_REQUESTS, "Modbus requests answered (map 1: 65)"),
+	POINT("bridge.modbus_exceptions", MT_INPUT, 68, RT_U32, 1, "",
+	    P_MODBUS_EXCEPTIONS, "Modbus exception responses sent (map 1: 67)"),
+	POINT("bridge.evictions", MT_INPUT, 80, RT_U32, 1, "", P_MB_EVICTIONS,
+	    "Modbus clients closed to make room for a new one "
 	    "(modbus.max_clients reached)"),
-	STAT("bridge.frame_timeouts", MT_INPUT, 82, RT_U32, 1, "",
-	    mb_frame_timeouts, VK_U32, "Modbus clients closed because a "
-	    "request was not whole within modbus.frame_timeout_ms"),
-	STAT("bridge.host_cap_refusals", MT_INPUT, 84, RT_U32, 1, "",
-	    mb_host_refusals, VK_U32, "Modbus connections refused by "
+	POINT("bridge.frame_timeouts", MT_INPUT, 82, RT_U32, 1, "",
+	    P_MB_FRAME_TIMEOUTS, "Modbus clients closed because a request was "
+	    "not whole within modbus.frame_timeout_ms"),
+	POINT("bridge.host_cap_refusals", MT_INPUT, 84, RT_U32, 1, "",
+	    P_MB_HOST_REFUSALS, "Modbus connections refused by "
 	    "modbus.max_clients_per_host"),
 	{.name = "valid.words", .table = MT_INPUT, .addr = IR_VALID,
 	    .type = RT_U16, .count = 4, .unit = "", .access = RA_R,
 	    .maps_to = "bridge",
 	    .desc = "Feed field validity as 4 words: bit (n % 16) of word n / 16",
 	    .src = RS_VALID, .field = -1, .scale = 1, .wr = RW_NONE},
-	STAT("bridge.boot_id", MT_INPUT, IR_BOOT_ID, RT_U32, 1, "", boot_id,
-	    VK_U32, "New at every start of the bridge (random, never 0): copy "
-	    "it into cmd.boot_id / raw.boot_id with each submission"),
-	STAT("bridge.status_source", MT_INPUT, 86, RT_U16, 1, "",
-	    status_source, VK_U16, "Source of the status registers now: 0 "
-	    "none fresh, 1 the port-10000 feed, 2 get_data polled on port "
-	    "10001 (robot.status_source)"),
+	POINT("bridge.boot_id", MT_INPUT, IR_BOOT_ID, RT_U32, 1, "", P_BOOT_ID,
+	    "New at every start of the bridge (random, never 0): copy it into "
+	    "cmd.boot_id / raw.boot_id with each submission"),
+	POINT("bridge.status_source", MT_INPUT, 86, RT_U16, 1, "",
+	    P_STATUS_SOURCE, "Source of the status registers now: 0 none "
+	    "fresh, 1 the port-10000 feed, 2 get_data polled on port 10001 "
+	    "(robot.status_source)"),
 
 	/* Input registers: robot state scalars. */
 	FEED("robot.task_state", MT_INPUT, 100, RT_I16, 1, "", FS(TASK_STATE),
@@ -543,106 +545,113 @@ const struct reg_def regmap_rows[] = {
 	    "EtherNet/IP analog outputs, thousandths"),
 
 	/* Input registers: results of action coils. */
-	BLOCK("action.error", MT_INPUT, IR_ACTION_ERROR, RT_I32, N_ACTIONS, "",
-	    RA_R, RW_NONE, "Per action coil: 0, the robot's errorCode, or a "
+	POINT("action.error", MT_INPUT, IR_ACTION_ERROR, RT_I32, N_ACTIONS, "",
+	    P_ACTION_ERROR, "Per action coil: 0, the robot's errorCode, or a "
 	    "bridge error code (see the mailbox errors)"),
 
 	/* Input registers: programs by number. */
-	BLOCK("program.loaded", MT_INPUT, IR_PROGRAM_LOADED, RT_U16, 1, "",
-	    RA_R, RW_NONE, "Number of the program loaded by program.load; 0 "
+	POINT("program.loaded", MT_INPUT, IR_PROGRAM_LOADED, RT_U16, 1, "",
+	    P_PROGRAM_LOADED, "Number of the program loaded by program.load; 0 "
 	    "while none is, or a load runs or failed, or after the command "
 	    "link dropped"),
-	BLOCK("program.state", MT_INPUT, IR_PROGRAM_STATE, RT_U16, 1, "", RA_R,
-	    RW_NONE, "Last program.load or program.start: 0 none, 1 busy, 3 "
-	    "done, 4 error, 5 rejected (see program.error)"),
-	BLOCK("program.error", MT_INPUT, IR_PROGRAM_ERROR, RT_I32, 1, "", RA_R,
-	    RW_NONE, "0, the robot's errorCode, or a bridge error code "
-	    "(10003: number not configured, or start of a number not "
-	    "loaded)"),
+	POINT("program.state", MT_INPUT, IR_PROGRAM_STATE, RT_U16, 1, "",
+	    P_PROGRAM_STATE, "Last program.load or program.start: 0 none, 1 "
+	    "busy, 3 done, 4 error, 5 rejected (see program.error)"),
+	POINT("program.error", MT_INPUT, IR_PROGRAM_ERROR, RT_I32, 1, "",
+	    P_PROGRAM_ERROR, "0, the robot's errorCode, or a bridge error code "
+	    "(10003: number not configured, or start of a number not loaded)"),
 
 	/* Input registers: the command mailbox (one read: 7000..7015). */
-	BLOCK("cmd.state", MT_INPUT, IR_CMD + MBO_STATE, RT_U16, 1, "", RA_R,
-	    RW_NONE, "Outcome of the seq in cmd.ack_seq: 0 idle, 1 busy, 2 "
+	POINT("cmd.state", MT_INPUT, IR_CMD + MBO_STATE, RT_U16, 1, "",
+	    P_CMD_STATE, "Outcome of the seq in cmd.ack_seq: 0 idle, 1 busy, 2 "
 	    "moving, 3 done, 4 error, 5 rejected; it stays until the PLC "
 	    "writes another seq"),
-	BLOCK("cmd.ack_seq", MT_INPUT, IR_CMD + MBO_ACK_SEQ, RT_U16, 1, "", RA_R,
-	    RW_NONE, "The last cmd.seq the PLC wrote (taken or rejected)"),
-	BLOCK("cmd.done_seq", MT_INPUT, IR_CMD + MBO_DONE_SEQ, RT_U16, 1, "",
-	    RA_R, RW_NONE, "The seq of the last command that ran and ended "
+	POINT("cmd.ack_seq", MT_INPUT, IR_CMD + MBO_ACK_SEQ, RT_U16, 1, "",
+	    P_CMD_ACK_SEQ, "The last cmd.seq the PLC wrote (taken or "
+	    "rejected)"),
+	POINT("cmd.done_seq", MT_INPUT, IR_CMD + MBO_DONE_SEQ, RT_U16, 1, "",
+	    P_CMD_DONE_SEQ, "The seq of the last command that ran and ended "
 	    "(done or error)"),
-	BLOCK("cmd.error_source", MT_INPUT, IR_CMD + MBO_ERROR_SOURCE, RT_U16, 1,
-	    "", RA_R, RW_NONE, "Of ack_seq: 0 none, 1 the robot (errorCode), 2 "
-	    "the bridge"),
-	BLOCK("cmd.error", MT_INPUT, IR_CMD + MBO_ERROR, RT_I32, 1, "", RA_R,
-	    RW_NONE, "Of ack_seq: 0, the robot's errorCode, or a bridge error "
-	    "code"),
-	BLOCK("cmd.ack_code", MT_INPUT, IR_CMD + MBO_CODE, RT_U16, 1, "", RA_R,
-	    RW_NONE, "Code of the command ack_seq refers to"),
-	BLOCK("cmd.busy", MT_INPUT, IR_CMD + MBO_BUSY, RT_U16, 1, "", RA_R,
-	    RW_NONE, "1 while a command runs; a new seq is then rejected"),
-	BLOCK("cmd.elapsed", MT_INPUT, IR_CMD + MBO_ELAPSED, RT_U32, 1, "ms",
-	    RA_R, RW_NONE, "Time the last command that ended took, submit to "
+	POINT("cmd.error_source", MT_INPUT, IR_CMD + MBO_ERROR_SOURCE, RT_U16,
+	    1, "", P_CMD_ERROR_SOURCE, "Of ack_seq: 0 none, 1 the robot "
+	    "(errorCode), 2 the bridge"),
+	POINT("cmd.error", MT_INPUT, IR_CMD + MBO_ERROR, RT_I32, 1, "",
+	    P_CMD_ERROR, "Of ack_seq: 0, the robot's errorCode, or a bridge "
+	    "error code"),
+	POINT("cmd.ack_code", MT_INPUT, IR_CMD + MBO_CODE, RT_U16, 1, "",
+	    P_CMD_ACK_CODE, "Code of the command ack_seq refers to"),
+	POINT("cmd.busy", MT_INPUT, IR_CMD + MBO_BUSY, RT_U16, 1, "",
+	    P_CMD_BUSY, "1 while a command runs; a new seq is then rejected"),
+	POINT("cmd.elapsed", MT_INPUT, IR_CMD + MBO_ELAPSED, RT_U32, 1, "ms",
+	    P_CMD_ELAPSED, "Time the last command that ended took, submit to "
 	    "end"),
-	BLOCK("cmd.run_seq", MT_INPUT, IR_CMD + MBO_RUN_SEQ, RT_U16, 1, "", RA_R,
-	    RW_NONE, "The seq of the command that runs, or ran last; results "
-	    "and reply text belong to it"),
-	BLOCK("cmd.run_state", MT_INPUT, IR_CMD + MBO_RUN_STATE, RT_U16, 1, "",
-	    RA_R, RW_NONE, "State of run_seq's command: 1 busy, 2 moving, 3 "
+	POINT("cmd.run_seq", MT_INPUT, IR_CMD + MBO_RUN_SEQ, RT_U16, 1, "",
+	    P_CMD_RUN_SEQ, "The seq of the command that runs, or ran last; "
+	    "results and reply text belong to it"),
+	POINT("cmd.run_state", MT_INPUT, IR_CMD + MBO_RUN_STATE, RT_U16, 1, "",
+	    P_CMD_RUN_STATE, "State of run_seq's command: 1 busy, 2 moving, 3 "
 	    "done, 4 error"),
-	BLOCK("cmd.run_error", MT_INPUT, IR_CMD + MBO_RUN_ERROR, RT_I32, 1, "",
-	    RA_R, RW_NONE, "Error of run_seq's command (0 while it runs or when "
-	    "done)"),
-	BLOCK("cmd.run_error_source", MT_INPUT, IR_CMD + MBO_RUN_ERROR_SOURCE,
-	    RT_U16, 1, "", RA_R, RW_NONE, "0 none, 1 the robot, 2 the bridge"),
-	BLOCK("cmd.run_code", MT_INPUT, IR_CMD + MBO_RUN_CODE, RT_U16, 1, "",
-	    RA_R, RW_NONE, "Code of run_seq's command"),
+	POINT("cmd.run_error", MT_INPUT, IR_CMD + MBO_RUN_ERROR, RT_I32, 1, "",
+	    P_CMD_RUN_ERROR, "Error of run_seq's command (0 while it runs or "
+	    "when done)"),
+	POINT("cmd.run_error_source", MT_INPUT, IR_CMD + MBO_RUN_ERROR_SOURCE,
+	    RT_U16, 1, "", P_CMD_RUN_ERROR_SOURCE, "0 none, 1 the robot, 2 the "
+	    "bridge"),
+	POINT("cmd.run_code", MT_INPUT, IR_CMD + MBO_RUN_CODE, RT_U16, 1, "",
+	    P_CMD_RUN_CODE, "Code of run_seq's command"),
 	BLOCK("cmd.result", MT_INPUT, IR_CMD_RESULT, RT_U16, 120, "", RA_R,
 	    RW_NONE, "Typed results of run_seq's command (layout per command: "
 	    "see commands.md)"),
-	BLOCK("cmd.reply_len", MT_INPUT, IR_CMD_REPLY_LEN, RT_U16, 1, "bytes",
-	    RA_R, RW_NONE, "Length of the reply text"),
-	BLOCK("cmd.reply_truncated", MT_INPUT, IR_CMD_REPLY_TRUNC, RT_U16, 1, "",
-	    RA_R, RW_NONE, "1 when the reply was longer than the text block"),
-	BLOCK("cmd.reply_text", MT_INPUT, IR_CMD_REPLY, RT_STR,
-	    2 * REPLY_TEXT_REGS, "", RA_R, RW_NONE,
-	    "The controller's reply as JSON text, two characters a register"),
+	POINT("cmd.reply_len", MT_INPUT, IR_CMD_REPLY_LEN, RT_U16, 1, "bytes",
+	    P_CMD_REPLY_LEN, "Length of the reply text"),
+	POINT("cmd.reply_truncated", MT_INPUT, IR_CMD_REPLY_TRUNC, RT_U16, 1,
+	    "", P_CMD_REPLY_TRUNC, "1 when the reply was longer than the text "
+	    "block"),
+	POINT("cmd.reply_text", MT_INPUT, IR_CMD_REPLY, RT_STR,
+	    2 * REPLY_TEXT_REGS, "", P_CMD_REPLY_TEXT, "The controller's reply "
+	    "as JSON text, two characters a register"),
 
 	/* Input registers: raw passthrough (one read: 9200..9215). */
-	BLOCK("raw.state", MT_INPUT, IR_RAW + MBO_STATE, RT_U16, 1, "", RA_R,
-	    RW_NONE, "Outcome of raw.ack_seq: 0 idle, 1 busy, 2 moving, 3 done, "
-	    "4 error, 5 rejected"),
-	BLOCK("raw.ack_seq", MT_INPUT, IR_RAW + MBO_ACK_SEQ, RT_U16, 1, "", RA_R,
-	    RW_NONE, "The last raw.seq the PLC wrote (taken or rejected)"),
-	BLOCK("raw.done_seq", MT_INPUT, IR_RAW + MBO_DONE_SEQ, RT_U16, 1, "",
-	    RA_R, RW_NONE, "The seq of the last raw command that ran and ended"),
-	BLOCK("raw.error_source", MT_INPUT, IR_RAW + MBO_ERROR_SOURCE, RT_U16, 1,
-	    "", RA_R, RW_NONE, "Of ack_seq: 0 none, 1 robot, 2 bridge"),
-	BLOCK("raw.error", MT_INPUT, IR_RAW + MBO_ERROR, RT_I32, 1, "", RA_R,
-	    RW_NONE, "Of ack_seq: 0, the robot's errorCode, or a bridge error "
-	    "code"),
-	BLOCK("raw.ack_code", MT_INPUT, IR_RAW + MBO_CODE, RT_U16, 1, "", RA_R,
-	    RW_NONE, "Table code of the command ack_seq named (0 if none)"),
-	BLOCK("raw.busy", MT_INPUT, IR_RAW + MBO_BUSY, RT_U16, 1, "", RA_R,
-	    RW_NONE, "1 while a raw command runs"),
-	BLOCK("raw.elapsed", MT_INPUT, IR_RAW + MBO_ELAPSED, RT_U32, 1, "ms",
-	    RA_R, RW_NONE, "Time the last raw command that ended took"),
-	BLOCK("raw.run_seq", MT_INPUT, IR_RAW + MBO_RUN_SEQ, RT_U16, 1, "", RA_R,
-	    RW_NONE, "The seq of the raw command that runs, or ran last"),
-	BLOCK("raw.run_state", MT_INPUT, IR_RAW + MBO_RUN_STATE, RT_U16, 1, "",
-	    RA_R, RW_NONE, "1 busy, 2 moving, 3 done, 4 error"),
-	BLOCK("raw.run_error", MT_INPUT, IR_RAW + MBO_RUN_ERROR, RT_I32, 1, "",
-	    RA_R, RW_NONE, "Error of run_seq's command"),
-	BLOCK("raw.run_error_source", MT_INPUT, IR_RAW + MBO_RUN_ERROR_SOURCE,
-	    RT_U16, 1, "", RA_R, RW_NONE, "0 none, 1 the robot, 2 the bridge"),
-	BLOCK("raw.run_code", MT_INPUT, IR_RAW + MBO_RUN_CODE, RT_U16, 1, "",
-	    RA_R, RW_NONE, "Table code of run_seq's command"),
-	BLOCK("raw.reply_len", MT_INPUT, IR_RAW_REPLY_LEN, RT_U16, 1, "bytes",
-	    RA_R, RW_NONE, "Length of the reply text"),
-	BLOCK("raw.reply_truncated", MT_INPUT, IR_RAW_REPLY_TRUNC, RT_U16, 1, "",
-	    RA_R, RW_NONE, "1 when the reply was longer than the block"),
-	BLOCK("raw.reply_text", MT_INPUT, IR_RAW_REPLY, RT_STR,
-	    2 * REPLY_TEXT_REGS, "", RA_R, RW_NONE,
-	    "The controller's reply as JSON text"),
+	POINT("raw.state", MT_INPUT, IR_RAW + MBO_STATE, RT_U16, 1, "",
+	    P_RAW_STATE, "Outcome of raw.ack_seq: 0 idle, 1 busy, 2 moving, 3 "
+	    "done, 4 error, 5 rejected"),
+	POINT("raw.ack_seq", MT_INPUT, IR_RAW + MBO_ACK_SEQ, RT_U16, 1, "",
+	    P_RAW_ACK_SEQ, "The last raw.seq the PLC wrote (taken or "
+	    "rejected)"),
+	POINT("raw.done_seq", MT_INPUT, IR_RAW + MBO_DONE_SEQ, RT_U16, 1, "",
+	    P_RAW_DONE_SEQ, "The seq of the last raw command that ran and "
+	    "ended"),
+	POINT("raw.error_source", MT_INPUT, IR_RAW + MBO_ERROR_SOURCE, RT_U16,
+	    1, "", P_RAW_ERROR_SOURCE, "Of ack_seq: 0 none, 1 robot, 2 bridge"),
+	POINT("raw.error", MT_INPUT, IR_RAW + MBO_ERROR, RT_I32, 1, "",
+	    P_RAW_ERROR, "Of ack_seq: 0, the robot's errorCode, or a bridge "
+	    "error code"),
+	POINT("raw.ack_code", MT_INPUT, IR_RAW + MBO_CODE, RT_U16, 1, "",
+	    P_RAW_ACK_CODE, "Table code of the command ack_seq named (0 if "
+	    "none)"),
+	POINT("raw.busy", MT_INPUT, IR_RAW + MBO_BUSY, RT_U16, 1, "",
+	    P_RAW_BUSY, "1 while a raw command runs"),
+	POINT("raw.elapsed", MT_INPUT, IR_RAW + MBO_ELAPSED, RT_U32, 1, "ms",
+	    P_RAW_ELAPSED, "Time the last raw command that ended took"),
+	POINT("raw.run_seq", MT_INPUT, IR_RAW + MBO_RUN_SEQ, RT_U16, 1, "",
+	    P_RAW_RUN_SEQ, "The seq of the raw command that runs, or ran last"),
+	POINT("raw.run_state", MT_INPUT, IR_RAW + MBO_RUN_STATE, RT_U16, 1, "",
+	    P_RAW_RUN_STATE, "1 busy, 2 moving, 3 done, 4 error"),
+	POINT("raw.run_error", MT_INPUT, IR_RAW + MBO_RUN_ERROR, RT_I32, 1, "",
+	    P_RAW_RUN_ERROR, "Error of run_seq's command"),
+	POINT("raw.run_error_source", MT_INPUT, IR_RAW + MBO_RUN_ERROR_SOURCE,
+	    RT_U16, 1, "", P_RAW_RUN_ERROR_SOURCE, "0 none, 1 the robot, 2 the "
+	    "bridge"),
+	POINT("raw.run_code", MT_INPUT, IR_RAW + MBO_RUN_CODE, RT_U16, 1, "",
+	    P_RAW_RUN_CODE, "Table code of run_seq's command"),
+	POINT("raw.reply_len", MT_INPUT, IR_RAW_REPLY_LEN, RT_U16, 1, "bytes",
+	    P_RAW_REPLY_LEN, "Length of the reply text"),
+	POINT("raw.reply_truncated", MT_INPUT, IR_RAW_REPLY_TRUNC, RT_U16, 1,
+	    "", P_RAW_REPLY_TRUNC, "1 when the reply was longer than the "
+	    "block"),
+	POINT("raw.reply_text", MT_INPUT, IR_RAW_REPLY, RT_STR,
+	    2 * REPLY_TEXT_REGS, "", P_RAW_REPLY_TEXT, "The controller's reply "
+	    "as JSON text"),
 
 	/* Holding registers: the command mailbox (one FC 16: 0..129). */
 	BLOCK("cmd.code", MT_HOLDING, HR_CMD_CODE, RT_U16, 1, "", RA_RW,

@@ -1,0 +1,40 @@
+/*
+ * status_sock.h: a read-only JSON status on a UNIX socket, the second
+ * front end beside Modbus (docs/ARCHITECTURE.md). Every connection gets
+ * one JSON object and is closed:
+ *
+ *   {"points": {"bridge.uptime": 12, "cmd.state": 2, ...},
+ *    "robot": {"fresh": true, "joint_actual_position": [...], ...}}
+ *
+ * A point or a robot field that is not known is null. It reads the point
+ * store and the status snapshot only: nothing of Modbus, the mailbox or
+ * the robot links.
+ */
+#ifndef JB_STATUS_SOCK_H
+#define JB_STATUS_SOCK_H
+
+#include <stdint.h>
+
+struct event_base;
+struct feed_snapshot;
+struct points;
+
+struct status_sock_ctx {
+	struct points *ps;
+	/* Brings the sampled points up to date before a dump. */
+	void (*refresh)(void *arg);
+	/* The robot's last status and its valid fields (bit per field). */
+	const struct feed_snapshot *(*robot)(void *arg, uint64_t *valid);
+	void *arg;
+};
+
+struct status_sock;
+
+/* Listens on path (a stale socket there is replaced); NULL on error. */
+struct status_sock *status_sock_new(struct event_base *base,
+    const char *path, const struct status_sock_ctx *ctx);
+void status_sock_free(struct status_sock *ss);
+/* The JSON text a connection gets (malloc'd), for tests and the dump. */
+char *status_sock_json(const struct status_sock_ctx *ctx);
+
+#endif
