@@ -28,7 +28,8 @@ TEST_LDLIBS := $(shell $(PKG_CONFIG) --libs $(TEST_PKGS) 2>/dev/null) -lpthread
 # end and its register map), src/bridge (the logic between them),
 # src/daemon (configuration, command line, wiring), src/mock.
 # Modules shared by the daemon, the mock and the tests.
-COMMON_SRCS := src/util/log.c src/robot/jsplit.c src/util/json_wire.c \
+COMMON_SRCS := src/util/log.c src/util/clock.c src/util/sbuf.c \
+	src/robot/jsplit.c src/util/json_wire.c \
 	src/robot/feed_fields.c
 
 # The daemon's modules (everything but main.c), also linked into tests.

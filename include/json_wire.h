@@ -1,7 +1,7 @@
 /*
  * json_wire.h: JSON text in the JAKA controller's wire form (", " and ": "
- * separators, Python-style floats), the growable buffer it writes to, and
- * numbers read the way the controller sends them.
+ * separators, Python-style floats) into an sbuf, and numbers read the way
+ * the controller sends them.
  */
 #ifndef JB_JSON_WIRE_H
 #define JB_JSON_WIRE_H
@@ -9,23 +9,10 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#include "sbuf.h"		/* the buffer every printer writes to */
+
 struct cJSON;
 
-struct sbuf {
-	char *p;
-	size_t len;
-	size_t cap;
-	bool oom;		/* an append failed; the text is incomplete */
-};
-
-void sbuf_init(struct sbuf *b);
-void sbuf_free(struct sbuf *b);
-void sbuf_add(struct sbuf *b, const char *s, size_t n);
-void sbuf_adds(struct sbuf *b, const char *s);
-void sbuf_printf(struct sbuf *b, const char *fmt, ...)
-    __attribute__((format(printf, 2, 3)));
-/* Hands the NUL-terminated text to the caller; the buffer is reset. */
-char *sbuf_take(struct sbuf *b, size_t *len);
 
 /* A double as the controller (and Python) prints a float: shortest round
    trip, ".0" when whole, an exponent only below 1e-4 or from 1e16. */

@@ -55,7 +55,4 @@ struct log_ratelimit {
 void log_limited(struct log_ratelimit *rl, int level, const char *fmt, ...)
     LOG_PRINTF(3, 4);
 
-/* Monotonic milliseconds, shared by every module. */
-uint64_t now_ms(void);
-
 #endif

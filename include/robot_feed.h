@@ -42,8 +42,6 @@ void robot_feed_start(struct robot_feed *rf);
 void robot_feed_stop(struct robot_feed *rf);
 void robot_feed_set_timing(struct robot_feed *rf, unsigned connect_timeout_ms,
     unsigned backoff_min_ms, unsigned backoff_max_ms, unsigned stale_ms);
-/* Drops the connection and reconnects (e.g. after a field change). */
-void robot_feed_reset(struct robot_feed *rf, const char *why);
 enum link_state robot_feed_state(const struct robot_feed *rf);
 bool robot_feed_fresh(const struct robot_feed *rf);
 /* Milliseconds since the last frame; UINT64_MAX before the first. */

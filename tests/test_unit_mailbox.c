@@ -13,6 +13,7 @@
 
 #include <string.h>
 
+#include "clock.h"
 #include "cmd_table.h"
 #include "log.h"
 #include "mailbox.h"

@@ -12,6 +12,7 @@
 
 #include <string.h>
 
+#include "clock.h"
 #include "config.h"
 #include "log.h"
 #include "safety.h"

@@ -27,6 +27,7 @@
 
 #include "bridge.h"
 #include "bridge_int.h"	/* white box: the server and poll stats */
+#include "clock.h"
 #include "cmd_table.h"
 #include "config.h"
 #include "jsplit.h"

@@ -26,6 +26,7 @@
 #include <modbus.h>
 
 #include "bridge.h"
+#include "clock.h"
 #include "cmd_table.h"
 #include "config.h"
 #include "jsplit.h"

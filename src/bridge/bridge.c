@@ -13,6 +13,7 @@
 
 #include "boot_id.h"
 #include "bridge_int.h"
+#include "clock.h"
 #include "feed.h"
 #include "log.h"
 #include "mb_engine.h"
@@ -94,7 +95,7 @@ bridge_feed_is(const struct bridge *b, enum feed_field f, bool v)
 	const char *p;
 	bool on;
 
-	if (s == NULL || !regmap_field_valid(b->rm, (int)f))
+	if (s == NULL || !status_poll_fresh(b->sp) || !feed_has(s, f))
 		return false;	/* not known: never ready (fail-safe) */
 	p = (const char *)s + d->offset;
 	on = d->kind == FK_BOOL ? *(const uint8_t *)p != 0 :
@@ -110,7 +111,8 @@ bridge_refresh_ready(struct bridge *b, bool armed)
 	const struct feed_snapshot *s = status_poll_snapshot(b->sp);
 	bool ready, motion_ready, errcode_known;
 
-	errcode_known = regmap_field_valid(b->rm, FF_ERRCODE) && s != NULL;
+	errcode_known = s != NULL && status_poll_fresh(b->sp) &&
+	    feed_has(s, FF_ERRCODE);
 	ready = points_get(ps, P_CMD_LINK_UP, 0) &&
 	    points_get(ps, P_FEED_LINK_UP, 0) && points_get(ps, P_FEED_FRESH, 0);
 	/* armed and the motion gate (tracking not lost, no stop shown). */

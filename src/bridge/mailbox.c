@@ -22,6 +22,7 @@
 
 #include <cjson/cJSON.h>
 
+#include "clock.h"
 #include "cmd_codec.h"
 #include "feed.h"
 #include "log.h"

@@ -15,6 +15,7 @@
 
 #include <cjson/cJSON.h>
 
+#include "clock.h"
 #include "feed.h"
 #include "log.h"
 #include "motion.h"

@@ -95,7 +95,7 @@ programs_feed_percent(const struct programs *pg)
 {
 	const struct feed_snapshot *s = pg->st.snapshot(pg->st.arg);
 
-	if (s == NULL || !regmap_field_valid(pg->rm, FF_RAPIDRATE))
+	if (s == NULL || !pg->st.fresh(pg->st.arg) || !feed_has(s, FF_RAPIDRATE))
 		return -1;
 	return (int)lround(s->rapidrate * 100.0);
 }

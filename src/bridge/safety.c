@@ -11,6 +11,7 @@
  */
 #include <string.h>
 
+#include "clock.h"
 #include "log.h"
 #include "safety.h"
 

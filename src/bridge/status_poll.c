@@ -21,6 +21,7 @@
 #include <cjson/cJSON.h>
 #include <event2/event.h>
 
+#include "clock.h"
 #include "config.h"
 #include "regmap.h"
 #include "robot_cmd.h"

@@ -21,6 +21,7 @@
 #include <event2/event.h>
 #include <event2/listener.h>
 
+#include "clock.h"
 #include "cmd_table.h"
 #include "json_wire.h"
 #include "log.h"

@@ -51,6 +51,7 @@
 #include <modbus.h>	/* EMBBADDATA */
 #include <openssl/err.h>
 
+#include "clock.h"
 #include "log.h"
 #include "mb_engine.h"
 #include "mb_server.h"

@@ -19,6 +19,7 @@
 #include <cjson/cJSON.h>
 #include <event2/event.h>
 
+#include "clock.h"
 #include "cmd_table.h"
 #include "log.h"
 #include "reply.h"

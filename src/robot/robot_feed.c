@@ -8,6 +8,7 @@
 
 #include <event2/event.h>
 
+#include "clock.h"
 #include "log.h"
 #include "robot_feed.h"
 
@@ -238,12 +239,6 @@ robot_feed_set_timing(struct robot_feed *rf, unsigned connect_timeout_ms,
 	    backoff_max_ms);
 	rf->stale_ms = stale_ms;
 	rf_arm_stale(rf);
-}
-
-void
-robot_feed_reset(struct robot_feed *rf, const char *why)
-{
-	robot_link_reset(rf->link, why);
 }
 
 enum link_state

@@ -11,6 +11,7 @@
 
 #include <event2/event.h>
 
+#include "clock.h"
 #include "log.h"
 
 static const char *log_progname = "jakabridge";
@@ -79,15 +80,6 @@ log_level_name(int level)
 		if (log_names[i].level == level)
 			return log_names[i].name;
 	return "?";
-}
-
-uint64_t
-now_ms(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (uint64_t)ts.tv_sec * 1000u + (uint64_t)ts.tv_nsec / 1000000u;
 }
 
 static log_hook_fn *log_hook;
