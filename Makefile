@@ -33,7 +33,7 @@ COMMON_SRCS := src/util/log.c src/util/clock.c src/util/sbuf.c \
 	src/robot/feed_fields.c
 
 # The daemon's modules (everything but main.c), also linked into tests.
-DAEMON_SRCS := src/daemon/config.c src/modbus/acl.c src/robot/cmd_table.c \
+DAEMON_SRCS := src/daemon/config.c src/util/acl.c src/robot/cmd_table.c \
 	src/bridge/cmd_codec.c src/robot/robot_link.c src/robot/robot_cmd.c \
 	src/robot/robot_feed.c src/robot/feed_decode.c src/robot/reply.c \
 	src/points/points.c src/modbus/regmap_table.c src/modbus/regmap.c \

@@ -11,6 +11,7 @@
 #include <stdio.h>
 
 #include "acl.h"
+#include "word_order.h"
 
 #define CONFIG_DEFAULT_PATH "/etc/jakabridge/jakabridge.json"
 #define CONFIG_EX_CONFIG    78	/* sysexits.h EX_CONFIG */
@@ -19,13 +20,6 @@
 #define CONFIG_MAX_OUTPUTS 16	/* robot.outputs entries */
 #define CONFIG_MAX_ROLES 16	/* modbus.tls.roles entries */
 
-/* How a 32-bit value is laid over two registers (A = most significant). */
-enum word_order {
-	WO_ABCD,	/* big-endian words and bytes (Modbus default) */
-	WO_CDAB,	/* low word first */
-	WO_BADC,	/* bytes swapped in each word */
-	WO_DCBA,	/* fully little-endian */
-};
 
 /* Where the robot's status comes from (robot.status_source). */
 enum status_source_cfg {

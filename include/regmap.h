@@ -11,7 +11,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "config.h"
+#include "word_order.h"
 
 #define REGMAP_VERSION 2	/* README: "What changed in map 2" */
 

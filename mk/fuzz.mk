@@ -44,7 +44,7 @@ FUZZ_LIB_SRCS := src/robot/jsplit.c src/robot/feed_decode.c \
 	src/modbus/mb_engine.c src/modbus/regmap.c src/modbus/regmap_table.c \
 	src/points/points.c \
 	src/util/log.c src/util/clock.c src/util/sbuf.c src/daemon/config.c \
-	src/modbus/acl.c \
+	src/util/acl.c \
 	src/robot/cmd_table.c src/bridge/cmd_codec.c src/util/json_wire.c \
 	src/bridge/raw_check.c src/modbus/mb_server.c src/modbus/mb_tls.c
 FUZZ_LIB_OBJS := $(FUZZ_LIB_SRCS:%.c=$(FUZZ_BUILD)/obj/%.o)
