@@ -55,6 +55,7 @@ MOCK_SRCS := src/mock/mock.c src/mock/mock_state.c src/mock/mock_feed.c \
 
 # Every tests/test_*.c is a CMocka program; tests/*.sh are run too.
 TESTS := $(sort $(basename $(notdir $(wildcard tests/test_*.c))))
+TEST_SCRIPTS := $(wildcard tests/test_*.sh)
 TEST_UTIL_SRCS := tests/util.c tests/util_modbus.c tests/util_proc.c \
 	tests/util_cmdq.c
 
@@ -126,11 +127,19 @@ test: deps
 
 # Each test binary runs under a time bound; they pick free ports, so -j works.
 # The summary names the programs that skipped cases, and why.
-test-run: all $(TEST_BINS:%=%.run)
+test-run: all $(TEST_BINS:%=%.run) $(TEST_SCRIPTS:tests/%=$(BUILD)/tests/%.run)
 	@s=$$(cat $(TEST_BINS:%=%.log.skipped) 2>/dev/null || true); \
-	echo "tests: all $(words $(TEST_BINS)) test programs passed" \
+	echo "tests: all $(words $(TEST_BINS)) test programs and" \
+	    "$(words $(TEST_SCRIPTS)) test scripts passed" \
 	    "($(BUILD))$${s:+; some cases skipped:}"; \
 	[ -z "$$s" ] || echo "$$s" | sed 's/^/    /'
+
+# A test script checks the sources themselves (tests/test_layers.sh).
+$(BUILD)/tests/%.sh.run: tests/%.sh FORCE
+	@mkdir -p $(@D)
+	@tests/$*.sh >$(BUILD)/tests/$*.sh.log 2>&1 && \
+	    echo "PASS $*.sh" || { cat $(BUILD)/tests/$*.sh.log; \
+	    echo "FAIL $*.sh"; exit 1; }
 
 $(BUILD)/tests/%.run: $(BUILD)/tests/% $(BUILD)/jakabridged $(BUILD)/jaka-mock \
     $(BUILD)/jb-mbpoll FORCE
