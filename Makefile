@@ -32,7 +32,10 @@ COMMON_SRCS := src/util/log.c src/robot/jsplit.c src/util/json_wire.c \
 	src/robot/feed_fields.c
 
 # The daemon's modules (everything but main.c), also linked into tests.
-DAEMON_SRCS := src/daemon/config.c src/modbus/acl.c src/robot/cmd_table.c \
+DAEMON_SRCS := src/daemon/config.c src/daemon/config_keys.c \
+	src/daemon/config_text.c src/daemon/config_set.c src/daemon/config_tls.c \
+	src/daemon/config_print.c src/daemon/config_reload.c \
+	src/modbus/acl.c src/robot/cmd_table.c \
 	src/bridge/cmd_codec.c src/robot/robot_link.c src/robot/robot_cmd.c \
 	src/robot/robot_feed.c src/robot/feed_decode.c src/robot/reply.c \
 	src/modbus/regmap_table.c src/modbus/regmap.c src/modbus/mbap.c \

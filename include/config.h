@@ -151,7 +151,62 @@ int config_output_count(const struct config *c, const char *key);
 /* The program name of number n in commands.programs, or NULL. */
 const char *config_program(const struct config *c, unsigned n);
 
-/* The documented keys, for the README table and tests. */
+/* How a key's value is written in the file and stored in struct config. */
+enum config_key_type {
+	CK_STR,		/* char[size] */
+	CK_UINT,	/* unsigned in min..max (or 0, with zero_off) */
+	CK_BOOL,
+	CK_ENUM,	/* a string among choices, stored as unsigned/enum */
+	CK_LEVEL,	/* a log level name, stored as int */
+	CK_UNITS,	/* "any" or a list of unit ids min..max */
+	CK_CIDRS,	/* a list of networks, stored as struct acl */
+	CK_DENY,	/* a list of cmdNames */
+	CK_PROGRAMS,	/* an object: program number min..max -> program name */
+	CK_OUTPUTS,	/* an object: output feed key -> count min..max */
+	CK_TLS,		/* modbus.tls: an object of its own keys */
+};
+
+/*
+ * One key of the configuration, the one place for its type, where it
+ * lives in struct config, its range and its default: config_defaults(),
+ * the parser, --check-config and config_key_doc() all read the row.
+ */
+struct config_key {
+	const char *path;		/* "robot.backoff_min_ms" */
+	enum config_key_type type;
+	size_t off;			/* offsetof(struct config, ...) */
+	size_t size;			/* CK_STR: the buffer, NUL included */
+	long min, max;			/* the numbers a value (or each of its
+					   elements) may take */
+	bool zero_off;			/* CK_UINT: 0 too, which switches the
+					   feature off ("0, min..max") */
+	const char *below_min;		/* CK_UINT, zero_off: why, for a value
+					   between 0 and min */
+	const char *const *choices;	/* CK_ENUM: the names, NULL-terminated,
+					   in the order of the enum */
+	union {
+		unsigned u;		/* CK_UINT; CK_ENUM: an enum constant */
+		int level;		/* CK_LEVEL: an enum log_level */
+		bool b;			/* CK_BOOL; CK_UNITS: true is "any" */
+		const char *s;		/* CK_STR */
+		const char *const *list; /* CK_DENY: NULL-terminated */
+	} def;				/* CK_CIDRS, CK_PROGRAMS, CK_OUTPUTS
+					   start empty; CK_TLS has its own
+					   function (config_tls.c) */
+	const char *values;		/* the range in words, for the types
+					   whose values are not numbers */
+	bool reloadable;		/* SIGHUP may change it */
+	const char *doc;
+};
+/* The keys, in the order of the shipped file: how many, the i-th. */
+size_t config_key_count(void);
+const struct config_key *config_key_at(size_t i);
+
+/*
+ * A key as the documentation shows it: its type, default and range as
+ * text, formatted from the row (the default as --check-config prints it
+ * for an empty file, on one line).
+ */
 struct config_key_doc {
 	const char *path;
 	const char *type;
@@ -160,7 +215,7 @@ struct config_key_doc {
 	bool reloadable;
 	const char *doc;
 };
-/* The i-th key, in the order of the shipped file; NULL past the last. */
+/* The i-th key's documentation; NULL past the last. */
 const struct config_key_doc *config_key_doc(size_t i);
 
 #endif

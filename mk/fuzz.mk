@@ -42,7 +42,9 @@ FUZZ_LDLIBS := $(shell $(PKG_CONFIG) --libs $(FUZZ_PKGS) 2>/dev/null) -lm
 FUZZ_LIB_SRCS := src/robot/jsplit.c src/robot/feed_decode.c \
 	src/robot/feed_fields.c src/robot/reply.c src/modbus/mbap.c \
 	src/modbus/mb_engine.c src/modbus/regmap.c src/modbus/regmap_table.c \
-	src/util/log.c src/daemon/config.c src/modbus/acl.c \
+	src/util/log.c src/daemon/config.c src/daemon/config_keys.c \
+	src/daemon/config_text.c src/daemon/config_set.c src/daemon/config_tls.c \
+	src/daemon/config_print.c src/daemon/config_reload.c src/modbus/acl.c \
 	src/robot/cmd_table.c src/bridge/cmd_codec.c src/util/json_wire.c \
 	src/bridge/raw_check.c src/modbus/mb_server.c src/modbus/mb_tls.c
 FUZZ_LIB_OBJS := $(FUZZ_LIB_SRCS:%.c=$(FUZZ_BUILD)/obj/%.o)

@@ -1,0 +1,180 @@
+/*
+ * config_tls.c: modbus.tls, the Modbus/TCP Security listener's object of
+ * keys: its defaults, each of its keys checked, and how it is printed.
+ */
+#include <math.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "config_int.h"
+#include "json_wire.h"
+
+/* The defaults of modbus.tls (off: no cert), and its default roles. */
+void
+config_tls_defaults(struct config_tls *t)
+{
+	t->port = 802;
+	t->require_role = true;
+	snprintf(t->roles[0].name, sizeof(t->roles[0].name), "operator");
+	t->roles[0].write = true;
+	snprintf(t->roles[1].name, sizeof(t->roles[1].name), "viewer");
+	t->n_roles = 2;
+}
+
+/* A path key of modbus.tls: "" or a file name. */
+static int
+config_tls_path(struct config_ctx *x, const char *path, const cJSON *v,
+    char *dst, size_t size)
+{
+	if (!cJSON_IsString(v))
+		return config_fail(x, path, "expected a file name, got %s",
+		    config_type_of(v));
+	if (strlen(v->valuestring) >= size)
+		return config_fail(x, path, "longer than %zu characters",
+		    size - 1);
+	snprintf(dst, size, "%s", v->valuestring);
+	return 0;
+}
+
+/* modbus.tls.roles: {"operator": "rw", "viewer": "r"}. */
+static int
+config_tls_roles(struct config_ctx *x, const cJSON *v, struct config_tls *t)
+{
+	const char *path = "modbus.tls.roles";
+	const cJSON *e;
+
+	if (!cJSON_IsObject(v))
+		return config_fail(x, path, "expected an object of role: \"r\" "
+		    "or \"rw\", got %s", config_type_of(v));
+	t->n_roles = 0;
+	cJSON_ArrayForEach(e, v) {
+		struct config_role *r;
+
+		if (e->string[0] == '\0' ||
+		    strlen(e->string) >= sizeof(r->name))
+			return config_fail(x, path, "role names are 1..%zu "
+			    "characters", sizeof(r->name) - 1);
+		if (!cJSON_IsString(e) || (strcmp(e->valuestring, "r") != 0 &&
+		    strcmp(e->valuestring, "rw") != 0))
+			return config_fail(x, path, "%s: expected \"r\" (read "
+			    "only) or \"rw\" (read and write), got %s%s%s",
+			    e->string, cJSON_IsString(e) ? "\"" : "",
+			    cJSON_IsString(e) ? e->valuestring :
+			    config_type_of(e), cJSON_IsString(e) ? "\"" : "");
+		if (cJSON_GetObjectItemCaseSensitive(v, e->string) != e)
+			return config_fail(x, path, "%s given twice", e->string);
+		if (t->n_roles >= CONFIG_MAX_ROLES)
+			return config_fail(x, path, "at most %d roles",
+			    CONFIG_MAX_ROLES);
+		r = &t->roles[t->n_roles++];
+		snprintf(r->name, sizeof(r->name), "%s", e->string);
+		r->write = strcmp(e->valuestring, "rw") == 0;
+	}
+	return 0;
+}
+
+/* modbus.tls: an object of its own keys, each checked here. */
+int
+config_set_tls(struct config_ctx *x, const struct config_key *k,
+    const cJSON *v, struct config *c)
+{
+	static const char *const keys = "listen, port, cert, key, ca, crl, "
+	    "min_version, roles, require_role";
+	struct config_tls *t = &c->modbus.tls;
+	const cJSON *e, *dup;
+	char path[96];
+	double d;
+
+	if (!cJSON_IsObject(v))
+		return config_fail(x, k->path, "expected an object (%s), "
+		    "got %s", keys, config_type_of(v));
+	cJSON_ArrayForEach(e, v) {
+		snprintf(path, sizeof(path), "modbus.tls.%.60s", e->string);
+		for (dup = e->next; dup != NULL; dup = dup->next)
+			if (strcmp(dup->string, e->string) == 0)
+				return config_fail(x, path, "key given twice");
+		if (strcmp(e->string, "listen") == 0) {
+			if (config_tls_path(x, path, e, t->listen,
+			    sizeof(t->listen)) == -1)
+				return -1;
+		} else if (strcmp(e->string, "port") == 0) {
+			if (!cJSON_IsNumber(e) || !json_number(e, &d) ||
+			    d != floor(d) || d < 1 || d > 65535)
+				return config_fail(x, path, "expected an integer "
+				    "1..65535");
+			t->port = (unsigned)d;
+		} else if (strcmp(e->string, "cert") == 0) {
+			if (config_tls_path(x, path, e, t->cert,
+			    sizeof(t->cert)) == -1)
+				return -1;
+		} else if (strcmp(e->string, "key") == 0) {
+			if (config_tls_path(x, path, e, t->key,
+			    sizeof(t->key)) == -1)
+				return -1;
+		} else if (strcmp(e->string, "ca") == 0) {
+			if (config_tls_path(x, path, e, t->ca,
+			    sizeof(t->ca)) == -1)
+				return -1;
+		} else if (strcmp(e->string, "crl") == 0) {
+			if (config_tls_path(x, path, e, t->crl,
+			    sizeof(t->crl)) == -1)
+				return -1;
+		} else if (strcmp(e->string, "min_version") == 0) {
+			if (!cJSON_IsString(e) ||
+			    (strcmp(e->valuestring, "1.2") != 0 &&
+			    strcmp(e->valuestring, "1.3") != 0))
+				return config_fail(x, path, "expected \"1.2\" or "
+				    "\"1.3\" (TLS versions before 1.2 are not "
+				    "allowed by Modbus/TCP Security)");
+			t->tls13 = strcmp(e->valuestring, "1.3") == 0;
+		} else if (strcmp(e->string, "roles") == 0) {
+			if (config_tls_roles(x, e, t) == -1)
+				return -1;
+		} else if (strcmp(e->string, "require_role") == 0) {
+			if (!cJSON_IsBool(e))
+				return config_fail(x, path, "expected true or "
+				    "false, got %s", config_type_of(e));
+			t->require_role = cJSON_IsTrue(e);
+		} else
+			return config_fail(x, path, "unknown key (known in "
+			    "modbus.tls: %s)", keys);
+	}
+	if (t->cert[0] == '\0' && t->key[0] == '\0' && t->ca[0] == '\0')
+		return 0;	/* off */
+	if (t->cert[0] == '\0' || t->key[0] == '\0' || t->ca[0] == '\0')
+		return config_fail(x, k->path, "cert, key and ca are all "
+		    "needed (the server's certificate, its private key and the "
+		    "CA clients are checked against)");
+	if (t->listen[0] != '\0' && !config_is_address(t->listen))
+		return config_fail(x, "modbus.tls.listen", "\"%s\" is not an "
+		    "IPv4 or IPv6 address", t->listen);
+	return 0;
+}
+
+/* modbus.tls as JSON text, one key a line (as the shipped file). */
+void
+config_tls_value(const struct config_tls *t, struct sbuf *b)
+{
+	size_t i;
+
+	sbuf_adds(b, "{\n      \"listen\": ");
+	json_wire_string(b, t->listen);
+	sbuf_printf(b, ",\n      \"port\": %u,\n      \"cert\": ", t->port);
+	json_wire_string(b, t->cert);
+	sbuf_adds(b, ",\n      \"key\": ");
+	json_wire_string(b, t->key);
+	sbuf_adds(b, ",\n      \"ca\": ");
+	json_wire_string(b, t->ca);
+	sbuf_adds(b, ",\n      \"crl\": ");
+	json_wire_string(b, t->crl);
+	sbuf_printf(b, ",\n      \"min_version\": \"%s\",\n      "
+	    "\"roles\": {", t->tls13 ? "1.3" : "1.2");
+	for (i = 0; i < t->n_roles; i++) {
+		sbuf_adds(b, i > 0 ? ", " : "");
+		json_wire_string(b, t->roles[i].name);
+		sbuf_adds(b, t->roles[i].write ? ": \"rw\"" : ": \"r\"");
+	}
+	sbuf_printf(b, "},\n      \"require_role\": %s\n    }",
+	    t->require_role ? "true" : "false");
+}
