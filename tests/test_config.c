@@ -1145,6 +1145,280 @@ test_integers_written_as_integers(void **state)
 	assert_int_equal(cfg.robot.command_port, 1000);
 }
 
+/*
+ * The key table is the one place of each default and range: the next two
+ * tests walk it, so a new row is tested without a new case.
+ */
+
+/* The member of c a row stores into. */
+static const void *
+key_field(const struct config *c, const struct config_key *k)
+{
+	return (const char *)c + k->off;
+}
+
+/* text with the key at path set to the JSON value v (parsed). */
+static char *
+with_key(const char *text, const char *path, cJSON *v)
+{
+	const char *dot = strchr(path, '.');
+	cJSON *root = cJSON_Parse(text), *sec;
+	char section[32], *out;
+
+	assert_non_null(root);
+	assert_non_null(dot);
+	assert_non_null(v);
+	snprintf(section, sizeof(section), "%.*s", (int)(dot - path), path);
+	sec = cJSON_GetObjectItemCaseSensitive(root, section);
+	if (sec == NULL)
+		sec = cJSON_AddObjectToObject(root, section);
+	assert_non_null(sec);
+	cJSON_DeleteItemFromObjectCaseSensitive(sec, dot + 1);
+	assert_true(cJSON_AddItemToObject(sec, dot + 1, v));
+	out = cJSON_Print(root);
+	assert_non_null(out);
+	cJSON_Delete(root);
+	return out;
+}
+
+/*
+ * {} gives every member the row's default, a default the row's range
+ * accepts, documented as the row says; the documented default, written
+ * into a file, loads as {} does; and config_defaults() is {}.
+ */
+static void
+test_table_defaults(void **state)
+{
+	const struct config_key *k;
+	const struct config_key_doc *d;
+	struct config empty, given, def;
+	char err[768], want[600], *text;
+	const char *const *s;
+	cJSON *v;
+	size_t i, n;
+	unsigned u;
+
+	(void)state;
+	if (config_parse(NAME, "{}", &empty, err, sizeof(err)) != 0)
+		fail_msg("%s", err);
+	for (i = 0; (k = config_key_at(i)) != NULL; i++) {
+		d = config_key_doc(i);
+		assert_non_null(d);
+		assert_string_equal(d->path, k->path);
+		assert_int_equal(d->reloadable, k->reloadable);
+		want[0] = '\0';
+		switch (k->type) {
+		case CK_UINT:
+			u = *(const unsigned *)key_field(&empty, k);
+			if (u != k->def.u)
+				fail_msg("%s: {} gives %u, the table %u",
+				    k->path, u, k->def.u);
+			if (!(k->zero_off && u == 0) &&
+			    (u < k->min || u > k->max))
+				fail_msg("%s: default %u out of %s", k->path, u,
+				    d->range);
+			snprintf(want, sizeof(want), "%u", k->def.u);
+			break;
+		case CK_ENUM:
+			u = *(const unsigned *)key_field(&empty, k);
+			for (n = 0; k->choices[n] != NULL; n++)
+				;
+			assert_int_equal(u, k->def.u);
+			assert_true(u < n);
+			snprintf(want, sizeof(want), "\"%s\"", k->choices[u]);
+			break;
+		case CK_BOOL:
+			assert_int_equal(*(const bool *)key_field(&empty, k),
+			    k->def.b);
+			snprintf(want, sizeof(want), "%s",
+			    k->def.b ? "true" : "false");
+			break;
+		case CK_STR:
+			assert_true(strlen(k->def.s) < k->size);
+			assert_string_equal(key_field(&empty, k), k->def.s);
+			snprintf(want, sizeof(want), "\"%s\"", k->def.s);
+			break;
+		case CK_LEVEL:
+			assert_int_equal(*(const int *)key_field(&empty, k),
+			    k->def.level);
+			snprintf(want, sizeof(want), "\"%s\"",
+			    log_level_name(k->def.level));
+			break;
+		case CK_UNITS:
+			assert_int_equal(empty.modbus.any_unit, k->def.b);
+			break;
+		case CK_DENY:
+			for (n = 0, s = k->def.list; s != NULL && *s != NULL;
+			    s++, n++)
+				assert_string_equal(empty.commands.deny[n], *s);
+			assert_int_equal(empty.commands.n_deny, n);
+			break;
+		case CK_CIDRS:
+			assert_int_equal(((const struct acl *)key_field(&empty,
+			    k))->n, 0);
+			break;
+		case CK_PROGRAMS:
+			assert_int_equal(empty.commands.n_programs, 0);
+			break;
+		case CK_OUTPUTS:
+			assert_int_equal(empty.robot.n_outputs, 0);
+			break;
+		case CK_TLS:
+			break;	/* config_tls_defaults(): below */
+		}
+		if (want[0] != '\0' && strcmp(d->def, want) != 0)
+			fail_msg("%s: documented default %s, the table %s",
+			    k->path, d->def, want);
+		/* The documented default, given in a file, is {}. */
+		v = cJSON_Parse(d->def);
+		if (v == NULL)
+			fail_msg("%s: documented default %s is not JSON",
+			    k->path, d->def);
+		text = with_key("{}", k->path, v);
+		if (config_parse(NAME, text, &given, err, sizeof(err)) != 0)
+			fail_msg("%s: its default refused: %s", k->path, err);
+		if (memcmp(&given, &empty, sizeof(given)) != 0)
+			fail_msg("%s: %s loads otherwise than {}", k->path,
+			    d->def);
+		cJSON_free(text);
+	}
+	assert_int_equal(i, config_key_count());
+	assert_null(config_key_doc(i));
+	config_defaults(&def);
+	snprintf(def.path, sizeof(def.path), "%s", NAME);
+	assert_memory_equal(&def, &empty, sizeof(def));
+}
+
+/*
+ * Keys that the rules between keys tie to others, set so that any value
+ * of a key in its own range passes them: then a refusal is the range's.
+ */
+static const char *const lenient =
+    "{\"robot\": {\"backoff_min_ms\": 10, \"backoff_max_ms\": 600000, "
+    "\"feed_period_ms\": 0, \"feed_stale_ms\": 600000}, "
+    "\"modbus\": {\"tls\": {\"cert\": \"s.crt\", \"key\": \"s.key\", "
+    "\"ca\": \"ca.crt\"}}}";
+
+/* n written as a key of type k->type takes it: NULL for other types. */
+static cJSON *
+key_number(const struct config_key *k, long n)
+{
+	char num[24];
+	cJSON *v;
+
+	switch (k->type) {
+	case CK_UINT:
+		return cJSON_CreateNumber((double)n);
+	case CK_UNITS:
+		v = cJSON_CreateArray();
+		cJSON_AddItemToArray(v, cJSON_CreateNumber((double)n));
+		return v;
+	case CK_OUTPUTS:
+		v = cJSON_CreateObject();
+		cJSON_AddNumberToObject(v, "dout", (double)n);
+		return v;
+	case CK_PROGRAMS:
+		snprintf(num, sizeof(num), "%ld", n);
+		v = cJSON_CreateObject();
+		cJSON_AddStringToObject(v, num, "main.jks");
+		return v;
+	default:
+		return NULL;
+	}
+}
+
+/* Whether the key k holds n in c. */
+static bool
+key_holds(const struct config *c, const struct config_key *k, long n)
+{
+	switch (k->type) {
+	case CK_UINT:
+		return *(const unsigned *)key_field(c, k) == (unsigned long)n;
+	case CK_UNITS:
+		return config_unit_allowed(c, (uint8_t)n) &&
+		    !config_unit_allowed(c, (uint8_t)(n + 1));
+	case CK_OUTPUTS:
+		return config_output_count(c, "dout") == n;
+	case CK_PROGRAMS:
+		return c->commands.n_programs == 1 &&
+		    config_program(c, (unsigned)n) != NULL;
+	default:
+		return false;
+	}
+}
+
+/* Parses lenient with k at n; 0 or -1 with the message in err. */
+static int
+parse_key_at(const struct config_key *k, long n, struct config *c,
+    char *err, size_t errlen)
+{
+	char *text = with_key(lenient, k->path, key_number(k, n));
+	int rc = config_parse(NAME, text, c, err, errlen);
+
+	cJSON_free(text);
+	return rc;
+}
+
+/*
+ * Every numeric key: min and max are accepted and stored, min - 1 and
+ * max + 1 refused with a message naming the key and its range (and 0
+ * accepted, -1 refused, where 0 switches the key off).
+ */
+static void
+test_table_ranges(void **state)
+{
+	const struct config_key *k;
+	struct config c;
+	char err[768], range[48];
+	long ok[3], bad[3];
+	size_t i, j, n_ok, n_bad, n_keys = 0;
+
+	(void)state;
+	if (config_parse(NAME, lenient, &c, err, sizeof(err)) != 0)
+		fail_msg("lenient: %s", err);
+	for (i = 0; (k = config_key_at(i)) != NULL; i++) {
+		cJSON *probe = key_number(k, k->min);
+
+		if (probe == NULL)
+			continue;
+		cJSON_Delete(probe);
+		n_keys++;
+		assert_true(k->min < k->max);
+		n_ok = n_bad = 0;
+		ok[n_ok++] = k->min;
+		ok[n_ok++] = k->max;
+		bad[n_bad++] = k->min - 1;
+		bad[n_bad++] = k->max + 1;
+		if (k->zero_off) {
+			assert_true(k->min > 1);
+			ok[n_ok++] = 0;
+			bad[n_bad++] = -1;
+		}
+		for (j = 0; j < n_ok; j++) {
+			if (parse_key_at(k, ok[j], &c, err, sizeof(err)) != 0)
+				fail_msg("%s = %ld refused: %s", k->path, ok[j],
+				    err);
+			if (!key_holds(&c, k, ok[j]))
+				fail_msg("%s = %ld accepted but not stored",
+				    k->path, ok[j]);
+		}
+		snprintf(range, sizeof(range), "%ld..%ld", k->min, k->max);
+		for (j = 0; j < n_bad; j++) {
+			err[0] = '\0';
+			if (parse_key_at(k, bad[j], &c, err, sizeof(err)) == 0)
+				fail_msg("%s = %ld accepted, outside %s",
+				    k->path, bad[j], range);
+			if (strstr(err, k->path) == NULL ||
+			    strstr(err, range) == NULL)
+				fail_msg("%s = %ld: message names neither key "
+				    "nor range %s: %s", k->path, bad[j], range,
+				    err);
+		}
+	}
+	/* The UINT keys, unit_ids, outputs and programs. */
+	assert_true(n_keys >= 20);
+}
+
 int
 main(void)
 {
@@ -1165,6 +1439,8 @@ main(void)
 		cmocka_unit_test(test_comma_mistakes_more),
 		cmocka_unit_test(test_log_level_aliases_refused),
 		cmocka_unit_test(test_integers_written_as_integers),
+		cmocka_unit_test(test_table_defaults),
+		cmocka_unit_test(test_table_ranges),
 	};
 	size_t n_fixed = sizeof(fixed) / sizeof(fixed[0]);
 	size_t n = 2 * N_BAD + n_fixed, i;
