@@ -195,8 +195,15 @@ main_signals(struct daemon_ctx *d, struct event **sig)
 	return 0;
 }
 
-int
-main(int argc, char **argv)
+/* What the command line asks for. */
+struct main_opts {
+	const char *map_fmt, *cmd_fmt;	/* --print-map, --print-commands */
+	bool check;			/* --check-config */
+};
+
+/* Parses argv into d and o: -1 to go on, else the exit status. */
+static int
+main_options(int argc, char **argv, struct daemon_ctx *d, struct main_opts *o)
 {
 	static const struct option longopts[] = {
 		{"config", required_argument, NULL, 'c'},
@@ -208,32 +215,24 @@ main(int argc, char **argv)
 		{"help", no_argument, NULL, 'h'},
 		{NULL, 0, NULL, 0},
 	};
-	struct daemon_ctx d;
-	struct config cfg;
-	struct event *sig[3];
-	const char *map_fmt = NULL, *cmd_fmt = NULL;
-	bool check = false;
-	char err[768];
 	int ch;
 
-	memset(&d, 0, sizeof(d));
-	d.config_path = CONFIG_DEFAULT_PATH;
 	while ((ch = getopt_long(argc, argv, "c:vh", longopts, NULL)) != -1) {
 		switch (ch) {
 		case 'c':
-			d.config_path = optarg;
+			d->config_path = optarg;
 			break;
 		case 'v':
-			d.verbose++;
+			d->verbose++;
 			break;
 		case 'C':
-			check = true;
+			o->check = true;
 			break;
 		case 'M':
-			map_fmt = optarg;
+			o->map_fmt = optarg;
 			break;
 		case 'P':
-			cmd_fmt = optarg;
+			o->cmd_fmt = optarg;
 			break;
 		case 'V':
 			printf("jakabridged %s (register map %d)\n", JB_VERSION,
@@ -251,83 +250,136 @@ main(int argc, char **argv)
 		usage(stderr);
 		return MAIN_EX_USAGE;
 	}
-	if (map_fmt != NULL || cmd_fmt != NULL) {
-		if ((map_fmt != NULL && print_map(map_fmt, stdout) == -1) ||
-		    (cmd_fmt != NULL && print_commands(cmd_fmt, stdout) == -1)) {
-			fprintf(stderr, "jakabridged: unknown format (use md, csv "
-			    "or json; commands: md or json)\n");
-			return MAIN_EX_USAGE;
-		}
-		return 0;
+	return -1;
+}
+
+/* --print-map / --print-commands: the exit status. */
+static int
+main_print(const struct main_opts *o)
+{
+	if ((o->map_fmt != NULL && print_map(o->map_fmt, stdout) == -1) ||
+	    (o->cmd_fmt != NULL && print_commands(o->cmd_fmt, stdout) == -1)) {
+		fprintf(stderr, "jakabridged: unknown format (use md, csv "
+		    "or json; commands: md or json)\n");
+		return MAIN_EX_USAGE;
 	}
-	log_init("jakabridged", LOG_LVL_NOTICE);
-	if (config_load(d.config_path, &cfg, err, sizeof(err)) == -1) {
+	return 0;
+}
+
+/*
+ * The configuration file and the files it names. The certificate, key,
+ * CA and CRL files are part of it: a bad one is refused like a bad key
+ * (exit 78, so systemd does not restart into the same failure). 0, or
+ * the exit status.
+ */
+static int
+main_config(const struct daemon_ctx *d, struct config *cfg)
+{
+	char err[768];
+
+	if (config_load(d->config_path, cfg, err, sizeof(err)) == -1) {
 		fprintf(stderr, "jakabridged: %s\n", err);
 		return CONFIG_EX_CONFIG;
 	}
-	/* The certificate, key, CA and CRL files are part of the
-	   configuration: a bad one is refused like a bad key (exit 78, so
-	   systemd does not restart into the same failure). */
-	if (cfg.modbus.tls.cert[0] != '\0') {
-		struct mb_tls *t = mb_tls_new(&cfg.modbus.tls, err,
+	if (cfg->modbus.tls.cert[0] != '\0') {
+		struct mb_tls *t = mb_tls_new(&cfg->modbus.tls, err,
 		    sizeof(err));
 
 		if (t == NULL) {
 			fprintf(stderr, "jakabridged: %s: modbus.tls: %s\n",
-			    d.config_path, err);
+			    d->config_path, err);
 			return CONFIG_EX_CONFIG;
 		}
 		mb_tls_free(t);
 	}
-	if (check) {
+	return 0;
+}
+
+/*
+ * The systemd watchdog, when the unit asks for one: a ping every half
+ * period. A watchdog that never pings gets the bridge killed later, for
+ * no reason the log would show: -1 fails the start now.
+ */
+static int
+main_watchdog(struct daemon_ctx *d)
+{
+	struct timeval tv;
+
+	if (sd_watchdog_enabled(0, &d->watchdog_usec) <= 0)
+		return 0;
+	tv.tv_sec = (time_t)(d->watchdog_usec / 2000000);
+	tv.tv_usec = (suseconds_t)(d->watchdog_usec / 2 % 1000000);
+	d->watchdog_ev = event_new(d->base, -1, EV_PERSIST, watchdog_cb, d);
+	if (d->watchdog_ev == NULL || event_add(d->watchdog_ev, &tv) == -1) {
+		log_msg(LOG_LVL_ERR, "cannot arm the systemd watchdog timer");
+		return -1;
+	}
+	log_info("systemd watchdog: pinging every %llu ms",
+	    (unsigned long long)(d->watchdog_usec / 2000));
+	return 0;
+}
+
+/* The loop, the bridge, the signals and the front ends; then run. */
+static int
+main_run(struct daemon_ctx *d, const struct config *cfg)
+{
+	struct event *sig[3] = {NULL, NULL, NULL};
+
+	log_set_level(effective_level(cfg->log.level, d->verbose));
+	log_route_libevent();
+	signal(SIGPIPE, SIG_IGN);
+	srandom((unsigned)time(NULL) ^ (unsigned)getpid());
+
+	d->base = event_base_new();
+	if (d->base == NULL)
+		fatalx("cannot create the event loop");
+	d->b = bridge_new(d->base, cfg);
+	if (d->b == NULL) {
+		log_msg(LOG_LVL_ERR, "cannot start the bridge (see above)");
+		event_base_free(d->base);
+		return 1;
+	}
+	if (main_signals(d, sig) == -1 || main_status_sock(d, cfg) == -1) {
+		main_free(d, sig);
+		return 1;
+	}
+	bridge_set_changed_cb(d->b, notify_status, d);
+	bridge_start(d->b);
+	log_notice("jakabridged %s running, configuration %s", JB_VERSION,
+	    d->config_path);
+	sd_notify(0, "READY=1");
+	notify_status(d);
+	if (main_watchdog(d) == -1) {
+		main_free(d, sig);
+		return 1;
+	}
+	event_base_dispatch(d->base);
+	main_free(d, sig);
+	return 0;
+}
+
+int
+main(int argc, char **argv)
+{
+	struct daemon_ctx d;
+	struct main_opts o = {NULL, NULL, false};
+	struct config cfg;
+	int rc;
+
+	memset(&d, 0, sizeof(d));
+	d.config_path = CONFIG_DEFAULT_PATH;
+	if ((rc = main_options(argc, argv, &d, &o)) != -1)
+		return rc;
+	if (o.map_fmt != NULL || o.cmd_fmt != NULL)
+		return main_print(&o);
+	log_init("jakabridged", LOG_LVL_NOTICE);
+	if ((rc = main_config(&d, &cfg)) != 0)
+		return rc;
+	if (o.check) {
 		config_print(&cfg, stdout);
 		fprintf(stderr, "jakabridged: %s: configuration OK\n",
 		    d.config_path);
 		return 0;
 	}
-	log_set_level(effective_level(cfg.log.level, d.verbose));
-	log_route_libevent();
-	signal(SIGPIPE, SIG_IGN);
-	srandom((unsigned)time(NULL) ^ (unsigned)getpid());
-
-	d.base = event_base_new();
-	if (d.base == NULL)
-		fatalx("cannot create the event loop");
-	d.b = bridge_new(d.base, &cfg);
-	if (d.b == NULL) {
-		log_msg(LOG_LVL_ERR, "cannot start the bridge (see above)");
-		event_base_free(d.base);
-		return 1;
-	}
-	if (main_signals(&d, sig) == -1 || main_status_sock(&d, &cfg) == -1) {
-		main_free(&d, sig);
-		return 1;
-	}
-	bridge_set_changed_cb(d.b, notify_status, &d);
-	bridge_start(d.b);
-	log_notice("jakabridged %s running, configuration %s", JB_VERSION,
-	    d.config_path);
-	sd_notify(0, "READY=1");
-	notify_status(&d);
-	if (sd_watchdog_enabled(0, &d.watchdog_usec) > 0) {
-		struct timeval tv = {(time_t)(d.watchdog_usec / 2000000),
-		    (suseconds_t)(d.watchdog_usec / 2 % 1000000)};
-
-		d.watchdog_ev = event_new(d.base, -1, EV_PERSIST, watchdog_cb,
-		    &d);
-		/* A watchdog that never pings gets the bridge killed later,
-		   for no reason the log would show: fail now. */
-		if (d.watchdog_ev == NULL ||
-		    event_add(d.watchdog_ev, &tv) == -1) {
-			log_msg(LOG_LVL_ERR, "cannot arm the systemd watchdog "
-			    "timer");
-			main_free(&d, sig);
-			return 1;
-		}
-		log_info("systemd watchdog: pinging every %llu ms",
-		    (unsigned long long)(d.watchdog_usec / 2000));
-	}
-	event_base_dispatch(d.base);
-	main_free(&d, sig);
-	return 0;
+	return main_run(&d, &cfg);
 }
