@@ -6,7 +6,8 @@
  *
  * Input: byte 0 flags (bit 0: the client is read-only, bit 1: every unit
  * id is answered, bits 2-3: word order, bit 4: which of the engine's two
- * ways of answering the first request takes, the next ones alternate),
+ * ways of answering the first request takes, the next ones alternate,
+ * bits 5-7: n > 0, the client may write write group n only),
  * bytes 1 and 2 the unit ids answered otherwise, then the stream of ADUs.
  * The stream ends, as the server closes the connection, at the first
  * header mbap_frame refuses. The two ways: mb_engine_handle (the answer
@@ -18,9 +19,9 @@
  * length field matches its size, with the request's transaction id, unit
  * and function code, or that code | 0x80 and exception 1..4 or 0x0B; the
  * PDU has the size its function code implies (byte counts, echoes); reads
- * return the mapping's values; writes change only writable rows, are
- * reported to the written hook once, and never come from a read-only
- * client or an exception.
+ * return the mapping's values; writes change only writable rows of the
+ * client's groups, are reported to the written hook once, and never come
+ * from a read-only client or an exception.
  *
  * Also built into tests/test_fuzz_replay.c with LLVMFuzzerTestOneInput
  * renamed: helpers are static and named fm_*.
@@ -53,7 +54,8 @@ struct fm_state {
 	struct mb_engine *e;
 	const struct reg_def **row[MT__COUNT];	/* row of every address */
 	/* This input's client. */
-	bool read_only, any_unit;
+	uint32_t groups;	/* the client's rights: REG_GROUP_BIT()s */
+	bool any_unit;
 	uint8_t unit_a, unit_b;
 	int sp[2];		/* the "client socket": engine writes sp[0] */
 	/* Writes the engine reported for the current request. */
@@ -93,11 +95,14 @@ fm_written(void *arg, enum mb_table t, uint16_t addr, uint16_t n)
 	struct fm_state *s = arg;
 	unsigned a;
 
-	FM_CHECK(!s->read_only);
+	FM_CHECK(s->groups != 0);
 	FM_CHECK(t < MT__COUNT && n > 0);
 	FM_CHECK((unsigned)addr + n <= regmap_size[t]);
-	for (a = addr; a < (unsigned)addr + n; a++)
+	for (a = addr; a < (unsigned)addr + n; a++) {
 		FM_CHECK(s->row[t][a] != NULL && s->row[t][a]->access == RA_RW);
+		FM_CHECK((s->groups &
+		    REG_GROUP_BIT(regmap_write_group(s->row[t][a]))) != 0);
+	}
 	s->n_written++;
 	s->w_table = t;
 	s->w_addr = addr;
@@ -208,7 +213,7 @@ fm_check_normal(struct fm_state *s, const uint8_t *adu, size_t len,
 	size_t k, bc;
 
 	FM_CHECK(mbap_fc_supported(fc));
-	FM_CHECK(!(s->read_only && fm_is_write(fc)));
+	FM_CHECK(!(s->groups == 0 && fm_is_write(fc)));
 	if (fc == 0x11) {
 		/* Report server id: byte count, then that many bytes. */
 		FM_CHECK(len == 8);
@@ -310,10 +315,10 @@ fm_one(struct fm_state *s, const uint8_t *adu, size_t len, bool direct)
 	s->n_written = 0;
 	if (direct) {
 		FM_CHECK(mb_engine_handle_to(s->e, s->sp[0], adu, len,
-		    s->read_only) == 0);
+		    s->groups) == 0);
 		rlen = fm_read_back(s, rsp, sizeof(rsp));
 	} else
-		rlen = mb_engine_handle(s->e, adu, len, s->read_only, rsp,
+		rlen = mb_engine_handle(s->e, adu, len, s->groups, rsp,
 		    sizeof(rsp));
 	/* The server sends nothing when the engine returns 0: the client
 	   would wait for its timeout. Every framed request is answered. */
@@ -338,7 +343,7 @@ fm_one(struct fm_state *s, const uint8_t *adu, size_t len, bool direct)
 		FM_CHECK(rsp[8] == 0x0B);
 	else if (!mbap_fc_supported(fc))
 		FM_CHECK(rsp[8] == 0x01);
-	else if (s->read_only && fm_is_write(fc))
+	else if (s->groups == 0 && fm_is_write(fc))
 		/* Writes from read-only hosts get 01, malformed or not. */
 		FM_CHECK(rsp[8] == 0x01);
 }
@@ -357,7 +362,10 @@ LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	if (s->e == NULL)
 		fm_init(s);
 	fm_clear_mapping(s);
-	s->read_only = (data[0] & 1u) != 0;
+	s->groups = (data[0] >> 5) != 0 && (data[0] >> 5) < RG__COUNT ?
+	    REG_GROUP_BIT(data[0] >> 5) : REG_GROUPS_ALL;
+	if ((data[0] & 1u) != 0)
+		s->groups = 0;
 	s->any_unit = (data[0] & 2u) != 0;
 	regmap_set_word_order(s->rm, (enum word_order)((data[0] >> 2) & 3u));
 	s->unit_a = data[1];

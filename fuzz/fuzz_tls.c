@@ -173,7 +173,7 @@ ft_init(void)
 	snprintf(t.ca, sizeof(t.ca), "%s/ca.crt", dir);
 	t.require_role = true;
 	snprintf(t.roles[0].name, sizeof(t.roles[0].name), "operator");
-	t.roles[0].write = true;
+	t.roles[0].write_groups = REG_GROUPS_ALL;
 	t.n_roles = 1;
 	st.tls = mb_tls_new(&t, err, sizeof(err));
 	if (st.tls == NULL) {

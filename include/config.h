@@ -96,7 +96,9 @@ struct config {
 			bool require_role;
 			struct config_role {
 				char name[64];
-				bool write;	/* "rw"; false: "r" */
+				/* Groups it may write, REG_GROUP_BIT()s of
+				   regmap.h: 0 "r", REG_GROUPS_ALL "rw". */
+				uint32_t write_groups;
 			} roles[CONFIG_MAX_ROLES];
 			size_t n_roles;
 		} tls;

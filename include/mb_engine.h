@@ -1,6 +1,6 @@
 /*
  * mb_engine.h: answers one Modbus TCP request (a whole ADU) from the
- * register map. Unit-id, function-code, read-only, address and value
+ * register map. Unit-id, function-code, rights, address and value
  * checks come first; what passes goes to libmodbus' modbus_reply(), whose
  * answer goes to the client's socket or, to be buffered, a socketpair.
  * No sockets of clients here: the server (mb_server.c) owns those.
@@ -15,6 +15,7 @@
 #include "regmap.h"
 
 struct mb_engine;
+struct mb_request;
 
 struct mb_engine_hooks {
 	/* Before a read of addr..addr+n-1 of t: bring the registers the
@@ -47,16 +48,28 @@ void mb_engine_free(struct mb_engine *e);
 /*
  * Answers adu (a whole ADU as mbap_frame found it); the response goes to
  * rsp. Returns its length, or 0 when nothing is to be sent.
+ * write_groups: the client's rights, the groups (REG_GROUP_BIT()s of
+ * regmap.h) it may write; 0 reads only, REG_GROUPS_ALL writes anything.
+ * A write that touches a row of another group gets exception 01 and
+ * changes nothing.
  */
 size_t mb_engine_handle(struct mb_engine *e, const uint8_t *adu, size_t len,
-    bool read_only, uint8_t *rsp, size_t cap);
+    uint32_t write_groups, uint8_t *rsp, size_t cap);
 /*
  * Answers adu straight onto socket fd, which must have nothing queued
  * ahead of the answer. Returns 0, or -1 when the socket did not take the
  * whole answer (it was full: the client does not read) or failed.
  */
 int mb_engine_handle_to(struct mb_engine *e, int fd, const uint8_t *adu,
-    size_t len, bool read_only);
+    size_t len, uint32_t write_groups);
+/*
+ * Whether a client with write_groups may make the write of r (a write
+ * mbap_parse accepted): true, or false with *refused the group of the
+ * first row it may not write (RG_NONE: it may write nothing at all). The
+ * engine's own check; the server asks it too, to log who was refused.
+ */
+bool mb_engine_may_write(const struct mb_request *r, uint32_t write_groups,
+    enum reg_group *refused);
 const struct mb_engine_stats *mb_engine_stats(const struct mb_engine *e);
 
 #endif

@@ -3,15 +3,17 @@
  * server: the TLS context (server certificate and key, the CA clients are
  * checked against, an optional CRL), mutual authentication, and the role
  * carried in the client certificate (extension 1.3.6.1.4.1.50316.802.1, a
- * UTF8String) mapped to the rights the plain server knows (read only or
- * read/write). Framing, limits and access checks stay in mb_server.c: TLS
- * is only the transport of a client there.
+ * UTF8String) mapped to rights: the groups of the register map the role
+ * may write (regmap.h's enum reg_group; none: read only). Framing, limits
+ * and access checks stay in mb_server.c and mb_engine.c: TLS is only the
+ * transport of a client there.
  */
 #ifndef JB_MB_TLS_H
 #define JB_MB_TLS_H
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #include <openssl/ssl.h>
 
@@ -24,7 +26,7 @@ struct mb_tls;
 struct mb_tls_peer {
 	char subject[192];	/* the client certificate's subject */
 	char role[64];		/* "" when the certificate has none */
-	bool write;		/* the role's rights: read/write */
+	uint32_t write_groups;	/* the role's rights: REG_GROUP_BIT()s */
 	char why[384];		/* why the handshake was refused */
 };
 
@@ -53,9 +55,11 @@ SSL *mb_tls_accept(struct mb_tls *tls, int fd, struct mb_tls_peer *peer);
 int mb_tls_handshake(SSL *ssl, bool *want_write);
 /*
  * The rights of role ("" : a certificate without one) under the roles in
- * use: 0 with *write set, or -1 when the role is not allowed (any more).
+ * use: 0 with *write_groups set (0: read only), or -1 when the role is
+ * not allowed (any more).
  */
-int mb_tls_rights(const struct mb_tls *tls, const char *role, bool *write);
+int mb_tls_rights(const struct mb_tls *tls, const char *role,
+    uint32_t *write_groups);
 /* The role of a DER certificate's role extension into role; 0, or -1
    when it has none or it is not a UTF8String (fuzz target, tests). */
 int mb_tls_cert_role(X509 *cert, char *role, size_t len);

@@ -295,4 +295,33 @@ uint32_t wo_get32(enum word_order wo, const uint16_t *src);
 void wo_put_f32(enum word_order wo, float f, uint16_t *dst);
 float wo_get_f32(enum word_order wo, const uint16_t *src);
 
+/*
+ * Write groups: the parts of the map a client may be allowed to write,
+ * one per writable row, named for modbus.tls.roles ({"write": ["outputs",
+ * "safety"]}). Derived from a row (regmap_write_group), never stored in
+ * it: a new row of a known wr kind is in its group with no more edits.
+ * Rights are a mask of REG_GROUP_BIT()s: 0 reads only.
+ */
+enum reg_group {
+	RG_NONE,	/* a read-only row */
+	RG_MAILBOX,	/* the typed command mailbox: cmd.* (holding 0..199) */
+	RG_RAW,		/* the raw JSON passthrough: raw.* (holding 200..) */
+	RG_OUTPUTS,	/* digital and analog outputs */
+	RG_ACTIONS,	/* the action coils (power, enable, programs, stop) */
+	RG_SAFETY,	/* heartbeat, arm coil, fault reset */
+	RG_FEED,	/* feed period and field switches */
+	RG_PROGRAMS,	/* speed override, program number, load/start coils */
+	RG__COUNT
+};
+#define REG_GROUP_BIT(g)	(1u << (unsigned)(g))
+#define REG_GROUPS_ALL \
+	(((1u << RG__COUNT) - 1u) & ~REG_GROUP_BIT(RG_NONE))
+
+/* The group a write to row d needs; RG_NONE for a read-only row. */
+enum reg_group regmap_write_group(const struct reg_def *d);
+/* "mailbox", "outputs"...; "" for RG_NONE. */
+const char *regmap_group_name(enum reg_group g);
+/* The group called name, or RG_NONE. */
+enum reg_group regmap_group_find(const char *name);
+
 #endif

@@ -1160,7 +1160,7 @@ reload_roles_cb(struct tbridge *tb, void *arg)
 	snprintf(cfg.modbus.tls.roles[0].name,
 	    sizeof(cfg.modbus.tls.roles[0].name), "%s", step == 1 ? "operator" :
 	    "viewer");
-	cfg.modbus.tls.roles[0].write = false;
+	cfg.modbus.tls.roles[0].write_groups = 0;
 	cfg.modbus.tls.n_roles = 1;
 	bridge_reload(tb->b, &cfg);
 }

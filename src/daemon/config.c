@@ -199,7 +199,7 @@ config_tls_defaults(struct config_tls *t)
 	t->port = 802;
 	t->require_role = true;
 	snprintf(t->roles[0].name, sizeof(t->roles[0].name), "operator");
-	t->roles[0].write = true;
+	t->roles[0].write_groups = REG_GROUPS_ALL;
 	snprintf(t->roles[1].name, sizeof(t->roles[1].name), "viewer");
 	t->n_roles = 2;
 }
@@ -702,7 +702,64 @@ config_tls_path(struct config_ctx *x, const char *path, const cJSON *v,
 	return 0;
 }
 
-/* modbus.tls.roles: {"operator": "rw", "viewer": "r"}. */
+/* The write groups' names, for messages: "mailbox, raw, ...". */
+static void
+config_group_names(char *buf, size_t len)
+{
+	unsigned g;
+	size_t n = 0;
+
+	buf[0] = '\0';
+	for (g = RG_NONE + 1; g < RG__COUNT && n < len; g++)
+		n += (size_t)snprintf(buf + n, len - n, "%s%s", n > 0 ? ", " : "",
+		    regmap_group_name((enum reg_group)g));
+}
+
+/* A role's {"write": ["outputs", ...]}: the groups it may write. */
+static int
+config_tls_role_groups(struct config_ctx *x, const char *role,
+    const cJSON *v, uint32_t *groups)
+{
+	char path[160], names[128];
+	const cJSON *e, *w;
+	enum reg_group g;
+
+	config_group_names(names, sizeof(names));
+	cJSON_ArrayForEach(e, v) {
+		snprintf(path, sizeof(path), "modbus.tls.roles.%s.%.60s", role,
+		    e->string);
+		if (strcmp(e->string, "write") != 0)
+			return config_fail(x, path, "unknown key (known: write)");
+		if (cJSON_GetObjectItemCaseSensitive(v, e->string) != e)
+			return config_fail(x, path, "key given twice");
+	}
+	w = cJSON_GetObjectItemCaseSensitive(v, "write");
+	snprintf(path, sizeof(path), "modbus.tls.roles.%s%s", role,
+	    w != NULL ? ".write" : "");
+	if (!cJSON_IsArray(w))
+		return config_fail(x, path, "expected {\"write\": [group, ...]}, "
+		    "the groups one of: %s", names);
+	*groups = 0;
+	cJSON_ArrayForEach(e, w) {
+		if (!cJSON_IsString(e))
+			return config_fail(x, path, "expected group names (%s), "
+			    "got %s", names, config_type_of(e));
+		if ((g = regmap_group_find(e->valuestring)) == RG_NONE)
+			return config_fail(x, path, "unknown group \"%s\" (known: "
+			    "%s)", e->valuestring, names);
+		if ((*groups & REG_GROUP_BIT(g)) != 0)
+			return config_fail(x, path, "\"%s\" given twice",
+			    e->valuestring);
+		*groups |= REG_GROUP_BIT(g);
+	}
+	return 0;
+}
+
+/*
+ * modbus.tls.roles: {"operator": "rw", "viewer": "r", "io": {"write":
+ * ["outputs"]}}: a role reads only, writes every group, or writes the
+ * groups named.
+ */
 static int
 config_tls_roles(struct config_ctx *x, const cJSON *v, struct config_tls *t)
 {
@@ -710,8 +767,9 @@ config_tls_roles(struct config_ctx *x, const cJSON *v, struct config_tls *t)
 	const cJSON *e;
 
 	if (!cJSON_IsObject(v))
-		return config_fail(x, path, "expected an object of role: \"r\" "
-		    "or \"rw\", got %s", config_type_of(v));
+		return config_fail(x, path, "expected an object of role: \"r\", "
+		    "\"rw\" or {\"write\": [group, ...]}, got %s",
+		    config_type_of(v));
 	t->n_roles = 0;
 	cJSON_ArrayForEach(e, v) {
 		struct config_role *r;
@@ -720,10 +778,12 @@ config_tls_roles(struct config_ctx *x, const cJSON *v, struct config_tls *t)
 		    strlen(e->string) >= sizeof(r->name))
 			return config_fail(x, path, "role names are 1..%zu "
 			    "characters", sizeof(r->name) - 1);
-		if (!cJSON_IsString(e) || (strcmp(e->valuestring, "r") != 0 &&
-		    strcmp(e->valuestring, "rw") != 0))
+		if (!cJSON_IsObject(e) && (!cJSON_IsString(e) ||
+		    (strcmp(e->valuestring, "r") != 0 &&
+		    strcmp(e->valuestring, "rw") != 0)))
 			return config_fail(x, path, "%s: expected \"r\" (read "
-			    "only) or \"rw\" (read and write), got %s%s%s",
+			    "only), \"rw\" (read and write) or {\"write\": "
+			    "[group, ...]}, got %s%s%s",
 			    e->string, cJSON_IsString(e) ? "\"" : "",
 			    cJSON_IsString(e) ? e->valuestring :
 			    config_type_of(e), cJSON_IsString(e) ? "\"" : "");
@@ -734,7 +794,13 @@ config_tls_roles(struct config_ctx *x, const cJSON *v, struct config_tls *t)
 			    CONFIG_MAX_ROLES);
 		r = &t->roles[t->n_roles++];
 		snprintf(r->name, sizeof(r->name), "%s", e->string);
-		r->write = strcmp(e->valuestring, "rw") == 0;
+		if (cJSON_IsObject(e)) {
+			if (config_tls_role_groups(x, r->name, e,
+			    &r->write_groups) == -1)
+				return -1;
+		} else
+			r->write_groups = strcmp(e->valuestring, "rw") == 0 ?
+			    REG_GROUPS_ALL : 0;
 	}
 	return 0;
 }
@@ -1366,9 +1432,26 @@ config_tls_value(const struct config_tls *t, struct sbuf *b)
 	sbuf_printf(b, ",\n      \"min_version\": \"%s\",\n      "
 	    "\"roles\": {", t->tls13 ? "1.3" : "1.2");
 	for (i = 0; i < t->n_roles; i++) {
+		uint32_t w = t->roles[i].write_groups;
+		unsigned g;
+		bool first = true;
+
 		sbuf_adds(b, i > 0 ? ", " : "");
 		json_wire_string(b, t->roles[i].name);
-		sbuf_adds(b, t->roles[i].write ? ": \"rw\"" : ": \"r\"");
+		if (w == 0 || w == REG_GROUPS_ALL) {
+			sbuf_adds(b, w != 0 ? ": \"rw\"" : ": \"r\"");
+			continue;
+		}
+		/* Some groups: named in the table's order. */
+		sbuf_adds(b, ": {\"write\": [");
+		for (g = RG_NONE + 1; g < RG__COUNT; g++) {
+			if ((w & REG_GROUP_BIT(g)) == 0)
+				continue;
+			sbuf_adds(b, first ? "" : ", ");
+			json_wire_string(b, regmap_group_name((enum reg_group)g));
+			first = false;
+		}
+		sbuf_adds(b, "]}");
 	}
 	sbuf_printf(b, "},\n      \"require_role\": %s\n    }",
 	    t->require_role ? "true" : "false");

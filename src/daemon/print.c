@@ -124,6 +124,37 @@ print_map_md_blocks(FILE *f)
 	fputc('\n', f);
 }
 
+/* The write groups and their rows, from regmap_write_group(). */
+static void
+print_map_md_groups(FILE *f)
+{
+	unsigned g;
+	size_t i;
+	bool first;
+
+	fputs("## Write groups\n\n"
+	    "Every writable row is in one group. A Modbus/TCP Security role "
+	    "(`modbus.tls.roles`) reads only (\"r\"), writes every group "
+	    "(\"rw\"), or writes the groups it names (`{\"write\": "
+	    "[\"outputs\", \"safety\"]}`); plain Modbus TCP writes every "
+	    "group, a host of `modbus.read_only` none.\n\n"
+	    "| Group | Rows |\n|---|---|\n", f);
+	for (g = RG_NONE + 1; g < RG__COUNT; g++) {
+		fprintf(f, "| `%s` | ", regmap_group_name((enum reg_group)g));
+		first = true;
+		for (i = 0; i < regmap_rows_len; i++) {
+			const struct reg_def *d = &regmap_rows[i];
+
+			if (regmap_write_group(d) != (enum reg_group)g)
+				continue;
+			fprintf(f, "%s`%s`", first ? "" : ", ", d->name);
+			first = false;
+		}
+		fputs(" |\n", f);
+	}
+	fputc('\n', f);
+}
+
 static void
 print_map_md(FILE *f)
 {
@@ -162,6 +193,10 @@ print_map_md(FILE *f)
 	    "them, to read-only rows, or to half of a 32-bit value get "
 	    "exception 02; a value outside a row's range (column Writes) "
 	    "gets 03. Reads never answer an exception inside a table.\n"
+	    "- Column Group: the write group of a writable row (see \"Write "
+	    "groups\" below), what a Modbus/TCP Security role's rights name; "
+	    "a write that touches a row of a group the client may not write "
+	    "gets exception 01 and changes nothing.\n"
 	    "- Besides the tables: FC 17 (Report Server ID) and FC 43 / MEI "
 	    "14 (Read Device Identification: basic, regular and extended "
 	    "objects, the robot's serial number among them; an unknown "
@@ -169,11 +204,13 @@ print_map_md(FILE *f)
 	    REGMAP_VERSION, DI_VALID, IR_VALID, IR_VALID + 3);
 	print_map_handshake(f);
 	print_map_md_blocks(f);
+	print_map_md_groups(f);
 	for (t = 0; t < MT__COUNT; t++) {
 		fprintf(f, "## %s\n\nTable size: %u addresses (0..%u).\n\n"
 		    "| Address | PLC | Name | Type | Count | Regs | Unit | "
-		    "Access | Writes | Source | Valid bit | Description |\n"
-		    "|---:|---|---|---|---:|---:|---|---|---|---|---:|---|\n",
+		    "Access | Group | Writes | Source | Valid bit | "
+		    "Description |\n"
+		    "|---:|---|---|---|---:|---:|---|---|---|---|---|---:|---|\n",
 		    titles[t], regmap_size[t], regmap_size[t] - 1u);
 		for (i = 0; i < regmap_rows_len; i++) {
 			const struct reg_def *d = &regmap_rows[i];
@@ -183,9 +220,11 @@ print_map_md(FILE *f)
 			plc_address(d->table, d->addr, plc, sizeof(plc));
 			print_write_rule(d, rule, sizeof(rule));
 			fprintf(f, "| %u | %s | `%s` | %s | %u | %u | %s | %s | "
-			    "%s | %s | ", d->addr, plc, d->name,
+			    "%s | %s | %s | ", d->addr, plc, d->name,
 			    type_names[d->type], d->count, reg_def_regs(d),
-			    d->unit, access_name(d), rule, d->maps_to);
+			    d->unit, access_name(d),
+			    regmap_group_name(regmap_write_group(d)), rule,
+			    d->maps_to);
 			if (valid_bit(d) >= 0)
 				fprintf(f, "%d", valid_bit(d));
 			fputs(" | ", f);
@@ -239,7 +278,7 @@ print_map_csv(FILE *f)
 	size_t i;
 
 	fputs("name,table,address,plc_address,type,count,registers,unit,"
-	    "access,source,valid_bit,description\n", f);
+	    "access,source,valid_bit,description,write_group\n", f);
 	for (i = 0; i < regmap_rows_len; i++) {
 		const struct reg_def *d = &regmap_rows[i];
 
@@ -256,7 +295,8 @@ print_map_csv(FILE *f)
 		else
 			num[0] = '\0';
 		fprintf(f, "%s,", num);
-		csv_field(f, d->desc, true);
+		csv_field(f, d->desc, false);
+		fprintf(f, "%s\n", regmap_group_name(regmap_write_group(d)));
 	}
 }
 
@@ -293,6 +333,9 @@ print_map_json(FILE *f)
 		cJSON_AddNumberToObject(o, "count", d->count);
 		cJSON_AddNumberToObject(o, "registers", reg_def_regs(d));
 		cJSON_AddStringToObject(o, "access", access_name(d));
+		if (regmap_write_group(d) != RG_NONE)
+			cJSON_AddStringToObject(o, "write_group",
+			    regmap_group_name(regmap_write_group(d)));
 		cJSON_AddStringToObject(o, "unit", d->unit);
 		cJSON_AddStringToObject(o, "source", d->maps_to);
 		if (valid_bit(d) >= 0)

@@ -273,6 +273,37 @@ mb_engine_write_ok(uint8_t table, uint16_t addr, uint16_t qty)
 	return 0;
 }
 
+bool
+mb_engine_may_write(const struct mb_request *r, uint32_t write_groups,
+    enum reg_group *refused)
+{
+	bool fc23 = r->fc == MODBUS_FC_WRITE_AND_READ_REGISTERS;
+	unsigned a = fc23 ? r->waddr : r->addr;
+	unsigned end = a + (fc23 ? r->wqty : r->qty);
+	const struct reg_def *d;
+	enum reg_group g;
+
+	*refused = RG_NONE;
+	if (write_groups == 0)
+		return false;
+	if ((write_groups & REG_GROUPS_ALL) == REG_GROUPS_ALL)
+		return true;
+	if (end > regmap_size[r->table])
+		end = regmap_size[r->table];
+	/* Holes and read-only rows are mb_engine_write_ok's (02). */
+	for (; a < end; a++) {
+		if ((d = regmap_at((enum mb_table)r->table, (uint16_t)a)) == NULL)
+			continue;
+		g = regmap_write_group(d);
+		if (g != RG_NONE && (write_groups & REG_GROUP_BIT(g)) == 0) {
+			*refused = g;
+			return false;
+		}
+		a = d->addr + reg_def_regs(d) - 1u;	/* the row's last */
+	}
+	return true;
+}
+
 /* Register value i of a write request (FC 6, 16, 22, 23). */
 static uint16_t
 mb_engine_value(struct mb_engine *e, const struct mb_request *r, size_t i,
@@ -328,9 +359,10 @@ mb_engine_values_ok(struct mb_engine *e, const struct mb_request *r,
  */
 static int
 mb_engine_answer(struct mb_engine *e, const uint8_t *adu, size_t len,
-    bool read_only, int s)
+    uint32_t write_groups, int s)
 {
 	struct mb_request r;
+	enum reg_group refused;
 	unsigned exc;
 	uint16_t waddr, wqty;
 	int parsed;
@@ -342,10 +374,15 @@ mb_engine_answer(struct mb_engine *e, const uint8_t *adu, size_t len,
 		return mb_engine_exception(e, adu, MBEX_GATEWAY_TARGET, s);
 	if (parsed == MBEX_ILLEGAL_FUNCTION)
 		return mb_engine_exception(e, adu, MBEX_ILLEGAL_FUNCTION, s);
-	if (read_only && r.write)
+	/* A read-only client's write gets 01 even when it is malformed. */
+	if (write_groups == 0 && r.write)
 		return mb_engine_exception(e, adu, MBEX_ILLEGAL_FUNCTION, s);
 	if (parsed != 0)
 		return mb_engine_exception(e, adu, (unsigned)parsed, s);
+	/* Some groups only: the rows the write touches decide, before the
+	   address and value checks, so nothing of it is stored. */
+	if (r.write && !mb_engine_may_write(&r, write_groups, &refused))
+		return mb_engine_exception(e, adu, MBEX_ILLEGAL_FUNCTION, s);
 	if (r.read && e->h.refresh != NULL)
 		e->h.refresh(e->arg, (enum mb_table)r.table, r.addr, r.qty);
 	if (r.fc == MODBUS_FC_REPORT_SLAVE_ID)
@@ -380,11 +417,11 @@ mb_engine_answer(struct mb_engine *e, const uint8_t *adu, size_t len,
 
 size_t
 mb_engine_handle(struct mb_engine *e, const uint8_t *adu, size_t len,
-    bool read_only, uint8_t *rsp, size_t cap)
+    uint32_t write_groups, uint8_t *rsp, size_t cap)
 {
 	if (len < MBAP_HEADER_LEN + 1 || len > MBAP_MAX_ADU)
 		return 0;
-	if (mb_engine_answer(e, adu, len, read_only, e->sp[0]) == -1) {
+	if (mb_engine_answer(e, adu, len, write_groups, e->sp[0]) == -1) {
 		log_warn("modbus: reply to function 0x%02x failed", adu[7]);
 		return 0;
 	}
@@ -393,9 +430,9 @@ mb_engine_handle(struct mb_engine *e, const uint8_t *adu, size_t len,
 
 int
 mb_engine_handle_to(struct mb_engine *e, int fd, const uint8_t *adu,
-    size_t len, bool read_only)
+    size_t len, uint32_t write_groups)
 {
 	if (len < MBAP_HEADER_LEN + 1 || len > MBAP_MAX_ADU)
 		return 0;
-	return mb_engine_answer(e, adu, len, read_only, fd);
+	return mb_engine_answer(e, adu, len, write_groups, fd);
 }

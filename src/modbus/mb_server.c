@@ -70,7 +70,8 @@ struct mb_client {
 	struct event *rd_ev;	/* persistent: no re-arm per read */
 	struct sockaddr_storage addr;
 	char peer[INET6_ADDRSTRLEN + 8];
-	bool read_only;		/* the list's and the role's together */
+	uint32_t write_groups;	/* REG_GROUP_BIT()s: the list's and the
+				   role's together; 0 reads only */
 	SSL *ssl;		/* NULL: plain Modbus TCP */
 	bool hs_done;		/* the TLS handshake completed */
 	struct event *wr_ev;	/* TLS: the socket took no more bytes */
@@ -173,7 +174,7 @@ mb_client_tls_answer(struct mb_client *c, const uint8_t *adu, size_t len)
 	size_t n;
 	int w, e;
 
-	n = mb_engine_handle(c->srv->engine, adu, len, c->read_only, rsp,
+	n = mb_engine_handle(c->srv->engine, adu, len, c->write_groups, rsp,
 	    sizeof(rsp));
 	if (n == 0)
 		return 0;
@@ -191,20 +192,42 @@ mb_client_tls_answer(struct mb_client *c, const uint8_t *adu, size_t len)
 }
 
 /*
- * A read-only client's write (the engine answers it with exception 01):
- * who tried, in the log, at most once a second.
+ * A write of a client with fewer than all rights that the engine will
+ * answer with exception 01 (the engine's own check decides): who tried,
+ * and the group it may not write, in the log, at most once a second.
  */
 static void
 mb_client_log_refused(struct mb_client *c, const uint8_t *adu, size_t len)
 {
 	struct mb_request r;
-	char who[320];
+	enum reg_group g;
+	char who[320], why[64];
 
-	if (mbap_parse(adu, len, &r) == 0 && r.write)
-		log_limited(&c->srv->rl_ro, LOG_LVL_WARN, "modbus: write "
-		    "refused (function 0x%02x at %u), client is read-only: %s",
-		    r.fc, r.fc == 0x17 ? r.waddr : r.addr,
-		    mb_server_client_name(c->srv, c->id, who, sizeof(who)));
+	if (mbap_parse(adu, len, &r) != 0 || !r.write ||
+	    mb_engine_may_write(&r, c->write_groups, &g))
+		return;
+	if (g == RG_NONE)
+		snprintf(why, sizeof(why), "client is read-only");
+	else
+		snprintf(why, sizeof(why), "client may not write group %s",
+		    regmap_group_name(g));
+	log_limited(&c->srv->rl_ro, LOG_LVL_WARN, "modbus: write refused "
+	    "(function 0x%02x at %u), %s: %s", r.fc, r.fc == 0x17 ? r.waddr :
+	    r.addr, why, mb_server_client_name(c->srv, c->id, who,
+	    sizeof(who)));
+}
+
+/*
+ * What a client may write: nothing from a host of modbus.read_only, else
+ * its role's groups over TLS, every group over plain Modbus TCP.
+ */
+static uint32_t
+mb_client_rights(const struct mb_server *s, const struct mb_client *c)
+{
+	if (s->read_only.n > 0 &&
+	    acl_match(&s->read_only, (const struct sockaddr *)&c->addr))
+		return 0;
+	return c->ssl != NULL ? c->tp.write_groups : REG_GROUPS_ALL;
 }
 
 /*
@@ -233,11 +256,11 @@ mb_client_frames(struct mb_client *c, size_t *answered)
 		c->last_request_ms = now_ms();
 		c->last_request_seq = ++s->request_seq;
 		s->current = c->id;
-		if (c->read_only)
+		if (c->write_groups != REG_GROUPS_ALL)
 			mb_client_log_refused(c, c->in + off, adu_len);
 		if ((c->ssl != NULL ? mb_client_tls_answer(c, c->in + off,
 		    adu_len) : mb_engine_handle_to(s->engine, c->fd, c->in + off,
-		    adu_len, c->read_only)) == -1) {
+		    adu_len, c->write_groups)) == -1) {
 			s->current = 0;
 			mb_client_send_failed(c);
 			return -1;
@@ -291,21 +314,40 @@ mb_client_input(struct mb_client *c, size_t n)
 	return 0;
 }
 
+/* Rights for the log: "read-only", "writes all", "writes outputs, safety". */
+static void
+mb_rights_name(uint32_t groups, char *buf, size_t len)
+{
+	unsigned g;
+	size_t n;
+
+	if (groups == 0 || (groups & REG_GROUPS_ALL) == REG_GROUPS_ALL) {
+		snprintf(buf, len, groups == 0 ? "read-only" : "writes all");
+		return;
+	}
+	n = (size_t)snprintf(buf, len, "writes");
+	for (g = RG_NONE + 1; g < RG__COUNT && n < len; g++)
+		if ((groups & REG_GROUP_BIT(g)) != 0)
+			n += (size_t)snprintf(buf + n, len - n, "%s %s",
+			    n > 6 ? "," : "", regmap_group_name((enum reg_group)g));
+}
+
 /* TLS: the handshake done, who the client is and what it may do. */
 static void
 mb_client_tls_verified(struct mb_client *c)
 {
 	struct mb_server *s = c->srv;
 
+	char rights[160];
+
 	c->hs_done = true;
 	c->frame_start_ms = 0;
-	c->read_only = (s->read_only.n > 0 &&
-	    acl_match(&s->read_only, (struct sockaddr *)&c->addr)) ||
-	    !c->tp.write;
+	c->write_groups = mb_client_rights(s, c);
 	s->st.tls_accepted++;
-	log_info("modbus: TLS client %s: \"%s\" role %s%s (%s)", c->peer,
+	mb_rights_name(c->write_groups, rights, sizeof(rights));
+	log_info("modbus: TLS client %s: \"%s\" role %s, %s (%s)", c->peer,
 	    c->tp.subject, c->tp.role[0] != '\0' ? c->tp.role : "(none)",
-	    c->read_only ? ", read-only" : "", SSL_get_version(c->ssl));
+	    rights, SSL_get_version(c->ssl));
 }
 
 /*
@@ -604,7 +646,6 @@ mb_accept(struct mb_server *s, evutil_socket_t fd, struct sockaddr *sa,
 	memcpy(&c->addr, sa, (size_t)salen < sizeof(c->addr) ? (size_t)salen :
 	    sizeof(c->addr));
 	snprintf(c->peer, sizeof(c->peer), "%s", peer);
-	c->read_only = s->read_only.n > 0 && acl_match(&s->read_only, sa);
 	setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
 	setsockopt(fd, SOL_SOCKET, SO_KEEPALIVE, &one, sizeof(one));
 	c->fd = fd;
@@ -616,8 +657,9 @@ mb_accept(struct mb_server *s, evutil_socket_t fd, struct sockaddr *sa,
 		    mb_client_tls_write_cb, c);
 		/* The handshake must be done within the frame timeout. */
 		c->frame_start_ms = c->connected_ms;
-		c->read_only = true;	/* until the role says otherwise */
 	}
+	/* TLS: nothing until the handshake gave the role. */
+	c->write_groups = tls ? 0 : mb_client_rights(s, c);
 	if (c->rd_ev == NULL || event_add(c->rd_ev, NULL) == -1 ||
 	    (tls && (c->ssl == NULL || c->wr_ev == NULL))) {
 		if (c->rd_ev != NULL)
@@ -633,7 +675,7 @@ mb_accept(struct mb_server *s, evutil_socket_t fd, struct sockaddr *sa,
 	s->n_clients++;
 	s->st.accepted++;
 	log_info("modbus: client %s connected%s (%u of %u)", peer,
-	    tls ? " over TLS" : c->read_only ? " read-only" : "",
+	    tls ? " over TLS" : c->write_groups == 0 ? " read-only" : "",
 	    s->n_clients, s->max_clients);
 }
 
@@ -839,15 +881,15 @@ mb_server_reconfigure(struct mb_server *s, const struct mb_server_opts *o)
 		/* A TLS client's role under the roles now in use: one that is
 		   no longer allowed goes, as a host no longer allowed. */
 		if (c->ssl != NULL && c->hs_done && s->tls != NULL &&
-		    mb_tls_rights(s->tls, c->tp.role, &c->tp.write) == -1) {
+		    mb_tls_rights(s->tls, c->tp.role, &c->tp.write_groups) ==
+		    -1) {
 			mb_client_close(c, c->tp.role[0] != '\0' ? "its role is "
 			    "no longer in modbus.tls.roles" : "its certificate "
 			    "has no role (modbus.tls.require_role)");
 			continue;
 		}
-		c->read_only = (s->read_only.n > 0 &&
-		    acl_match(&s->read_only, (struct sockaddr *)&c->addr)) ||
-		    (c->ssl != NULL && !c->tp.write);
+		if (c->ssl == NULL || c->hs_done)
+			c->write_groups = mb_client_rights(s, c);
 	}
 }
 

@@ -6,10 +6,11 @@
  * - the client must present a certificate (SSL_VERIFY_FAIL_IF_NO_PEER_CERT)
  *   whose chain verifies against modbus.tls.ca, and the CRL when given;
  * - the role comes from the client certificate's extension
- *   1.3.6.1.4.1.50316.802.1 (a UTF8String) and maps to rights through
- *   modbus.tls.roles. A certificate without it (with require_role) or with
- *   a role the configuration does not name is refused in the verify
- *   callback, so at the handshake, before any Modbus byte is read.
+ *   1.3.6.1.4.1.50316.802.1 (a UTF8String) and maps to rights (the write
+ *   groups of the register map) through modbus.tls.roles. A certificate
+ *   without it (with require_role) or with a role the configuration does
+ *   not name is refused in the verify callback, so at the handshake,
+ *   before any Modbus byte is read.
  * No sessions are resumed (no tickets, no cache): every connection is
  * verified whole, against the CRL in use at that moment, and a resumed
  * session could not carry the role anyway.
@@ -31,6 +32,7 @@
 #include "config.h"
 #include "log.h"
 #include "mb_tls.h"
+#include "regmap.h"
 
 struct mb_tls {
 	SSL_CTX *ctx;
@@ -136,7 +138,7 @@ mb_tls_verify_cb(int ok, X509_STORE_CTX *x)
 	snprintf(p->subject, sizeof(p->subject), "%s", subject);
 	if (mb_tls_cert_role(cert, p->role, sizeof(p->role)) == -1)
 		p->role[0] = '\0';
-	if (mb_tls_rights(t, p->role, &p->write) == 0)
+	if (mb_tls_rights(t, p->role, &p->write_groups) == 0)
 		return 1;
 	if (p->role[0] == '\0')
 		snprintf(p->why, sizeof(p->why), "certificate \"%s\" carries no "
@@ -150,19 +152,20 @@ mb_tls_verify_cb(int ok, X509_STORE_CTX *x)
 }
 
 int
-mb_tls_rights(const struct mb_tls *tls, const char *role, bool *write)
+mb_tls_rights(const struct mb_tls *tls, const char *role,
+    uint32_t *write_groups)
 {
 	size_t i;
 
 	if (role[0] == '\0') {
 		if (tls->require_role)
 			return -1;
-		*write = true;	/* the CA alone authorises */
+		*write_groups = REG_GROUPS_ALL;	/* the CA alone authorises */
 		return 0;
 	}
 	for (i = 0; i < tls->n_roles; i++)
 		if (strcmp(tls->roles[i].name, role) == 0) {
-			*write = tls->roles[i].write;
+			*write_groups = tls->roles[i].write_groups;
 			return 0;
 		}
 	return -1;

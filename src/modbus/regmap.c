@@ -621,3 +621,72 @@ regmap_restore_row(struct regmap *rm, const struct reg_def *d,
 	else
 		regmap_fill_row(rm, d, NULL, 0);
 }
+
+/* Indexed by enum reg_group: the names modbus.tls.roles uses. */
+static const char *const regmap_group_names[RG__COUNT] = {
+	[RG_NONE] = "",
+	[RG_MAILBOX] = "mailbox",
+	[RG_RAW] = "raw",
+	[RG_OUTPUTS] = "outputs",
+	[RG_ACTIONS] = "actions",
+	[RG_SAFETY] = "safety",
+	[RG_FEED] = "feed",
+	[RG_PROGRAMS] = "programs",
+};
+
+/*
+ * The one place that says which group a row is in: its wr kind, and for
+ * the stored rows (RW_STORE) which block they lie in, the raw one being
+ * HR_RAW_SEQ to the end of raw.text; never a row's name.
+ */
+enum reg_group
+regmap_write_group(const struct reg_def *d)
+{
+	if (d->access != RA_RW)
+		return RG_NONE;
+	switch (d->wr) {
+	case RW_NONE:
+		return RG_NONE;
+	case RW_CMD_SEQ:
+		return RG_MAILBOX;
+	case RW_RAW_SEQ:
+		return RG_RAW;
+	case RW_STORE:
+		return d->table == MT_HOLDING && d->addr >= HR_RAW_SEQ &&
+		    d->addr < HR_RAW_TEXT + RAW_TEXT_REGS ? RG_RAW : RG_MAILBOX;
+	case RW_DOUT:
+	case RW_AOUT:
+		return RG_OUTPUTS;
+	case RW_ACTION:
+		return RG_ACTIONS;
+	case RW_HEARTBEAT:
+	case RW_ARM:
+	case RW_FAULT_RESET:
+		return RG_SAFETY;
+	case RW_FEED_PERIOD:
+	case RW_FEED_FIELD:
+		return RG_FEED;
+	case RW_SPEED_OVERRIDE:
+	case RW_PROGRAM_NUMBER:
+	case RW_PROGRAM_COIL:
+		return RG_PROGRAMS;
+	}
+	return RG_NONE;
+}
+
+const char *
+regmap_group_name(enum reg_group g)
+{
+	return (unsigned)g < RG__COUNT ? regmap_group_names[g] : "";
+}
+
+enum reg_group
+regmap_group_find(const char *name)
+{
+	unsigned g;
+
+	for (g = RG_NONE + 1; g < RG__COUNT; g++)
+		if (strcmp(regmap_group_names[g], name) == 0)
+			return (enum reg_group)g;
+	return RG_NONE;
+}
