@@ -1145,6 +1145,104 @@ test_integers_written_as_integers(void **state)
 	assert_int_equal(cfg.robot.command_port, 1000);
 }
 
+/* A role's rights as text, inside a modbus.tls.roles of its own. */
+#define ROLE_CFG(v)                                                            \
+	"{\n"                                                                  \
+	"  \"modbus\": {\n"                                                    \
+	"    \"tls\": {\n"                                                     \
+	"      \"roles\": {\n"                                                 \
+	"        \"io\": " v "\n"                                              \
+	"      }\n"                                                            \
+	"    }\n"                                                              \
+	"  }\n"                                                                \
+	"}\n"
+#define GROUP_NAMES "mailbox, raw, outputs, actions, safety, feed, programs"
+
+/* Write groups in modbus.tls.roles: what is refused, with the line of
+   the key at fault and the names that would do. */
+static void
+test_role_groups_refused(void **state)
+{
+	static const struct bad_case cases[] = {
+		{"role_unknown_group",
+		    ROLE_CFG("{\"write\": [\"outputs\", \"doors\"]}"),
+		    ":5: modbus.tls.roles.io.write: unknown group \"doors\" "
+		    "(known: " GROUP_NAMES ")", false},
+		{"role_group_twice",
+		    ROLE_CFG("{\"write\": [\"outputs\", \"outputs\"]}"),
+		    ":5: modbus.tls.roles.io.write: \"outputs\" given twice",
+		    false},
+		{"role_group_not_a_name", ROLE_CFG("{\"write\": [\"raw\", 3]}"),
+		    ":5: modbus.tls.roles.io.write: expected group names ("
+		    GROUP_NAMES "), got a number", false},
+		{"role_groups_not_a_list", ROLE_CFG("{\"write\": \"outputs\"}"),
+		    ":5: modbus.tls.roles.io.write: expected {\"write\": [group, "
+		    "...]}, the groups one of: " GROUP_NAMES, false},
+		{"role_groups_missing", ROLE_CFG("{}"),
+		    ":5: modbus.tls.roles.io: expected {\"write\": [group, "
+		    "...]}, the groups one of: " GROUP_NAMES, false},
+		{"role_unknown_key",
+		    ROLE_CFG("{\"write\": [\"outputs\"], \"read\": true}"),
+		    ":5: modbus.tls.roles.io.read: unknown key (known: write)",
+		    false},
+		{"role_write_twice",
+		    ROLE_CFG("{\"write\": [\"outputs\"], \"write\": []}"),
+		    ":5: modbus.tls.roles.io.write: key given twice", false},
+		{"role_bad_rights", ROLE_CFG("\"w\""),
+		    ":4: modbus.tls.roles: io: expected \"r\" (read only), \"rw\" "
+		    "(read and write) or {\"write\": [group, ...]}, got \"w\"",
+		    false},
+	};
+	size_t i;
+
+	(void)state;
+	for (i = 0; i < sizeof(cases) / sizeof(cases[0]); i++)
+		check_bad_both(&cases[i]);
+}
+
+/* Write groups in modbus.tls.roles load as their mask and print back
+   in the same form: "r" and "rw" stay, the groups in the map's order. */
+static void
+test_role_groups_round_trip(void **state)
+{
+	static const char text[] = "{\"modbus\": {\"tls\": {\"roles\": {"
+	    "\"operator\": \"rw\", \"viewer\": \"r\", "
+	    "\"io\": {\"write\": [\"safety\", \"outputs\"]}, "
+	    "\"none\": {\"write\": []}, "
+	    "\"all\": {\"write\": [\"mailbox\", \"raw\", \"outputs\", "
+	    "\"actions\", \"safety\", \"feed\", \"programs\"]}}}}}";
+	struct config a, b;
+	char err[768], *pa, *pb;
+	size_t i;
+
+	(void)state;
+	if (config_parse(NAME, text, &a, err, sizeof(err)) != 0)
+		fail_msg("%s", err);
+	assert_int_equal(a.modbus.tls.n_roles, 5);
+	assert_int_equal(a.modbus.tls.roles[0].write_groups, REG_GROUPS_ALL);
+	assert_int_equal(a.modbus.tls.roles[1].write_groups, 0);
+	assert_int_equal(a.modbus.tls.roles[2].write_groups,
+	    REG_GROUP_BIT(RG_OUTPUTS) | REG_GROUP_BIT(RG_SAFETY));
+	assert_int_equal(a.modbus.tls.roles[3].write_groups, 0);
+	assert_int_equal(a.modbus.tls.roles[4].write_groups, REG_GROUPS_ALL);
+	pa = print_config(&a);
+	assert_non_null(strstr(pa, "\"roles\": {\"operator\": \"rw\", "
+	    "\"viewer\": \"r\", \"io\": {\"write\": [\"outputs\", \"safety\"]}, "
+	    "\"none\": \"r\", \"all\": \"rw\"}"));
+	if (config_parse(NAME, pa, &b, err, sizeof(err)) != 0)
+		fail_msg("%s\n%s", err, pa);
+	pb = print_config(&b);
+	assert_string_equal(pa, pb);
+	for (i = 0; i < a.modbus.tls.n_roles; i++) {
+		assert_string_equal(a.modbus.tls.roles[i].name,
+		    b.modbus.tls.roles[i].name);
+		assert_int_equal(a.modbus.tls.roles[i].write_groups,
+		    b.modbus.tls.roles[i].write_groups);
+	}
+	free(pa);
+	free(pb);
+}
+
 int
 main(void)
 {
@@ -1165,6 +1263,8 @@ main(void)
 		cmocka_unit_test(test_comma_mistakes_more),
 		cmocka_unit_test(test_log_level_aliases_refused),
 		cmocka_unit_test(test_integers_written_as_integers),
+		cmocka_unit_test(test_role_groups_refused),
+		cmocka_unit_test(test_role_groups_round_trip),
 	};
 	size_t n_fixed = sizeof(fixed) / sizeof(fixed[0]);
 	size_t n = 2 * N_BAD + n_fixed, i;

@@ -30,11 +30,15 @@
 #include <openssl/x509v3.h>
 
 #include "bridge.h"
+#include "bridge_err.h"
 #include "bridge_int.h"	/* white box: the server stats, the config */
+#include "cmd_table.h"
 #include "config.h"
 #include "log.h"
+#include "mb_engine.h"
 #include "mb_server.h"
 #include "mb_tls.h"
+#include "mbap.h"
 #include "mock.h"
 #include "regmap.h"
 #include "util.h"
@@ -95,6 +99,8 @@ group_setup(void **state)
 	pki_run("%s client %s viewer viewer >/dev/null", h, pki);
 	pki_run("%s client %s norole - >/dev/null", h, pki);
 	pki_run("%s client %s janitor janitor >/dev/null", h, pki);
+	pki_run("%s client %s io io >/dev/null", h, pki);
+	pki_run("%s client %s cmdr commander >/dev/null", h, pki);
 	pki_run("%s client %s expired operator --startdate 20200101000000Z "
 	    "--enddate 20200102000000Z >/dev/null", h, pki);
 	pki_run("%s client %s revoked operator >/dev/null", h, pki);
@@ -126,6 +132,13 @@ tls_edit(struct config *c, void *arg)
 	struct config_tls *x = &c->modbus.tls;
 
 	x->port = 0;
+	/* Beside operator and viewer: roles with some write groups. */
+	snprintf(x->roles[2].name, sizeof(x->roles[2].name), "io");
+	x->roles[2].write_groups = REG_GROUP_BIT(RG_OUTPUTS);
+	snprintf(x->roles[3].name, sizeof(x->roles[3].name), "commander");
+	x->roles[3].write_groups = REG_GROUP_BIT(RG_MAILBOX) |
+	    REG_GROUP_BIT(RG_SAFETY);
+	x->n_roles = 4;
 	snprintf(x->cert, sizeof(x->cert), "%s/live.crt", pki);
 	snprintf(x->key, sizeof(x->key), "%s/live.key", pki);
 	snprintf(x->ca, sizeof(x->ca), "%s/ca.crt", pki);
@@ -280,6 +293,25 @@ rec_has(struct tbridge *tb, const char *name, unsigned ms)
 		for (i = 0; i < r.n; i++)
 			if (strcmp(r.names[i], name) == 0)
 				return true;
+		tu_sleep_ms(5);
+	} while (tu_now_ms() < end);
+	return false;
+}
+
+/* Whether the mock received command name at least n times, within ms. */
+static bool
+rec_count(struct tbridge *tb, const char *name, unsigned n, unsigned ms)
+{
+	uint64_t end = tu_now_ms() + ms;
+	struct rec r;
+	unsigned i, k;
+
+	do {
+		r = rec_get(tb);
+		for (i = k = 0; i < r.n; i++)
+			k += strcmp(r.names[i], name) == 0;
+		if (k >= n)
+			return true;
 		tu_sleep_ms(5);
 	} while (tu_now_ms() < end);
 	return false;
@@ -593,6 +625,153 @@ test_viewer_writes_refused(void **state)
 			fail_msg("the robot got %s", r.names[i]);
 	tcl_close(op);
 	tcl_close(v);
+	tb_stop(tb);
+}
+
+/* Whether the robot got only commands of names (and get_data polls). */
+static void
+expect_only_commands(struct tbridge *tb, const char *const *names)
+{
+	struct rec r = rec_get(tb);
+	unsigned i, k;
+
+	for (i = 0; i < r.n; i++) {
+		bool ok = strcmp(r.names[i], "get_data") == 0;
+
+		for (k = 0; !ok && names[k] != NULL; k++)
+			ok = strcmp(r.names[i], names[k]) == 0;
+		if (!ok)
+			fail_msg("the robot got %s", r.names[i]);
+	}
+}
+
+/*
+ * A role that writes outputs only: a DO coil reaches the robot; the
+ * mailbox, an action coil, the heartbeat, raw and FC 23 get 01 and change
+ * nothing, and the log names the group each time it may not write.
+ */
+static void
+test_role_writes_outputs_only(void **state)
+{
+	static const struct tls_cfg cfg = {.per_host = 16};
+	static const uint8_t writes[][32] = {
+		{6, 0x00, 0x01, 0x00, 0x07},			/* cmd.seq */
+		{16, 0x00, 0x00, 0x00, 0x02, 0x04, 0, 1, 0, 1},	/* mailbox */
+		{5, 0x01, 0x2c, 0xff, 0x00},			/* power_on */
+		{15, 0x01, 0x2c, 0x00, 0x09, 0x02, 0xff, 0x01},	/* actions */
+		{6, 0x10, 0x04, 0x00, 0x07},			/* heartbeat */
+		{5, 0x01, 0x40, 0xff, 0x00},			/* safety.arm */
+		{16, 0x00, 0xc8, 0x00, 0x02, 0x04, 0, 9, 0, 2},	/* raw */
+		{23, 0, 0, 0, 1, 0, 0, 0, 1, 2, 0, 3},		/* FC 23 */
+	};
+	static const size_t lens[] = {5, 10, 5, 8, 5, 5, 10, 12};
+	/* Outputs and an action coil in one FC 15 (coils 0..300): the
+	   whole request is refused, its outputs too. */
+	uint8_t both[6 + 38] = {15, 0x00, 0x00, 0x01, 0x2d, 38};
+	static const char *const sent[] = {"set_digital_output", NULL};
+	uint8_t wr[] = {5, 0, 0, 0xff, 0}, wr2[] = {5, 0, 1, 0xff, 0};
+	uint8_t rd[] = {3, 0, 0, 0, 2}, rsp[260], before[8];
+	struct tbridge *tb = tls_bridge(&cfg);
+	struct tcl *t;
+	size_t i;
+
+	(void)state;
+	assert_int_equal(CO_ACTION, 0x12c);
+	assert_int_equal(CO_ARM, 0x140);
+	assert_int_equal(HR_HEARTBEAT, 0x1004);
+	assert_int_equal(HR_RAW_SEQ, 0xc8);
+	log_clear();
+	tb_call(tb, rec_cb, NULL);
+	t = tcl_open(tls_port(tb), pki, "io", 0);
+	assert_int_equal(t->hs, 1);
+	/* FC 5 robot.dout[0] = 1: echoed, then sent to the robot. */
+	assert_int_equal(tcl_req(t, wr, sizeof(wr), rsp, sizeof(rsp)), 5);
+	assert_memory_equal(rsp, wr, 5);
+	assert_true(rec_has(tb, "set_digital_output", 2000));
+	assert_int_equal(tcl_req(t, rd, sizeof(rd), rsp, sizeof(rsp)), 6);
+	memcpy(before, rsp, 6);
+	log_clear();
+	for (i = 0; i < sizeof(lens) / sizeof(lens[0]); i++)
+		expect_exception(t, writes[i], lens[i], 0x01);
+	memset(both + 6, 0xff, 38);
+	expect_exception(t, both, sizeof(both), 0x01);
+	/* The first refusal is logged with the group and who; the rest
+	   within the second are counted only. */
+	assert_true(log_has("write refused (function 0x06 at 1), client may "
+	    "not write group mailbox: 127.0.0.1:", "\"CN=io\" role io", 2000));
+	assert_int_equal(tcl_req(t, rd, sizeof(rd), rsp, sizeof(rsp)), 6);
+	assert_memory_equal(rsp, before, 6);
+	/* Reads stay open to it, and the next output write still goes. */
+	assert_int_equal(tcl_read_ir(t, 76, NULL), 4);
+	assert_int_equal(tcl_req(t, wr2, sizeof(wr2), rsp, sizeof(rsp)), 5);
+	/* Its command follows whatever the refused writes could have sent. */
+	assert_true(rec_count(tb, "set_digital_output", 2, 2000));
+	expect_only_commands(tb, sent);
+	tcl_close(t);
+	tb_stop(tb);
+}
+
+/* A role with the mailbox and safety: it submits a mailbox command and
+   feeds the heartbeat, and may not write outputs. */
+static void
+test_role_writes_mailbox_and_safety(void **state)
+{
+	static const struct tls_cfg cfg = {.per_host = 16};
+	static const uint8_t dout[] = {5, 0, 0, 0xff, 0};
+	static const uint8_t aout[] = {16, 0x03, 0xe8, 0x00, 0x02, 0x04, 0x3f,
+	    0x80, 0, 0};					/* aout_set */
+	static const uint8_t hb[] = {6, 0x10, 0x04, 0x00, 0x09};
+	const struct cmd_def *c = cmd_by_name("get_robot_state");
+	static const char *const sent[] = {"get_robot_state", NULL};
+	uint16_t boot[2] = {0, 0}, st = 0;
+	uint8_t sub[7 + 12], rsp[260];
+	struct tbridge *tb = tls_bridge(&cfg);
+	struct tcl *t;
+	uint64_t t0;
+
+	(void)state;
+	assert_non_null(c);
+	assert_int_equal(regmap_find("robot.aout_set")->addr, 0x3e8);
+	log_clear();
+	tb_call(tb, rec_cb, NULL);
+	t = tcl_open(tls_port(tb), pki, "cmdr", 0);
+	assert_int_equal(t->hs, 1);
+	/* cmd.code, seq, num_format, reserved, boot_id: one FC 16. */
+	assert_int_equal(tcl_read_ir(t, IR_BOOT_ID, &boot[0]), 4);
+	assert_int_equal(tcl_read_ir(t, IR_BOOT_ID + 1, &boot[1]), 4);
+	memset(sub, 0, sizeof(sub));
+	sub[0] = 16;
+	sub[4] = 6;		/* registers */
+	sub[5] = 12;		/* bytes */
+	sub[6] = (uint8_t)(c->code >> 8);
+	sub[7] = (uint8_t)c->code;
+	sub[9] = 1;		/* seq 1 */
+	sub[14] = (uint8_t)(boot[0] >> 8);	/* ABCD: high word first */
+	sub[15] = (uint8_t)boot[0];
+	sub[16] = (uint8_t)(boot[1] >> 8);
+	sub[17] = (uint8_t)boot[1];
+	assert_int_equal(tcl_req(t, sub, 18, rsp, sizeof(rsp)), 5);
+	assert_true(rec_has(tb, "get_robot_state", 2000));
+	t0 = tu_now_ms();
+	while ((tcl_read_ir(t, IR_CMD + MBO_STATE, &st), st) != MBX_DONE &&
+	    tu_now_ms() - t0 < 2000)
+		tu_sleep_ms(5);
+	assert_int_equal(st, MBX_DONE);
+	assert_true(log_has("command get_robot_state for 127.0.0.1:",
+	    "\"CN=cmdr\" role commander", 2000));
+	/* The heartbeat (safety) is its to write; outputs are not. */
+	assert_int_equal(tcl_req(t, hb, sizeof(hb), rsp, sizeof(rsp)), 5);
+	log_clear();
+	expect_exception(t, dout, sizeof(dout), 0x01);
+	assert_true(log_has("client may not write group outputs", "role "
+	    "commander", 2000));
+	expect_exception(t, aout, sizeof(aout), 0x01);
+	/* A second command: the refused writes' would have come before. */
+	sub[9] = 2;
+	assert_int_equal(tcl_req(t, sub, 18, rsp, sizeof(rsp)), 5);
+	assert_true(rec_count(tb, "get_robot_state", 2, 2000));
+	expect_only_commands(tb, sent);
+	tcl_close(t);
 	tb_stop(tb);
 }
 
@@ -1227,6 +1406,106 @@ test_cert_role(void **state)
 	}
 }
 
+/*
+ * The write groups, from the table: every writable row is in one, no
+ * read-only row in any; each name finds its group; a row of each kind is
+ * where a controls engineer would look for it.
+ */
+static void
+test_write_groups(void **state)
+{
+	static const struct {
+		const char *row;
+		enum reg_group g;
+	} where[] = {
+		{"cmd.code", RG_MAILBOX}, {"cmd.seq", RG_MAILBOX},
+		{"cmd.boot_id", RG_MAILBOX}, {"cmd.params", RG_MAILBOX},
+		{"raw.seq", RG_RAW}, {"raw.len", RG_RAW}, {"raw.text", RG_RAW},
+		{"robot.dout", RG_OUTPUTS}, {"robot.aout_set_milli", RG_OUTPUTS},
+		{"action.power_on", RG_ACTIONS},
+		{"action.stop_program", RG_ACTIONS},
+		{"safety.heartbeat", RG_SAFETY}, {"safety.arm", RG_SAFETY},
+		{"safety.fault_reset", RG_SAFETY},
+		{"feed.period", RG_FEED}, {"feed.field", RG_FEED},
+		{"robot.speed_override", RG_PROGRAMS},
+		{"program.number", RG_PROGRAMS}, {"program.start", RG_PROGRAMS},
+		{"robot.joint_actual", RG_NONE},
+	};
+	unsigned used = 0, g;
+	size_t i;
+
+	(void)state;
+	for (i = 0; i < regmap_rows_len; i++) {
+		const struct reg_def *d = &regmap_rows[i];
+		enum reg_group rg = regmap_write_group(d);
+
+		if ((d->access == RA_RW) != (rg != RG_NONE))
+			fail_msg("%s (%s) is in group \"%s\"", d->name,
+			    d->access == RA_RW ? "rw" : "r", regmap_group_name(rg));
+		used |= REG_GROUP_BIT(rg);
+	}
+	/* Every group has rows; none is left over. */
+	assert_int_equal(used & REG_GROUPS_ALL, REG_GROUPS_ALL);
+	for (g = RG_NONE + 1; g < RG__COUNT; g++) {
+		assert_true(regmap_group_name((enum reg_group)g)[0] != '\0');
+		assert_int_equal(regmap_group_find(regmap_group_name(
+		    (enum reg_group)g)), g);
+	}
+	assert_int_equal(regmap_group_find("doors"), RG_NONE);
+	assert_int_equal(regmap_group_find(""), RG_NONE);
+	for (i = 0; i < sizeof(where) / sizeof(where[0]); i++) {
+		const struct reg_def *d = regmap_find(where[i].row);
+
+		assert_non_null(d);
+		if (regmap_write_group(d) != where[i].g)
+			fail_msg("%s is in \"%s\", expected \"%s\"", where[i].row,
+			    regmap_group_name(regmap_write_group(d)),
+			    regmap_group_name(where[i].g));
+	}
+}
+
+/* The engine's rights check over a request's write range: the rows it
+   touches decide, holes do not, FC 23 by its write range. */
+static void
+test_may_write(void **state)
+{
+	uint32_t outputs = REG_GROUP_BIT(RG_OUTPUTS);
+	struct mb_request r;
+	enum reg_group g;
+
+	(void)state;
+	memset(&r, 0, sizeof(r));
+	r.write = true;
+	r.fc = 15;
+	r.table = MT_COIL;
+	r.addr = CO_DOUT;
+	r.qty = 200;
+	assert_true(mb_engine_may_write(&r, outputs, &g));
+	assert_true(mb_engine_may_write(&r, REG_GROUPS_ALL, &g));
+	assert_false(mb_engine_may_write(&r, 0, &g));
+	assert_int_equal(g, RG_NONE);
+	r.qty = CO_ACTION + 1;	/* up to the first action coil */
+	assert_false(mb_engine_may_write(&r, outputs, &g));
+	assert_int_equal(g, RG_ACTIONS);
+	r.addr = CO_ACTION - 10;	/* a hole, then no further */
+	r.qty = 10;
+	assert_true(mb_engine_may_write(&r, outputs, &g));
+	/* FC 23: the write range, not the read range, counts. */
+	r.fc = 23;
+	r.table = MT_HOLDING;
+	r.addr = HR_HEARTBEAT;
+	r.qty = 1;
+	r.waddr = HR_CMD_SEQ;
+	r.wqty = 1;
+	assert_false(mb_engine_may_write(&r, REG_GROUP_BIT(RG_SAFETY), &g));
+	assert_int_equal(g, RG_MAILBOX);
+	assert_true(mb_engine_may_write(&r, REG_GROUP_BIT(RG_MAILBOX), &g));
+	/* Past the table's end: the address check's (02), not a group. */
+	r.waddr = REGMAP_HOLDING - 1;
+	r.wqty = 100;
+	assert_true(mb_engine_may_write(&r, outputs, &g));
+}
+
 /* Files mb_tls refuses: a key of another certificate, no CA, an expired
    certificate; the good ones load. */
 static void
@@ -1345,9 +1624,13 @@ main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_cert_role),
+		cmocka_unit_test(test_write_groups),
+		cmocka_unit_test(test_may_write),
 		cmocka_unit_test(test_bad_files_refused_at_start),
 		cmocka_unit_test(test_operator_reads_writes),
 		cmocka_unit_test(test_viewer_writes_refused),
+		cmocka_unit_test(test_role_writes_outputs_only),
+		cmocka_unit_test(test_role_writes_mailbox_and_safety),
 		cmocka_unit_test(test_refused_at_handshake),
 		cmocka_unit_test(test_no_role_allowed),
 		cmocka_unit_test(test_tls_only),
