@@ -341,7 +341,7 @@ def gen_config():
 
 # --- codec: index, flags, 120 registers, reply ------------------------------
 def command_index():
-    with open(os.path.join(ROOT, "src", "cmd_table.c")) as f:
+    with open(os.path.join(ROOT, "src", "robot", "cmd_table.c")) as f:
         src = f.read()
     tab = src[src.index("const struct cmd_def cmd_table[]"):]
     names = re.findall(r'^\t\{(\d+), "(\w+)"', tab, re.M)
@@ -427,6 +427,42 @@ def gen_codec():
                                     "din_status": [1, 0] * 60}), "regress")
 
 
+# --- tls: flags, then chunks (length byte, that many bytes as one record;
+# length 0 lets the server run first). The seed corpus fuzz/corpus/tls/
+# is kept by hand; these are the regression seeds test_fuzz_replay runs.
+def gen_tls():
+    t = "tls"
+
+    def chunks(*parts, flags=0):
+        b = bytes([flags])
+        for p in parts:
+            b += bytes([len(p)]) + p
+        return b
+
+    read76 = adu(struct.pack(">BHH", 4, 76, 1))
+    clean(t, "regress")
+    out(t, "seed-one-record", chunks(read76), "regress")
+    out(t, "seed-write-then-read",
+        chunks(adu(struct.pack(">BHH", 5, 0, 0xFF00), tid=2),
+               adu(struct.pack(">BHH", 4, 76, 1), tid=3)), "regress")
+    out(t, "seed-two-in-one",
+        chunks(read76 + adu(struct.pack(">BHH", 4, 77, 1), tid=2)),
+        "regress")
+    # One request over three records, the server running between them.
+    out(t, "seed-split", chunks(read76[:3], b"", read76[3:9], b"",
+                                read76[9:]), "regress")
+    # FC 23 on the mailbox head, then a read: write and read ranges.
+    out(t, "seed-fc23",
+        chunks(adu(struct.pack(">BHHHHBH", 23, 0, 2, 0, 1, 2, 7), tid=4),
+               read76), "regress")
+    # A broken MBAP header inside TLS: the server closes.
+    out(t, "seed-bad-header",
+        chunks(struct.pack(">HHHB", 3, 7, 6, 1) + read76[7:]), "regress")
+    # A record that cannot decrypt after a good one (flags bit 0, 0xff).
+    out(t, "seed-raw-after", chunks(read76, flags=1) + b"\xff" +
+        b"\x17\x03\x03\x00\x10" + bytes(16), "regress")
+
+
 if __name__ == "__main__":
     gen_jsplit()
     gen_feed_decode()
@@ -434,3 +470,4 @@ if __name__ == "__main__":
     gen_modbus()
     gen_config()
     gen_codec()
+    gen_tls()

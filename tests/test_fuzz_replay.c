@@ -34,6 +34,7 @@ int fuzz_reply_one(const uint8_t *data, size_t size);
 int fuzz_modbus_one(const uint8_t *data, size_t size);
 int fuzz_config_one(const uint8_t *data, size_t size);
 int fuzz_codec_one(const uint8_t *data, size_t size);
+int fuzz_tls_one(const uint8_t *data, size_t size);
 
 #define LLVMFuzzerTestOneInput fuzz_jsplit_one
 #include "../fuzz/fuzz_jsplit.c"
@@ -59,6 +60,12 @@ int fuzz_codec_one(const uint8_t *data, size_t size);
 #include "../fuzz/fuzz_codec.c"
 #undef LLVMFuzzerTestOneInput
 
+/* The TLS path whole: a real server and handshake over loopback per
+   input, certificates made in memory once (a few ms an input). */
+#define LLVMFuzzerTestOneInput fuzz_tls_one
+#include "../fuzz/fuzz_tls.c"
+#undef LLVMFuzzerTestOneInput
+
 struct replay_target {
 	const char *name;
 	int (*one)(const uint8_t *data, size_t size);
@@ -71,6 +78,7 @@ static const struct replay_target replay_targets[] = {
 	{"modbus", fuzz_modbus_one},
 	{"config", fuzz_config_one},
 	{"codec", fuzz_codec_one},
+	{"tls", fuzz_tls_one},
 };
 
 #define REPLAY_MAX_FILES 512
@@ -222,6 +230,7 @@ main(void)
 		REPLAY_TEST(3, "modbus"),
 		REPLAY_TEST(4, "config"),
 		REPLAY_TEST(5, "codec"),
+		REPLAY_TEST(6, "tls"),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
