@@ -276,6 +276,17 @@ def gen_modbus():
     out(t, "seed-stream", exc["stream"], "regress")
     out(t, "seed-fc10-holding-10", ANY + adu(req["fc10-holding-10"]),
         "regress")
+    # A client that may write write group 3 (outputs) only, flags bits
+    # 5-7: a DO coil and an analog output pass; an action coil, outputs
+    # with an action coil in one FC 15, the mailbox seq and FC 23 get 01.
+    out(t, "seed-one-group-outputs", bytes([0x62, 1, 1]) +
+        adu(struct.pack(">BHH", 5, 0, 0xFF00), tid=1) +
+        adu(struct.pack(">BHHB", 0x10, 1000, 2, 4) + f32(1.5), tid=2) +
+        adu(struct.pack(">BHH", 5, 300, 0xFF00), tid=3) +
+        adu(struct.pack(">BHHB", 0x0F, 0, 301, 38) + b"\xff" * 38, tid=4) +
+        adu(struct.pack(">BHH", 6, 1, 7), tid=5) +
+        adu(struct.pack(">BHHHHBH", 23, 0, 2, 0, 1, 2, 7), tid=6),
+        "regress")
 
 
 # --- config: the file -------------------------------------------------------
