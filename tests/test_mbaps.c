@@ -688,6 +688,8 @@ test_role_writes_outputs_only(void **state)
 	assert_int_equal(tcl_req(t, wr, sizeof(wr), rsp, sizeof(rsp)), 5);
 	assert_memory_equal(rsp, wr, 5);
 	assert_true(rec_has(tb, "set_digital_output", 2000));
+	assert_true(log_has("\"CN=io\" role io, writes outputs (TLS",
+	    "modbus: TLS client 127.0.0.1:", 2000));
 	assert_int_equal(tcl_req(t, rd, sizeof(rd), rsp, sizeof(rsp)), 6);
 	memcpy(before, rsp, 6);
 	log_clear();
@@ -761,6 +763,8 @@ test_role_writes_mailbox_and_safety(void **state)
 	    "\"CN=cmdr\" role commander", 2000));
 	/* The heartbeat (safety) is its to write; outputs are not. */
 	assert_int_equal(tcl_req(t, hb, sizeof(hb), rsp, sizeof(rsp)), 5);
+	assert_true(log_has("role commander, writes mailbox, safety (TLS",
+	    "\"CN=cmdr\"", 2000));
 	log_clear();
 	expect_exception(t, dout, sizeof(dout), 0x01);
 	assert_true(log_has("client may not write group outputs", "role "

@@ -318,18 +318,22 @@ mb_client_input(struct mb_client *c, size_t n)
 static void
 mb_rights_name(uint32_t groups, char *buf, size_t len)
 {
+	const char *sep = " ";
 	unsigned g;
 	size_t n;
 
 	if (groups == 0 || (groups & REG_GROUPS_ALL) == REG_GROUPS_ALL) {
-		snprintf(buf, len, groups == 0 ? "read-only" : "writes all");
+		snprintf(buf, len, "%s", groups == 0 ? "read-only" :
+		    "writes all");
 		return;
 	}
 	n = (size_t)snprintf(buf, len, "writes");
 	for (g = RG_NONE + 1; g < RG__COUNT && n < len; g++)
-		if ((groups & REG_GROUP_BIT(g)) != 0)
-			n += (size_t)snprintf(buf + n, len - n, "%s %s",
-			    n > 6 ? "," : "", regmap_group_name((enum reg_group)g));
+		if ((groups & REG_GROUP_BIT(g)) != 0) {
+			n += (size_t)snprintf(buf + n, len - n, "%s%s", sep,
+			    regmap_group_name((enum reg_group)g));
+			sep = ", ";
+		}
 }
 
 /* TLS: the handshake done, who the client is and what it may do. */
@@ -337,7 +341,6 @@ static void
 mb_client_tls_verified(struct mb_client *c)
 {
 	struct mb_server *s = c->srv;
-
 	char rights[160];
 
 	c->hs_done = true;
