@@ -221,6 +221,21 @@ fm_check_normal(struct fm_state *s, const uint8_t *adu, size_t len,
 		FM_CHECK(rlen >= 11 && rsp[8] >= 2);
 		return;
 	}
+	if (fc == 0x2B) {
+		/* Device identification: MEI and code echoed, then as many
+		   objects (id, length, text) as it says, filling the PDU. */
+		size_t p = 14, n;
+
+		FM_CHECK(len == 11 && adu[8] == 0x0E);
+		FM_CHECK(rlen >= 14 && rsp[8] == 0x0E && rsp[9] == adu[9]);
+		FM_CHECK(rsp[11] == 0x00 || rsp[11] == 0xFF);
+		for (n = 0; n < rsp[13]; n++) {
+			FM_CHECK(p + 2 <= rlen);
+			p += 2u + rsp[p + 1];
+		}
+		FM_CHECK(p == rlen);
+		return;
+	}
 	FM_CHECK(len >= 12);
 	addr = fm_be16(adu + 8);
 	qty = fm_be16(adu + 10);
