@@ -290,6 +290,11 @@ def gen_modbus():
 
 
 # --- config: the file -------------------------------------------------------
+ROLE_GROUPS = (b'{"modbus": {"tls": {"roles": {"operator": "rw", "viewer": '
+               b'"r", "io": {"write": ["safety", "outputs"]}, "none": '
+               b'{"write": []}}}}}')
+
+
 def gen_config():
     t = "config"
     clean(t)
@@ -348,6 +353,9 @@ def gen_config():
     out(t, "seed-shipped", shipped, "regress")
     out(t, "seed-escaped", b'{"robot": {"host": "a\\"b\\\\c\\u00e9\\n"}, '
         b'"modbus": {"listen": "0.0.0.0"}}', "regress")
+    # Roles with write groups: config_print must give them back.
+    out(t, "seed-role-groups", ROLE_GROUPS)
+    out(t, "seed-role-groups", ROLE_GROUPS, "regress")
 
 
 # --- codec: index, flags, 120 registers, reply ------------------------------
