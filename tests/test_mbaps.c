@@ -663,8 +663,9 @@ test_role_writes_outputs_only(void **state)
 		{5, 0x01, 0x40, 0xff, 0x00},			/* safety.arm */
 		{16, 0x00, 0xc8, 0x00, 0x02, 0x04, 0, 9, 0, 2},	/* raw */
 		{23, 0, 0, 0, 1, 0, 0, 0, 1, 2, 0, 3},		/* FC 23 */
+		{22, 0x00, 0x01, 0x00, 0x00, 0x00, 0x09},	/* FC 22 seq */
 	};
-	static const size_t lens[] = {5, 10, 5, 8, 5, 5, 10, 12};
+	static const size_t lens[] = {5, 10, 5, 8, 5, 5, 10, 12, 7};
 	/* Outputs and an action coil in one FC 15 (coils 0..300): the
 	   whole request is refused, its outputs too. */
 	uint8_t both[6 + 38] = {15, 0x00, 0x00, 0x01, 0x2d, 38};

@@ -1442,7 +1442,7 @@ config_tls_value(const struct config_tls *t, struct sbuf *b)
 			sbuf_adds(b, w != 0 ? ": \"rw\"" : ": \"r\"");
 			continue;
 		}
-		/* Some groups: named in the table's order. */
+		/* Some groups: named in enum reg_group's order. */
 		sbuf_adds(b, ": {\"write\": [");
 		for (g = RG_NONE + 1; g < RG__COUNT; g++) {
 			if ((w & REG_GROUP_BIT(g)) == 0)
