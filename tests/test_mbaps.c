@@ -1334,7 +1334,7 @@ test_reload_certificates(void **state)
 	tb_stop(tb);
 }
 
-/* A reload with roles: operator read-only, then gone. */
+/* A reload with roles: operator outputs only, read-only, then gone. */
 static void
 reload_roles_cb(struct tbridge *tb, void *arg)
 {
@@ -1342,20 +1342,22 @@ reload_roles_cb(struct tbridge *tb, void *arg)
 	int step = *(int *)arg;
 
 	snprintf(cfg.modbus.tls.roles[0].name,
-	    sizeof(cfg.modbus.tls.roles[0].name), "%s", step == 1 ? "operator" :
+	    sizeof(cfg.modbus.tls.roles[0].name), "%s", step < 2 ? "operator" :
 	    "viewer");
-	cfg.modbus.tls.roles[0].write_groups = 0;
+	cfg.modbus.tls.roles[0].write_groups = step == 0 ?
+	    REG_GROUP_BIT(RG_OUTPUTS) : 0;
 	cfg.modbus.tls.n_roles = 1;
 	bridge_reload(tb->b, &cfg);
 }
 
 /* Established TLS clients take the reloaded roles: fewer rights at
-   once, closed when their role is gone. */
+   once (some groups, then none), closed when their role is gone. */
 static void
 test_reload_roles(void **state)
 {
 	static const struct tls_cfg cfg = {.per_host = 16};
 	static const uint8_t wr[] = {5, 0, 0, 0xff, 0};
+	static const uint8_t hb[] = {6, 0x10, 0x04, 0x00, 0x03};
 	struct tbridge *tb = tls_bridge(&cfg);
 	uint8_t rsp[16];
 	struct tcl *t;
@@ -1364,6 +1366,11 @@ test_reload_roles(void **state)
 	(void)state;
 	t = tcl_open(tls_port(tb), pki, "op", 0);
 	assert_int_equal(tcl_req(t, wr, sizeof(wr), rsp, sizeof(rsp)), 5);
+	assert_int_equal(tcl_req(t, hb, sizeof(hb), rsp, sizeof(rsp)), 5);
+	step = 0;
+	tb_call(tb, reload_roles_cb, &step);
+	assert_int_equal(tcl_req(t, wr, sizeof(wr), rsp, sizeof(rsp)), 5);
+	expect_exception(t, hb, sizeof(hb), 0x01);
 	step = 1;
 	tb_call(tb, reload_roles_cb, &step);
 	expect_exception(t, wr, sizeof(wr), 0x01);
