@@ -276,9 +276,25 @@ def gen_modbus():
     out(t, "seed-stream", exc["stream"], "regress")
     out(t, "seed-fc10-holding-10", ANY + adu(req["fc10-holding-10"]),
         "regress")
+    # A client that may write write group 3 (outputs) only, flags bits
+    # 5-7: a DO coil and an analog output pass; an action coil, outputs
+    # with an action coil in one FC 15, the mailbox seq and FC 23 get 01.
+    out(t, "seed-one-group-outputs", bytes([0x62, 1, 1]) +
+        adu(struct.pack(">BHH", 5, 0, 0xFF00), tid=1) +
+        adu(struct.pack(">BHHB", 0x10, 1000, 2, 4) + f32(1.5), tid=2) +
+        adu(struct.pack(">BHH", 5, 300, 0xFF00), tid=3) +
+        adu(struct.pack(">BHHB", 0x0F, 0, 301, 38) + b"\xff" * 38, tid=4) +
+        adu(struct.pack(">BHH", 6, 1, 7), tid=5) +
+        adu(struct.pack(">BHHHHBH", 23, 0, 2, 0, 1, 2, 7), tid=6),
+        "regress")
 
 
 # --- config: the file -------------------------------------------------------
+ROLE_GROUPS = (b'{"modbus": {"tls": {"roles": {"operator": "rw", "viewer": '
+               b'"r", "io": {"write": ["safety", "outputs"]}, "none": '
+               b'{"write": []}}}}}')
+
+
 def gen_config():
     t = "config"
     clean(t)
@@ -337,11 +353,14 @@ def gen_config():
     out(t, "seed-shipped", shipped, "regress")
     out(t, "seed-escaped", b'{"robot": {"host": "a\\"b\\\\c\\u00e9\\n"}, '
         b'"modbus": {"listen": "0.0.0.0"}}', "regress")
+    # Roles with write groups: config_print must give them back.
+    out(t, "seed-role-groups", ROLE_GROUPS)
+    out(t, "seed-role-groups", ROLE_GROUPS, "regress")
 
 
 # --- codec: index, flags, 120 registers, reply ------------------------------
 def command_index():
-    with open(os.path.join(ROOT, "src", "cmd_table.c")) as f:
+    with open(os.path.join(ROOT, "src", "robot", "cmd_table.c")) as f:
         src = f.read()
     tab = src[src.index("const struct cmd_def cmd_table[]"):]
     names = re.findall(r'^\t\{(\d+), "(\w+)"', tab, re.M)
@@ -427,6 +446,42 @@ def gen_codec():
                                     "din_status": [1, 0] * 60}), "regress")
 
 
+# --- tls: flags, then chunks (length byte, that many bytes as one record;
+# length 0 lets the server run first). The seed corpus fuzz/corpus/tls/
+# is kept by hand; these are the regression seeds test_fuzz_replay runs.
+def gen_tls():
+    t = "tls"
+
+    def chunks(*parts, flags=0):
+        b = bytes([flags])
+        for p in parts:
+            b += bytes([len(p)]) + p
+        return b
+
+    read76 = adu(struct.pack(">BHH", 4, 76, 1))
+    clean(t, "regress")
+    out(t, "seed-one-record", chunks(read76), "regress")
+    out(t, "seed-write-then-read",
+        chunks(adu(struct.pack(">BHH", 5, 0, 0xFF00), tid=2),
+               adu(struct.pack(">BHH", 4, 76, 1), tid=3)), "regress")
+    out(t, "seed-two-in-one",
+        chunks(read76 + adu(struct.pack(">BHH", 4, 77, 1), tid=2)),
+        "regress")
+    # One request over three records, the server running between them.
+    out(t, "seed-split", chunks(read76[:3], b"", read76[3:9], b"",
+                                read76[9:]), "regress")
+    # FC 23 on the mailbox head, then a read: write and read ranges.
+    out(t, "seed-fc23",
+        chunks(adu(struct.pack(">BHHHHBH", 23, 0, 2, 0, 1, 2, 7), tid=4),
+               read76), "regress")
+    # A broken MBAP header inside TLS: the server closes.
+    out(t, "seed-bad-header",
+        chunks(struct.pack(">HHHB", 3, 7, 6, 1) + read76[7:]), "regress")
+    # A record that cannot decrypt after a good one (flags bit 0, 0xff).
+    out(t, "seed-raw-after", chunks(read76, flags=1) + b"\xff" +
+        b"\x17\x03\x03\x00\x10" + bytes(16), "regress")
+
+
 if __name__ == "__main__":
     gen_jsplit()
     gen_feed_decode()
@@ -434,3 +489,4 @@ if __name__ == "__main__":
     gen_modbus()
     gen_config()
     gen_codec()
+    gen_tls()

@@ -190,7 +190,8 @@ static const struct config_key config_keys[] = {
 		.reloadable = true,
 		.doc = "Modbus/TCP Security (mbaps) listener: listen, port "
 		    "(802), cert, key, ca, crl, min_version (\"1.2\", "
-		    "\"1.3\"), roles (role -> \"r\" or \"rw\"), require_role. "
+		    "\"1.3\"), roles (role -> \"r\", \"rw\" or "
+		    "{\"write\": [group, ...]}), require_role. "
 		    "On when cert is given. The files are read again on "
 		    "every reload; listen and port need a restart.",
 	},
