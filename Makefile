@@ -38,7 +38,8 @@ DAEMON_SRCS := src/daemon/config.c src/daemon/config_keys.c \
 	src/daemon/config_print.c src/daemon/config_reload.c \
 	src/util/acl.c src/robot/cmd_table.c \
 	src/bridge/cmd_codec.c src/robot/robot_link.c src/robot/robot_cmd.c \
-	src/robot/robot_feed.c src/robot/feed_decode.c src/robot/reply.c \
+	src/robot/robot_feed.c src/robot/feed_decode.c src/robot/feed_scan.c \
+	src/robot/reply.c \
 	src/points/points.c src/modbus/regmap_table.c src/modbus/regmap.c \
 	src/modbus/mbap.c \
 	src/modbus/mb_engine.c src/modbus/mb_server.c src/modbus/mb_tls.c \

@@ -40,6 +40,7 @@ FUZZ_LDLIBS := $(shell $(PKG_CONFIG) --libs $(FUZZ_PKGS) 2>/dev/null) -lm
 # config, codec), instrumented; an archive, so each target links only what
 # it uses.
 FUZZ_LIB_SRCS := src/robot/jsplit.c src/robot/feed_decode.c \
+	src/robot/feed_scan.c \
 	src/robot/feed_fields.c src/robot/reply.c src/modbus/mbap.c \
 	src/modbus/mb_engine.c src/modbus/regmap.c src/modbus/regmap_table.c \
 	src/points/points.c src/util/clock.c src/util/sbuf.c \
