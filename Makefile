@@ -54,11 +54,16 @@ MOCK_SRCS := src/mock/mock.c src/mock/mock_state.c src/mock/mock_feed.c \
 TESTS := $(sort $(basename $(notdir $(wildcard tests/test_*.c))))
 TEST_UTIL_SRCS := tests/util.c tests/util_modbus.c tests/util_proc.c \
 	tests/util_cmdq.c
+# The helper library of the tests, soak/ and bench/ (tests/lib/harness.h):
+# time, sockets, children, libmodbus clients; no CMocka.
+HARNESS_SRCS := tests/lib/th_time.c tests/lib/th_net.c tests/lib/th_proc.c \
+	tests/lib/th_modbus.c tests/lib/th_child.c
 
 COMMON_OBJS := $(COMMON_SRCS:%.c=$(BUILD)/%.o)
 DAEMON_OBJS := $(DAEMON_SRCS:%.c=$(BUILD)/%.o)
 MOCK_OBJS := $(MOCK_SRCS:%.c=$(BUILD)/%.o)
 TEST_UTIL_OBJS := $(TEST_UTIL_SRCS:%.c=$(BUILD)/%.o)
+HARNESS_OBJS := $(HARNESS_SRCS:%.c=$(BUILD)/%.o)
 TEST_BINS := $(TESTS:%=$(BUILD)/tests/%)
 
 # `make V=1` shows the full commands.
@@ -70,6 +75,7 @@ endif
 
 LIBJB := $(BUILD)/libjb.a
 LIBMOCK := $(BUILD)/libjbmock.a
+LIBHARNESS := $(BUILD)/libjbharness.a
 
 .SECONDARY:
 .PHONY: all deps test test-run check run clean docs FORCE
@@ -96,6 +102,9 @@ $(LIBJB): $(COMMON_OBJS) $(DAEMON_OBJS)
 $(LIBMOCK): $(MOCK_OBJS)
 	$(Q)$(AR) rcs $@ $^
 
+$(LIBHARNESS): $(HARNESS_OBJS)
+	$(Q)$(AR) rcs $@ $^
+
 $(BUILD)/jakabridged: $(BUILD)/src/daemon/main.o $(LIBJB)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
@@ -110,7 +119,8 @@ $(BUILD)/jb-mbpoll: $(BUILD)/scripts/jb-mbpoll.o
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
 
-$(BUILD)/tests/%: $(BUILD)/tests/%.o $(TEST_UTIL_OBJS) $(LIBMOCK) $(LIBJB)
+$(BUILD)/tests/%: $(BUILD)/tests/%.o $(TEST_UTIL_OBJS) $(LIBHARNESS) $(LIBMOCK) \
+    $(LIBJB)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS) $(TEST_LDLIBS)
 

@@ -114,14 +114,14 @@ proxy_pass(int from, int to, struct dir *d)
 {
 	char buf[16384];
 	ssize_t n = read(from, buf, sizeof(buf));
-	uint64_t t = bn_now_ns();
+	uint64_t t = th_now_ns();
 
 	if (n == -1 && errno == EINTR)
 		return 0;
 	if (n <= 0)
 		return -1;
 	/* forward first: timestamping must not delay the bytes */
-	if (bn_write_full(to, buf, (size_t)n) == -1)
+	if (th_write_full(to, buf, (size_t)n) == -1)
 		return -1;
 	d->chunk_t = t;
 	if (d->js.mode == JSPLIT_IDLE)
@@ -160,7 +160,7 @@ proxy_thread(void *arg)
 				dfd = nfd;
 				setsockopt(dfd, IPPROTO_TCP, TCP_NODELAY, &one,
 				    sizeof(one));
-				mfd = bn_tcp_connect(p->mock_port);
+				mfd = th_connect(p->mock_port);
 				jsplit_reset(&up.js);
 				jsplit_reset(&down.js);
 				p->connects++;
@@ -198,7 +198,7 @@ proxy_thread(void *arg)
 static uint64_t
 recs_next(struct recs *r, size_t *cursor, const char *cmd, uint64_t t_min)
 {
-	uint64_t end = bn_now_ns() + 200000000u, t = 0;
+	uint64_t end = th_now_ns() + 200000000u, t = 0;
 
 	for (;;) {
 		pthread_mutex_lock(&r->mu);
@@ -211,7 +211,7 @@ recs_next(struct recs *r, size_t *cursor, const char *cmd, uint64_t t_min)
 			}
 		}
 		pthread_mutex_unlock(&r->mu);
-		if (t != 0 || bn_now_ns() > end)
+		if (t != 0 || th_now_ns() > end)
 			return t;
 		sched_yield();
 	}
@@ -239,8 +239,8 @@ struct series {
 static modbus_t *
 plc_ready(const char *name, unsigned port)
 {
-	uint64_t end = bn_now_ns() + 20000000000ull;
-	modbus_t *ctx = bn_modbus_wait((uint16_t)port, 15000);
+	uint64_t end = th_now_ns() + 20000000000ull;
+	modbus_t *ctx = th_modbus_wait((uint16_t)port, 15000);
 	uint16_t r[1];
 	int quiet = 0;
 
@@ -249,7 +249,7 @@ plc_ready(const char *name, unsigned port)
 		    port);
 		exit(1);
 	}
-	while (bn_now_ns() < end) {
+	while (th_now_ns() < end) {
 		uint16_t link = 0, queue = 1;
 
 		if (modbus_read_input_registers(ctx, 7, 1, r) == 1)
@@ -260,7 +260,7 @@ plc_ready(const char *name, unsigned port)
 		quiet = link == 2 && queue == 0 ? quiet + 1 : 0;
 		if (quiet >= 3)
 			return ctx;
-		bn_sleep_ms(20);
+		th_sleep_ms(20);
 	}
 	fprintf(stderr, "bench_cmd: %s: command link never came up\n", name);
 	exit(1);
@@ -304,21 +304,21 @@ plc_series(modbus_t *ctx, unsigned n, uint16_t code, const char *cmdname,
 		seq = (uint16_t)(seq + 1);
 		regs[0] = code;
 		regs[1] = seq;
-		t0 = bn_now_ns();
+		t0 = th_now_ns();
 		if (modbus_write_registers(ctx, 0, 6, regs) != 6) {
 			fprintf(stderr, "bench_cmd: seq %u: write failed: %s\n",
 			    seq, modbus_strerror(errno));
 			failed++;
 			continue;
 		}
-		tw = bn_now_ns();
+		tw = th_now_ns();
 		end = tw + 3000000000ull;
 		td = tw;
 		st[0] = st[1] = st[2] = 0;
 		while (td < end) {
 			if (modbus_read_input_registers(ctx, 7000, 3, st) != 3)
 				break;
-			td = bn_now_ns();
+			td = th_now_ns();
 			if (st[2] == seq && st[0] >= 3) {
 				done = st[0] == 3;
 				break;
@@ -354,7 +354,7 @@ plc_series(modbus_t *ctx, unsigned n, uint16_t code, const char *cmdname,
 static void
 echo_series(unsigned port, unsigned n, double *rtt)
 {
-	int fd = bn_tcp_connect((uint16_t)port);
+	int fd = th_connect((uint16_t)port);
 	char buf[12] = "0123456789a";
 	unsigned i;
 
@@ -363,14 +363,14 @@ echo_series(unsigned port, unsigned n, double *rtt)
 		exit(1);
 	}
 	for (i = 0; i < n; i++) {
-		uint64_t t0 = bn_now_ns();
+		uint64_t t0 = th_now_ns();
 
-		if (bn_write_full(fd, buf, sizeof(buf)) == -1 ||
-		    bn_read_full(fd, buf, sizeof(buf)) == -1) {
+		if (th_write_full(fd, buf, sizeof(buf)) == -1 ||
+		    th_read_full(fd, buf, sizeof(buf)) == -1) {
 			fprintf(stderr, "bench_cmd: echo failed\n");
 			exit(1);
 		}
-		rtt[i] = (double)(bn_now_ns() - t0) / 1e3;
+		rtt[i] = (double)(th_now_ns() - t0) / 1e3;
 	}
 	close(fd);
 }
@@ -464,7 +464,7 @@ main(int argc, char **argv)
 
 	pthread_mutex_init(&p.to_robot.mu, NULL);
 	pthread_mutex_init(&p.to_daemon.mu, NULL);
-	p.lfd = bn_tcp_listen(&proxy_port);
+	p.lfd = th_listen(&proxy_port);
 	if (p.lfd == -1) {
 		perror("bench_cmd: proxy listen");
 		return 1;

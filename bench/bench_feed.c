@@ -106,7 +106,7 @@ static const char *const meas_name[M__COUNT] = {"parse", "split", "decode",
 static double
 run(enum meas m, const struct frame *f, unsigned iter, struct jsplit *js)
 {
-	uint64_t t0 = bn_now_ns();
+	uint64_t t0 = th_now_ns();
 	unsigned i;
 	size_t off;
 
@@ -145,7 +145,7 @@ run(enum meas m, const struct frame *f, unsigned iter, struct jsplit *js)
 			break;
 		}
 	}
-	return (double)(bn_now_ns() - t0) / 1e3 / iter;
+	return (double)(th_now_ns() - t0) / 1e3 / iter;
 }
 
 static char *

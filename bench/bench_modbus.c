@@ -115,16 +115,16 @@ throughput_thread(void *arg)
 		regs[i] = (uint16_t)i;
 	pthread_barrier_wait(w->go);
 	for (i = 0; i < w->requests; i++) {
-		uint64_t t0 = w->rt_us != NULL ? bn_now_ns() : 0;
+		uint64_t t0 = w->rt_us != NULL ? th_now_ns() : 0;
 
 		if (do_request(w->ctx, w->c, regs, bits) == -1) {
 			if (w->errors++ == 0)
 				w->first_errno = errno;
 		}
 		if (w->rt_us != NULL)
-			w->rt_us[i] = (double)(bn_now_ns() - t0) / 1e3;
+			w->rt_us[i] = (double)(th_now_ns() - t0) / 1e3;
 	}
-	w->end_ns = bn_now_ns();
+	w->end_ns = th_now_ns();
 	return NULL;
 }
 
@@ -145,16 +145,16 @@ staller_thread(void *arg)
 	uint8_t rsp[64];
 	struct timespec ts = {(time_t)(st->stall_ms / 1000),
 	    (long)(st->stall_ms % 1000) * 1000000L};
-	int fd = bn_tcp_connect((uint16_t)st->port);
+	int fd = th_connect((uint16_t)st->port);
 
 	if (fd == -1)
 		return NULL;
 	while (!st->stop) {
-		if (bn_write_full(fd, req, 7) == -1)
+		if (th_write_full(fd, req, 7) == -1)
 			break;
 		nanosleep(&ts, NULL);
-		if (bn_write_full(fd, req + 7, 5) == -1 ||
-		    bn_read_full(fd, rsp, 9 + 20) == -1)
+		if (th_write_full(fd, req + 7, 5) == -1 ||
+		    th_read_full(fd, rsp, 9 + 20) == -1)
 			break;
 		st->done++;
 	}
@@ -182,7 +182,7 @@ run_throughput(const struct target *t, const struct bcase *c,
 	memset(w, 0, sizeof(w));
 	pthread_barrier_init(&go, NULL, clients + 1);
 	for (i = 0; i < clients; i++) {
-		w[i].ctx = bn_modbus_connect((uint16_t)t->port, 2000);
+		w[i].ctx = th_modbus_connect((uint16_t)t->port, 2000);
 		if (w[i].ctx == NULL) {
 			fprintf(stderr, "bench_modbus: %s: cannot connect to "
 			    "port %u\n", t->name, t->port);
@@ -208,7 +208,7 @@ run_throughput(const struct target *t, const struct bcase *c,
 		pthread_create(&w[i].th, NULL, throughput_thread, &w[i]);
 	if (t->pid > 0)
 		cpu0 = bn_proc_cpu_ns(t->pid);
-	start = bn_now_ns();
+	start = th_now_ns();
 	pthread_barrier_wait(&go);
 	for (i = 0; i < clients; i++) {
 		pthread_join(w[i].th, NULL);
@@ -351,7 +351,7 @@ throughput_main(struct target *tg, size_t n_tg, struct bcase *cs, size_t n_cs,
 			}
 		}
 	for (t = 0; t < n_tg; t++) {
-		long kb = tg[t].pid > 0 ? bn_proc_vm_kb(tg[t].pid, "VmHWM") : -1;
+		long kb = tg[t].pid > 0 ? th_proc_vm_kb(tg[t].pid, "VmHWM") : -1;
 
 		if (kb < 0)
 			continue;
@@ -384,14 +384,14 @@ load_thread(void *arg)
 	pthread_barrier_wait(w->go);
 	next.tv_sec = (time_t)(w->start_ns / 1000000000u);
 	next.tv_nsec = (long)(w->start_ns % 1000000000u);
-	while (bn_now_ns() < w->stop_ns) {
-		t0 = bn_now_ns();
+	while (th_now_ns() < w->stop_ns) {
+		t0 = th_now_ns();
 		if (modbus_read_input_registers(w->ctx, 0, 125, regs) == -1 ||
 		    modbus_read_input_registers(w->ctx, 125, 125, regs) == -1) {
 			if (w->errors++ == 0)
 				w->first_errno = errno;
 		}
-		t1 = bn_now_ns();
+		t1 = th_now_ns();
 		if (w->n_lat < w->cap_lat)
 			w->lat_us[w->n_lat++] = (double)(t1 - t0) / 1e3;
 		ts_add_ns(&next, period);
@@ -429,7 +429,7 @@ load_main(const struct target *port, struct target *watch, size_t n_watch,
 	memset(w, 0, sizeof(w));
 	pthread_barrier_init(&go, NULL, clients + 1);
 	for (i = 0; i < clients; i++) {
-		w[i].ctx = bn_modbus_connect((uint16_t)port->port, 2000);
+		w[i].ctx = th_modbus_connect((uint16_t)port->port, 2000);
 		if (w[i].ctx == NULL) {
 			fprintf(stderr, "bench_modbus: cannot connect to %u\n",
 			    port->port);
@@ -442,11 +442,11 @@ load_main(const struct target *port, struct target *watch, size_t n_watch,
 	}
 	/* feed only: clients connected, silent */
 	if (idle_seconds > 0) {
-		t_idle0 = bn_now_ns();
+		t_idle0 = th_now_ns();
 		for (i = 0; i < n_watch; i++)
 			cpu0[i] = (double)bn_proc_cpu_ns(watch[i].pid) / 1e9;
-		bn_sleep_ms(idle_seconds * 1000);
-		wall = (double)(bn_now_ns() - t_idle0) / 1e9;
+		th_sleep_ms(idle_seconds * 1000);
+		wall = (double)(th_now_ns() - t_idle0) / 1e9;
 		for (i = 0; i < n_watch; i++)
 			idle[i] = 100.0 * ((double)bn_proc_cpu_ns(
 			    watch[i].pid) / 1e9 - cpu0[i]) / wall;
@@ -459,7 +459,7 @@ load_main(const struct target *port, struct target *watch, size_t n_watch,
 	}
 	for (i = 0; i < clients; i++)
 		pthread_create(&w[i].th, NULL, load_thread, &w[i]);
-	t0 = bn_now_ns() + 20000000u;	/* threads start together */
+	t0 = th_now_ns() + 20000000u;	/* threads start together */
 	for (i = 0; i < clients; i++) {
 		/* stagger the clients over one period, as PLCs would be */
 		w[i].start_ns = t0 + (uint64_t)period_ms * 1000000u * i / clients;
@@ -480,7 +480,7 @@ load_main(const struct target *port, struct target *watch, size_t n_watch,
 	}
 	for (i = 0; i < clients; i++)
 		pthread_join(w[i].th, NULL);
-	t1 = bn_now_ns();
+	t1 = th_now_ns();
 	for (i = 0; i < n_watch; i++) {
 		cpu1[i] = (double)bn_proc_cpu_ns(watch[i].pid) / 1e9;
 		bn_proc_cpu_split(watch[i].pid, &us1[i], &sy1[i]);
@@ -513,8 +513,8 @@ load_main(const struct target *port, struct target *watch, size_t n_watch,
 		bn_figure(name, u + y > 0 ? 100.0 * y / (u + y) : 0.0, "%", -1);
 	}
 	for (i = 0; i < n_watch; i++) {
-		long hwm = bn_proc_vm_kb(watch[i].pid, "VmHWM"),
-		    base = bn_proc_vm_kb(watch[n_watch - 1].pid, "VmHWM");
+		long hwm = th_proc_vm_kb(watch[i].pid, "VmHWM"),
+		    base = th_proc_vm_kb(watch[n_watch - 1].pid, "VmHWM");
 
 		snprintf(name, sizeof(name), "load_peak_rss_%s", watch[i].name);
 		bn_figure(name, (double)hwm, "kB",

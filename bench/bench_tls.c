@@ -53,7 +53,7 @@ conn_open(struct conn *c, uint16_t port, bool tls)
 	int one = 1;
 
 	c->ssl = NULL;
-	if ((c->fd = bn_tcp_connect(port)) == -1)
+	if ((c->fd = th_connect(port)) == -1)
 		return -1;
 	setsockopt(c->fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
 	if (!tls)
@@ -83,7 +83,7 @@ static int
 conn_write(struct conn *c, const void *b, size_t n)
 {
 	if (c->ssl == NULL)
-		return bn_write_full(c->fd, b, n);
+		return th_write_full(c->fd, b, n);
 	return SSL_write(c->ssl, b, (int)n) == (int)n ? 0 : -1;
 }
 
@@ -94,7 +94,7 @@ conn_read(struct conn *c, void *b, size_t n)
 	int r;
 
 	if (c->ssl == NULL)
-		return bn_read_full(c->fd, b, n);
+		return th_read_full(c->fd, b, n);
 	while (got < n) {
 		if ((r = SSL_read(c->ssl, (char *)b + got, (int)(n - got))) <= 0)
 			return -1;
@@ -130,14 +130,14 @@ worker_main(void *arg)
 	struct worker *w = arg;
 	unsigned i;
 
-	while (bn_now_ns() < w->start_ns)
+	while (th_now_ns() < w->start_ns)
 		;	/* the common start, spinning: a sleep is too coarse */
 	for (i = 0; i < w->requests; i++)
 		if (conn_request(&w->c, (uint16_t)i) == -1) {
 			w->rc = -1;
 			break;
 		}
-	w->end_ns = bn_now_ns();
+	w->end_ns = th_now_ns();
 	return NULL;
 }
 
@@ -157,7 +157,7 @@ run_once(uint16_t port, bool tls, pid_t pid, unsigned clients,
 			return -1;
 		w[i].requests = requests;
 	}
-	start = bn_now_ns() + 20000000ull;
+	start = th_now_ns() + 20000000ull;
 	for (i = 0; i < clients; i++) {
 		w[i].start_ns = start;
 		pthread_create(&w[i].th, NULL, worker_main, &w[i]);
@@ -184,7 +184,7 @@ static int
 connections(uint16_t port, bool tls, pid_t pid, unsigned h, double *wall_ms,
     double *cpu_us)
 {
-	uint64_t t0 = bn_now_ns(), c0 = bn_proc_cpu_ns(pid);
+	uint64_t t0 = th_now_ns(), c0 = bn_proc_cpu_ns(pid);
 	struct conn c;
 	unsigned i;
 
@@ -197,7 +197,7 @@ connections(uint16_t port, bool tls, pid_t pid, unsigned h, double *wall_ms,
 		}
 		conn_close(&c);
 	}
-	*wall_ms = (double)(bn_now_ns() - t0) / 1e6 / h;
+	*wall_ms = (double)(th_now_ns() - t0) / 1e6 / h;
 	*cpu_us = (double)(bn_proc_cpu_ns(pid) - c0) / 1e3 / h;
 	return 0;
 }

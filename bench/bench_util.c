@@ -1,40 +1,11 @@
 /* bench_util.c: see bench.h. */
-#include <sys/socket.h>
-
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <netinet/tcp.h>
-
 #include <dirent.h>
-#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include <unistd.h>
 
-#include <modbus.h>
-
 #include "bench.h"
-
-uint64_t
-bn_now_ns(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
-}
-
-void
-bn_sleep_ms(unsigned ms)
-{
-	struct timespec ts = {(time_t)(ms / 1000),
-	    (long)(ms % 1000) * 1000000L};
-
-	while (nanosleep(&ts, &ts) == -1 && errno == EINTR)
-		;
-}
 
 static int
 bn_cmp_double(const void *a, const void *b)
@@ -72,119 +43,6 @@ bn_median(double *v, size_t n)
 	if (n % 2 == 1)
 		return v[n / 2];
 	return (v[n / 2 - 1] + v[n / 2]) / 2.0;
-}
-
-modbus_t *
-bn_modbus_connect(uint16_t port, unsigned tmo_ms)
-{
-	modbus_t *ctx = modbus_new_tcp("127.0.0.1", port);
-
-	if (ctx == NULL)
-		return NULL;
-	modbus_set_response_timeout(ctx, tmo_ms / 1000,
-	    (tmo_ms % 1000) * 1000);
-	if (modbus_connect(ctx) == -1) {
-		modbus_free(ctx);
-		return NULL;
-	}
-	return ctx;
-}
-
-modbus_t *
-bn_modbus_wait(uint16_t port, unsigned wait_ms)
-{
-	uint64_t end = bn_now_ns() + (uint64_t)wait_ms * 1000000u;
-	modbus_t *ctx;
-
-	do {
-		ctx = bn_modbus_connect(port, 2000);
-		if (ctx != NULL)
-			return ctx;
-		bn_sleep_ms(20);
-	} while (bn_now_ns() < end);
-	return NULL;
-}
-
-int
-bn_tcp_connect(uint16_t port)
-{
-	struct sockaddr_in sin;
-	int fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0), one = 1;
-
-	if (fd == -1)
-		return -1;
-	memset(&sin, 0, sizeof(sin));
-	sin.sin_family = AF_INET;
-	sin.sin_port = htons(port);
-	sin.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-	if (connect(fd, (struct sockaddr *)&sin, sizeof(sin)) == -1) {
-		close(fd);
-		return -1;
-	}
-	setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
-	return fd;
-}
-
-int
-bn_tcp_listen(uint16_t *port)
-{
-	struct sockaddr_in sin;
-	socklen_t slen = sizeof(sin);
-	int fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0), one = 1;
-
-	if (fd == -1)
-		return -1;
-	setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof(one));
-	memset(&sin, 0, sizeof(sin));
-	sin.sin_family = AF_INET;
-	sin.sin_port = htons(*port);
-	sin.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-	if (bind(fd, (struct sockaddr *)&sin, sizeof(sin)) == -1 ||
-	    listen(fd, 64) == -1 ||
-	    getsockname(fd, (struct sockaddr *)&sin, &slen) == -1) {
-		close(fd);
-		return -1;
-	}
-	*port = ntohs(sin.sin_port);
-	return fd;
-}
-
-int
-bn_read_full(int fd, void *buf, size_t n)
-{
-	char *p = buf;
-	ssize_t r;
-
-	while (n > 0) {
-		r = read(fd, p, n);
-		if (r > 0) {
-			p += r;
-			n -= (size_t)r;
-		} else if (r == -1 && errno == EINTR)
-			continue;
-		else
-			return -1;
-	}
-	return 0;
-}
-
-int
-bn_write_full(int fd, const void *buf, size_t n)
-{
-	const char *p = buf;
-	ssize_t r;
-
-	while (n > 0) {
-		r = write(fd, p, n);
-		if (r > 0) {
-			p += r;
-			n -= (size_t)r;
-		} else if (r == -1 && errno == EINTR)
-			continue;
-		else
-			return -1;
-	}
-	return 0;
 }
 
 uint64_t
@@ -254,26 +112,6 @@ bn_proc_cpu_s(pid_t pid)
 	if (bn_proc_cpu_split(pid, &u, &s) == -1)
 		return -1.0;
 	return u + s;
-}
-
-long
-bn_proc_vm_kb(pid_t pid, const char *key)
-{
-	char path[64], line[256];
-	size_t klen = strlen(key);
-	long kb = -1;
-	FILE *f;
-
-	snprintf(path, sizeof(path), "/proc/%d/status", (int)pid);
-	if ((f = fopen(path, "r")) == NULL)
-		return -1;
-	while (fgets(line, sizeof(line), f) != NULL)
-		if (strncmp(line, key, klen) == 0 && line[klen] == ':') {
-			kb = strtol(line + klen + 1, NULL, 10);
-			break;
-		}
-	fclose(f);
-	return kb;
 }
 
 size_t

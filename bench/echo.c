@@ -36,7 +36,7 @@ echo_client(void *arg)
 		n = read(fd, buf, sizeof(buf));
 		if (n == -1 && errno == EINTR)
 			continue;
-		if (n <= 0 || bn_write_full(fd, buf, (size_t)n) == -1)
+		if (n <= 0 || th_write_full(fd, buf, (size_t)n) == -1)
 			break;
 	}
 	close(fd);
@@ -63,7 +63,7 @@ main(int argc, char **argv)
 		}
 	}
 	signal(SIGPIPE, SIG_IGN);
-	lfd = bn_tcp_listen(&port);
+	lfd = th_listen(&port);
 	if (lfd == -1) {
 		perror("echo: listen");
 		return 1;

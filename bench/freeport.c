@@ -24,7 +24,7 @@ main(int argc, char **argv)
 	}
 	for (i = 0; i < n; i++) {
 		ports[i] = 0;
-		fds[i] = bn_tcp_listen(&ports[i]);
+		fds[i] = th_listen(&ports[i]);
 		if (fds[i] == -1) {
 			perror("freeport");
 			return 1;

@@ -134,7 +134,7 @@ main(int argc, char **argv)
 	signal(SIGTERM, on_signal);
 	signal(SIGINT, on_signal);
 	signal(SIGPIPE, SIG_IGN);
-	lfd = bn_tcp_listen(&port);
+	lfd = th_listen(&port);
 	ep = epoll_create1(EPOLL_CLOEXEC);
 	if (lfd == -1 || ep == -1) {
 		perror("limit_server");

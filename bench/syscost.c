@@ -35,46 +35,46 @@ main(int argc, char **argv)
 	ev.data.fd = sp[1];
 	epoll_ctl(ep, EPOLL_CTL_ADD, sp[1], &ev);
 
-	t = bn_now_ns();
+	t = th_now_ns();
 	for (i = 0; i < n; i++)
 		(void)getppid();
-	bn_figure("syscall_getppid", (double)(bn_now_ns() - t) / 1e3 / n,
+	bn_figure("syscall_getppid", (double)(th_now_ns() - t) / 1e3 / n,
 	    "us", -1);
 
-	t = bn_now_ns();
+	t = th_now_ns();
 	for (i = 0; i < n; i++)
 		(void)recv(sp[1], buf, sizeof(buf), MSG_DONTWAIT);
-	bn_figure("syscall_recv_eagain", (double)(bn_now_ns() - t) / 1e3 / n,
+	bn_figure("syscall_recv_eagain", (double)(th_now_ns() - t) / 1e3 / n,
 	    "us", -1);
 
-	t = bn_now_ns();
+	t = th_now_ns();
 	for (i = 0; i < n; i++) {
 		(void)send(sp[0], buf, 259, 0);
 		(void)recv(sp[1], buf, sizeof(buf), MSG_DONTWAIT);
 	}
 	bn_figure("syscall_socketpair_send_recv_259B",
-	    (double)(bn_now_ns() - t) / 1e3 / n, "us", -1);
+	    (double)(th_now_ns() - t) / 1e3 / n, "us", -1);
 
-	t = bn_now_ns();
+	t = th_now_ns();
 	for (i = 0; i < n; i++) {
 		ev.events = EPOLLIN | EPOLLOUT;
 		epoll_ctl(ep, EPOLL_CTL_MOD, sp[1], &ev);
 		ev.events = EPOLLIN;
 		epoll_ctl(ep, EPOLL_CTL_MOD, sp[1], &ev);
 	}
-	bn_figure("syscall_epoll_ctl_pair", (double)(bn_now_ns() - t) / 1e3 / n,
+	bn_figure("syscall_epoll_ctl_pair", (double)(th_now_ns() - t) / 1e3 / n,
 	    "us", -1);
 
-	t = bn_now_ns();
+	t = th_now_ns();
 	for (i = 0; i < n; i++)
 		(void)epoll_wait(ep, out, 4, 0);
-	bn_figure("syscall_epoll_wait_0", (double)(bn_now_ns() - t) / 1e3 / n,
+	bn_figure("syscall_epoll_wait_0", (double)(th_now_ns() - t) / 1e3 / n,
 	    "us", -1);
 
-	t = bn_now_ns();
+	t = th_now_ns();
 	for (i = 0; i < n; i++)
 		(void)ioctl(sp[1], FIONREAD, &avail);
-	bn_figure("syscall_ioctl_fionread", (double)(bn_now_ns() - t) / 1e3 / n,
+	bn_figure("syscall_ioctl_fionread", (double)(th_now_ns() - t) / 1e3 / n,
 	    "us", -1);
 	close(sp[0]);
 	close(sp[1]);

@@ -25,11 +25,15 @@ BENCH_PROGS := baseline_server limit_server bench_modbus bench_cmd bench_feed be
 BENCH_BINS := $(BENCH_PROGS:%=$(BUILD)/bench/%)
 BENCH_UTIL_OBJ := $(BUILD)/bench/bench_util.o
 
+# Time, sockets and libmodbus clients: the tests' helper library.
+$(BUILD)/bench/%.o: CPPFLAGS += -Itests/lib
+
 .PHONY: bench bench-build bench-profile
 
 # Static pattern: only these targets, so that bench/*.o keep the
 # Makefile's $(BUILD)/%.o rule (flags, warnings, dependency files).
-$(BENCH_BINS): $(BUILD)/bench/%: $(BUILD)/bench/%.o $(BENCH_UTIL_OBJ) $(LIBJB)
+$(BENCH_BINS): $(BUILD)/bench/%: $(BUILD)/bench/%.o $(BENCH_UTIL_OBJ) $(LIBHARNESS) \
+    $(LIBJB)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS) -lpthread
 

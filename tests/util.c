@@ -68,35 +68,6 @@ tu_fixture(const char *name, size_t *lenp)
 	return buf;
 }
 
-uint64_t
-tu_now_ms(void)
-{
-	return now_ms();
-}
-
-void
-tu_sleep_ms(unsigned ms)
-{
-	struct timespec ts = {(time_t)(ms / 1000), (long)(ms % 1000) * 1000000L};
-
-	while (nanosleep(&ts, &ts) == -1 && errno == EINTR)
-		;
-}
-
-bool
-tu_wait(bool (*cond)(void *), void *arg, unsigned timeout_ms)
-{
-	uint64_t end = now_ms() + timeout_ms;
-
-	for (;;) {
-		if (cond(arg))
-			return true;
-		if (now_ms() >= end)
-			return false;
-		tu_sleep_ms(5);
-	}
-}
-
 static void
 tu_tick_cb(evutil_socket_t fd, short what, void *arg)
 {
@@ -109,7 +80,7 @@ bool
 tu_loop_until(struct event_base *base, bool (*cond)(void *), void *arg,
     unsigned timeout_ms)
 {
-	uint64_t end = now_ms() + timeout_ms;
+	uint64_t end = th_now_ms() + timeout_ms;
 	struct timeval tv = {0, 5000};
 	struct event *tick;
 	bool ok;
@@ -117,7 +88,7 @@ tu_loop_until(struct event_base *base, bool (*cond)(void *), void *arg,
 	/* A 5 ms tick bounds each pass, so cond is checked often. */
 	tick = event_new(base, -1, EV_PERSIST, tu_tick_cb, NULL);
 	event_add(tick, &tv);
-	while (!(ok = cond(arg)) && now_ms() < end)
+	while (!(ok = cond(arg)) && th_now_ms() < end)
 		event_base_loop(base, EVLOOP_ONCE);
 	event_free(tick);
 	return ok;
@@ -134,51 +105,6 @@ void
 tu_loop_for(struct event_base *base, unsigned ms)
 {
 	tu_loop_until(base, tu_never, NULL, ms);
-}
-
-int
-tu_connect(uint16_t port, int timeout_ms)
-{
-	struct sockaddr_in sin;
-	uint64_t end = now_ms() + (uint64_t)timeout_ms;
-	int fd, one = 1;
-
-	memset(&sin, 0, sizeof(sin));
-	sin.sin_family = AF_INET;
-	sin.sin_port = htons(port);
-	sin.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-	for (;;) {
-		fd = socket(AF_INET, SOCK_STREAM, 0);
-		if (fd == -1)
-			return -1;
-		if (connect(fd, (struct sockaddr *)&sin, sizeof(sin)) == 0) {
-			setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one,
-			    sizeof(one));
-			return fd;
-		}
-		close(fd);
-		if (now_ms() >= end)
-			return -1;
-		tu_sleep_ms(10);
-	}
-}
-
-int
-tu_send_all(int fd, const void *buf, size_t len)
-{
-	const char *p = buf;
-
-	while (len > 0) {
-		ssize_t n = send(fd, p, len, MSG_NOSIGNAL);
-
-		if (n == -1 && errno == EINTR)
-			continue;
-		if (n <= 0)
-			return -1;
-		p += n;
-		len -= (size_t)n;
-	}
-	return 0;
 }
 
 /* Per-fd splitter state: tests read frames from few sockets at a time. */
@@ -260,7 +186,7 @@ char *
 tu_read_frame(int fd, int timeout_ms)
 {
 	struct tu_reader *r = tu_reader_for(fd);
-	uint64_t end = now_ms() + (uint64_t)timeout_ms;
+	uint64_t end = th_now_ms() + (uint64_t)timeout_ms;
 	char buf[65536];
 	char *f;
 
@@ -271,7 +197,7 @@ tu_read_frame(int fd, int timeout_ms)
 
 		if ((f = tu_pop_frame(r)) != NULL)
 			return f;
-		now = now_ms();
+		now = th_now_ms();
 		if (now >= end)
 			return NULL;
 		if (poll(&pfd, 1, (int)(end - now)) <= 0)
@@ -648,10 +574,10 @@ tb_ready_cb(struct tbridge *tb, void *arg)
 bool
 tb_wait_ready(struct tbridge *tb, unsigned timeout_ms)
 {
-	uint64_t end = now_ms() + timeout_ms;
+	uint64_t end = th_now_ms() + timeout_ms;
 	bool ready = false;
 
-	while (!ready && now_ms() < end) {
+	while (!ready && th_now_ms() < end) {
 		tb_call(tb, tb_ready_cb, &ready);
 		if (!ready)
 			tu_sleep_ms(10);

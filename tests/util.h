@@ -1,4 +1,9 @@
-/* util.h: helpers shared by the CMocka tests (loopback only, bounded). */
+/*
+ * util.h: the CMocka tests' helpers (loopback only, bounded): assert-style
+ * wrappers and the in-process fixtures (a threaded loop, the mock, the
+ * bridge). What needs no test framework (time, sockets, children,
+ * libmodbus clients) is tests/lib/harness.h, shared with soak and bench.
+ */
 #ifndef JB_TEST_UTIL_H
 #define JB_TEST_UTIL_H
 
@@ -12,6 +17,8 @@
 
 #include <cmocka.h>
 #include <math.h>
+
+#include "lib/harness.h"
 
 /* Doubles within eps (cmocka 1.1.5 compares floats only as float). */
 #define assert_near(a, b, eps)                                                 \
@@ -28,10 +35,19 @@ struct mock_opts;
 /* Reads a whole file from tests/fixtures (or a path); aborts on failure. */
 char *tu_fixture(const char *name, size_t *len);
 
-/* Blocking TCP client to 127.0.0.1:port; -1 on failure. */
-int tu_connect(uint16_t port, int timeout_ms);
+/* Blocking TCP client to 127.0.0.1:port, retried for up to timeout_ms
+   (a server still starting); -1 on failure. */
+static inline int
+tu_connect(uint16_t port, int timeout_ms)
+{
+	return th_connect_wait(port, timeout_ms);
+}
 /* Sends all of buf; 0 or -1. */
-int tu_send_all(int fd, const void *buf, size_t len);
+static inline int
+tu_send_all(int fd, const void *buf, size_t len)
+{
+	return th_send_all(fd, buf, len);
+}
 /*
  * Sends one JSON request and returns the next complete JSON object the
  * peer sends (malloc'd, NUL-terminated), or NULL after timeout_ms.
@@ -102,11 +118,23 @@ bool tb_wait_ready(struct tbridge *tb, unsigned timeout_ms);
 /* A libmodbus TCP client connected to the bridge (2 s timeouts). */
 struct _modbus *tb_client(struct tbridge *tb);
 
-/* Sleeps for ms milliseconds. */
-void tu_sleep_ms(unsigned ms);
+/* The harness's time and wait under the names the tests use. */
+static inline void
+tu_sleep_ms(unsigned ms)
+{
+	th_sleep_ms(ms);
+}
 /* Polls cond(arg) every 5 ms until true or timeout; returns its result. */
-bool tu_wait(bool (*cond)(void *), void *arg, unsigned timeout_ms);
-uint64_t tu_now_ms(void);
+static inline bool
+tu_wait(bool (*cond)(void *), void *arg, unsigned timeout_ms)
+{
+	return th_wait(cond, arg, timeout_ms);
+}
+static inline uint64_t
+tu_now_ms(void)
+{
+	return th_now_ms();
+}
 
 /*
  * Modbus client helpers: a libmodbus client against the bridge (tb_*).
@@ -140,13 +168,32 @@ int mbt_teardown(void **state);
 /* mbt_setup with robot.feed_stale_ms 2000, for tests not about staleness. */
 int mbt_setup_tolerant(void **state);
 /* A TCP connection to 127.0.0.1:port from source address src (127/8). */
-int mbt_connect_from(const char *src, uint16_t port);
+static inline int
+mbt_connect_from(const char *src, uint16_t port)
+{
+	return th_connect_from(src, port, 2000);
+}
 /* A libmodbus client (2 s timeouts) on a socket connected from src. */
-struct _modbus *mbt_client_from(const char *src, uint16_t port);
+static inline struct _modbus *
+mbt_client_from(const char *src, uint16_t port)
+{
+	return th_modbus_from(src, port, 2000);
+}
 /* Closes and frees a client; NULL does nothing. */
-void mbt_client_free(struct _modbus *ctx);
+static inline void
+mbt_client_free(struct _modbus *ctx)
+{
+	th_modbus_free(ctx);
+}
 /* A client of 127.0.0.1:port (2 s timeouts), or NULL. */
-struct _modbus *mbt_connect(uint16_t port);
+static inline struct _modbus *
+mbt_connect(uint16_t port)
+{
+	return th_modbus_connect(port, 2000);
+}
+/* The address of the register map's row called name; fails the test when
+   there is none. */
+int mbt_addr(const char *name);
 
 /* One input register. */
 uint16_t mbt_read_ir(struct _modbus *mb, int addr);
@@ -171,18 +218,14 @@ bool mbt_wait_di(struct _modbus *mb, int addr, bool want, unsigned ms);
 /* Polls a coil until it reads want. */
 bool mbt_wait_coil(struct _modbus *mb, int addr, bool want, unsigned ms);
 
-/* Two registers as uint32 (ABCD). */
-uint32_t mbt_u32(const uint16_t *r);
-/* Two registers as int32 (ABCD). */
-int32_t mbt_i32(const uint16_t *r);
-/* Two registers as float32 (ABCD). */
-double mbt_f32(const uint16_t *r);
-/* v as float32 into two registers (ABCD). */
-void mbt_put_f32(uint16_t *r, double v);
-/* v as int32 into two registers (ABCD). */
-void mbt_put_i32(uint16_t *r, int32_t v);
-/* len ASCII characters, two a register, high byte first; registers used. */
-int mbt_put_str(uint16_t *r, const char *s, size_t len);
+/* 32-bit values over two registers (ABCD): the harness's, by the names
+   the tests use. */
+#define mbt_u32 th_u32
+#define mbt_i32 th_i32
+#define mbt_f32 th_f32
+#define mbt_put_f32 th_put_f32
+#define mbt_put_i32 th_put_i32
+#define mbt_put_str th_put_str
 
 /* The error code of action index (input 6400 + 2 * index). */
 int32_t mbt_action_error(struct _modbus *mb, int index);
@@ -260,7 +303,11 @@ bool lt_cmd_up(void *rc);
 /* $BUILD, or "build". */
 const char *pt_build_dir(void);
 /* A whole file, malloc'd and NUL-terminated; NULL if it cannot be read. */
-char *pt_read_file(const char *path);
+static inline char *
+pt_read_file(const char *path)
+{
+	return th_read_file(path);
+}
 /* Writes text to path (asserted). */
 void pt_write_file(const char *path, const char *text);
 /* Removes dir and everything below it. */

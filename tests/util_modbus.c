@@ -36,22 +36,6 @@
 #include "robot_link.h"
 #include "util.h"
 
-/* Modbus client helpers. */
-modbus_t *
-mbt_connect(uint16_t port)
-{
-	modbus_t *ctx = modbus_new_tcp("127.0.0.1", port);
-
-	if (ctx == NULL)
-		return NULL;
-	modbus_set_response_timeout(ctx, 2, 0);
-	if (modbus_connect(ctx) == -1) {
-		modbus_free(ctx);
-		return NULL;
-	}
-	return ctx;
-}
-
 modbus_t *
 mbt_start(struct tbridge **tbp, void (*edit)(struct config *c, void *arg),
     void *arg)
@@ -68,6 +52,16 @@ mbt_start(struct tbridge **tbp, void (*edit)(struct config *c, void *arg),
 	mbt_copy_boot_id(mb, HR_CMD_BOOT_ID);
 	mbt_copy_boot_id(mb, HR_RAW_BOOT_ID);
 	return mb;
+}
+
+int
+mbt_addr(const char *name)
+{
+	int a = th_addr(name);
+
+	if (a == -1)
+		fail_msg("no register map row %s", name);
+	return a;
 }
 
 void
@@ -207,12 +201,12 @@ static bool
 mbt_wait(modbus_t *mb, enum mbt_table t, int addr, unsigned want,
     unsigned ms)
 {
-	uint64_t end = now_ms() + ms;
+	uint64_t end = th_now_ms() + ms;
 
 	for (;;) {
 		if (mbt_read(mb, t, addr) == want)
 			return true;
-		if (now_ms() > end)
+		if (th_now_ms() > end)
 			return false;
 		tu_sleep_ms(5);
 	}
@@ -240,58 +234,6 @@ bool
 mbt_wait_coil(modbus_t *mb, int addr, bool want, unsigned ms)
 {
 	return mbt_wait(mb, MBT_COIL, addr, want, ms);
-}
-
-uint32_t
-mbt_u32(const uint16_t *r)
-{
-	return (uint32_t)r[0] << 16 | r[1];
-}
-
-int32_t
-mbt_i32(const uint16_t *r)
-{
-	return (int32_t)mbt_u32(r);
-}
-
-double
-mbt_f32(const uint16_t *r)
-{
-	return (double)modbus_get_float_abcd(r);
-}
-
-void
-mbt_put_f32(uint16_t *r, double v)
-{
-	float fv = (float)v;
-	uint32_t u;
-
-	memcpy(&u, &fv, 4);
-	r[0] = (uint16_t)(u >> 16);
-	r[1] = (uint16_t)u;
-}
-
-void
-mbt_put_i32(uint16_t *r, int32_t v)
-{
-	uint32_t u = (uint32_t)v;
-
-	r[0] = (uint16_t)(u >> 16);
-	r[1] = (uint16_t)u;
-}
-
-int
-mbt_put_str(uint16_t *r, const char *s, size_t len)
-{
-	size_t i, n = (len + 1) / 2;
-
-	for (i = 0; i < n; i++) {
-		uint8_t hi = (uint8_t)s[2 * i];
-		uint8_t lo = 2 * i + 1 < len ? (uint8_t)s[2 * i + 1] : 0;
-
-		r[i] = (uint16_t)(hi << 8 | lo);
-	}
-	return (int)n;
 }
 
 int32_t
@@ -392,13 +334,13 @@ mbt_submit(modbus_t *mb, uint16_t *seq, const char *name,
 uint16_t
 mbt_wait_cmd_end(modbus_t *mb, unsigned ms)
 {
-	uint64_t end = now_ms() + ms;
+	uint64_t end = th_now_ms() + ms;
 	uint16_t st;
 
 	for (;;) {
 		st = mbt_read_ir(mb, IR_CMD + MBO_STATE);
 		if (st == MBX_DONE || st == MBX_ERROR || st == MBX_REJECTED ||
-		    now_ms() > end)
+		    th_now_ms() > end)
 			return st;
 		tu_sleep_ms(5);
 	}
@@ -407,13 +349,13 @@ mbt_wait_cmd_end(modbus_t *mb, unsigned ms)
 uint16_t
 mbt_wait_raw_end(modbus_t *mb, unsigned ms)
 {
-	uint64_t end = now_ms() + ms;
+	uint64_t end = th_now_ms() + ms;
 	uint16_t st;
 
 	for (;;) {
 		st = mbt_read_ir(mb, IR_RAW + MBO_STATE);
 		if (st == MBX_DONE || st == MBX_ERROR || st == MBX_REJECTED ||
-		    now_ms() > end)
+		    th_now_ms() > end)
 			return st;
 		tu_sleep_ms(5);
 	}
@@ -511,14 +453,14 @@ mbt_drop_command(struct tbridge *tb)
 bool
 mbt_wait_moving(struct tbridge *tb, bool want, unsigned ms)
 {
-	uint64_t end = now_ms() + ms;
+	uint64_t end = th_now_ms() + ms;
 	struct mock_view v;
 
 	for (;;) {
 		mbt_view(tb, &v);
 		if (v.moving == want)
 			return true;
-		if (now_ms() > end)
+		if (th_now_ms() > end)
 			return false;
 		tu_sleep_ms(5);
 	}
@@ -560,59 +502,6 @@ bool
 lt_cmd_up(void *rc)
 {
 	return robot_cmd_state(rc) == LINK_UP;
-}
-
-/* A TCP connection to 127.0.0.1:port from source address src. */
-int
-mbt_connect_from(const char *src, uint16_t port)
-{
-	struct sockaddr_in sa, da;
-	int fd = socket(AF_INET, SOCK_STREAM, 0), one = 1;
-
-	if (fd == -1)
-		return -1;
-	memset(&sa, 0, sizeof(sa));
-	sa.sin_family = AF_INET;
-	inet_pton(AF_INET, src, &sa.sin_addr);
-	memset(&da, 0, sizeof(da));
-	da.sin_family = AF_INET;
-	da.sin_port = htons(port);
-	da.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-	if (bind(fd, (struct sockaddr *)&sa, sizeof(sa)) == -1 ||
-	    connect(fd, (struct sockaddr *)&da, sizeof(da)) == -1) {
-		close(fd);
-		return -1;
-	}
-	setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
-	return fd;
-}
-
-/* A libmodbus client on a socket connected from src. */
-modbus_t *
-mbt_client_from(const char *src, uint16_t port)
-{
-	int fd = mbt_connect_from(src, port);
-	modbus_t *ctx;
-
-	if (fd == -1)
-		return NULL;
-	ctx = modbus_new_tcp("127.0.0.1", port);
-	if (ctx == NULL) {
-		close(fd);
-		return NULL;
-	}
-	modbus_set_socket(ctx, fd);
-	modbus_set_response_timeout(ctx, 2, 0);
-	return ctx;
-}
-
-void
-mbt_client_free(modbus_t *ctx)
-{
-	if (ctx == NULL)
-		return;
-	modbus_close(ctx);
-	modbus_free(ctx);
 }
 
 /* A raw command: text, its length, the boot id, a new seq. */
