@@ -1,4 +1,4 @@
-# mk/soak.mk: the fault soak (soak/soak.c, see soak/README.md).
+# mk/soak.mk: the fault soak (soak/*.c, see soak/README.md).
 #
 #   make soak [SOAK_SECONDS=60] [SOAK_FLAGS=...]
 #       the daemon against jaka-mock with faults injected, figures, PASS/FAIL
@@ -25,8 +25,16 @@ SOAK_RUN = $(SOAK_BIN) --daemon $(BUILD)/jakabridged --mock $(BUILD)/jaka-mock
 
 soak-bin: $(SOAK_BIN)
 
-# soak/soak.c compiles with the project's flags ($(BUILD)/%.o: %.c).
-$(SOAK_BIN): $(BUILD)/soak/soak.o
+# One file per section (soak/soak_int.h); they compile with the project's
+# flags ($(BUILD)/%.o: %.c) and link the tests' helper library.
+SOAK_SRCS := soak/soak.c soak/options.c soak/run.c soak/hist.c soak/mbc.c \
+	soak/readers.c soak/mailbox.c soak/slow.c soak/faults.c \
+	soak/children.c soak/tls.c soak/resources.c soak/logs.c
+SOAK_OBJS := $(SOAK_SRCS:%.c=$(BUILD)/%.o)
+
+$(BUILD)/soak/%.o: CPPFLAGS += -Itests/lib
+
+$(SOAK_BIN): $(SOAK_OBJS) $(LIBHARNESS) $(LIBJB)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $(LDFLAGS) -pthread -o $@ $^ $(LDLIBS) -lpthread
 
