@@ -241,6 +241,14 @@ test_joint_move_busy_moving_done(void **state)
 		assert_near(v.joint[i], target[i], 1e-6);
 	}
 	assert_false(v.moving);
+	/* The same seq written again alone (FC 6) submits nothing: the hook
+	   runs before the write is answered, so a resubmission would show
+	   as busy at once. */
+	assert_int_equal(modbus_write_register(f->mb, HR_CMD_SEQ, seq), 1);
+	cmd_status(f, &s);
+	assert_int_equal(s.ack, seq);
+	assert_int_equal(s.busy, 0);
+	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_DONE);
 }
 
 static void
