@@ -198,3 +198,43 @@ regs_to_joints(const uint16_t *regs, double *j)
 	for (i = 0; i < 6; i++)
 		j[i] = th_f32(&regs[2 * i]);
 }
+
+/* The addresses soak_int.h names, each checked against its row. */
+static const struct {
+	int addr;
+	const char *row;
+} soak_addrs[] = {
+	{IR_MAP_VERSION, "bridge.map_version"},
+	{IR_HEARTBEAT, "bridge.heartbeat"},
+	{IR_CMD_LINK, "bridge.cmd_link"},
+	{IR_FEED_LINK, "bridge.feed_link"},
+	{IR_FEED_FRESH, "bridge.feed_fresh"},
+	{IR_CLIENTS, "bridge.clients"},
+	{IR_MB_REQUESTS, "bridge.modbus_requests"},
+	{IR_EVICTIONS, "bridge.evictions"},
+	{IR_FRAME_TIMEOUTS, "bridge.frame_timeouts"},
+	{IR_HOST_REFUSALS, "bridge.host_cap_refusals"},
+	{IR_JOINTS, "robot.joint_actual"},
+	{DI_POWERED, "robot.powered_on"},
+	{DI_PSTOP, "robot.protective_stop"},
+	{CO_POWER_ON, "action.power_on"},
+	{CO_ENABLE, "action.enable_robot"},
+	{CO_STOP_PROGRAM, "action.stop_program"},
+	{CO_CLEAR_ERROR, "action.clear_error"},
+};
+
+/* -1 (naming the first) when an address moved in the register map. */
+int
+soak_addrs_check(void)
+{
+	size_t i;
+
+	for (i = 0; i < sizeof(soak_addrs) / sizeof(soak_addrs[0]); i++)
+		if (th_addr(soak_addrs[i].row) != soak_addrs[i].addr) {
+			fprintf(stderr, "soak: %s is at %d in the register "
+			    "map, soak_int.h says %d\n", soak_addrs[i].row,
+			    th_addr(soak_addrs[i].row), soak_addrs[i].addr);
+			return -1;
+		}
+	return 0;
+}

@@ -359,7 +359,8 @@ main(int argc, char **argv)
 	sigaction(SIGINT, &sa, NULL);
 	sigaction(SIGTERM, &sa, NULL);
 	signal(SIGPIPE, SIG_IGN);
-	if ((out.all = calloc(1, sizeof(*out.all))) == NULL ||
+	if (soak_addrs_check() == -1 ||
+	    (out.all = calloc(1, sizeof(*out.all))) == NULL ||
 	    workdir_make() == -1)
 		return 2;
 	if (children_start() == -1 || clients_start(&out) == -1)

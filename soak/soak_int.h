@@ -46,7 +46,8 @@
 #include "regmap.h"
 #include "harness.h"
 
-/* Input registers and discrete inputs the soak reads by address. */
+/* Registers and bits the soak reads by address; each is checked against
+   its register map row at the start (soak_addrs_check). */
 enum {
 	IR_MAP_VERSION = 0,
 	IR_HEARTBEAT = 6,
@@ -231,6 +232,8 @@ bool joints_equal(const double *a, const double *b, double eps,
     double *maxd);
 /* Six float32 joints (ABCD) as doubles. */
 void regs_to_joints(const uint16_t *regs, double *j);
+/* -1 when an address above is not where the register map has its row. */
+int soak_addrs_check(void);
 
 /* readers.c */
 int readers_setup(void);

@@ -101,7 +101,8 @@ void th_put_f32(uint16_t *r, double v);
 void th_put_i32(uint16_t *r, int32_t v);
 /* len ASCII characters, two a register, high byte first; registers used. */
 int th_put_str(uint16_t *r, const char *s, size_t len);
-/* The address of the register map's row called name, or -1. */
+/* The address of the register map's row called name; -1 when no row, or
+   more than one, has that name. */
 int th_addr(const char *name);
 
 /* th_child.c */

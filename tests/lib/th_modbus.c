@@ -134,10 +134,14 @@ th_put_str(uint16_t *r, const char *s, size_t len)
 int
 th_addr(const char *name)
 {
+	int addr = -1;
 	size_t i;
 
 	for (i = 0; i < regmap_rows_len; i++)
-		if (strcmp(regmap_rows[i].name, name) == 0)
-			return regmap_rows[i].addr;
-	return -1;
+		if (strcmp(regmap_rows[i].name, name) == 0) {
+			if (addr != -1)
+				return -1;	/* two rows: say which table */
+			addr = regmap_rows[i].addr;
+		}
+	return addr;
 }
