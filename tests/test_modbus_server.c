@@ -44,6 +44,35 @@
 #define EXC_ILLEGAL_VALUE	0x03
 #define EXC_GATEWAY_TARGET	0x0B
 
+/* Rows this file reads that regmap.h does not name, looked up in the
+   table by name (mbt_addr), so that they follow it. */
+#define IR_MAP_VERSION	mbt_addr("bridge.map_version")	/* + version */
+/* Any row: the read only shows that the client is served. */
+#define IR_ANY		IR_MAP_VERSION
+#define IR_CLIENTS	mbt_addr("bridge.clients")
+#define IR_WORD_ORDER	mbt_addr("bridge.word_order")
+#define IR_EVICTIONS	mbt_addr("bridge.evictions")
+#define IR_JOINTS	mbt_addr("robot.joint_actual")
+#define IR_JOINTS_MILLI	mbt_addr("robot.joint_actual_milli")
+#define DI_LINKS	mbt_addr("bridge.cmd_link_up")	/* + feed, fresh */
+#define HR_AOUT		mbt_addr("robot.aout_set")	/* f32 rows */
+#define HR_AOUT_MILLI	mbt_addr("robot.aout_set_milli")	/* i32 */
+
+/*
+ * Addresses the tests are about as such: the last of each table (its
+ * size in regmap.h, minus one), and holes of the map (the tests check
+ * with regmap_at() that no row holds them).
+ */
+enum {
+	IR_LAST = REGMAP_INPUT - 1,
+	HR_LAST = REGMAP_HOLDING - 1,
+	CO_LAST = REGMAP_COILS - 1,
+	DI_LAST = REGMAP_DISCRETE - 1,
+	HR_HOLE = 150,		/* between cmd.params and raw.seq */
+	CO_HOLE = 280,		/* between robot.tio_dout and the actions */
+	CO_ACTION_LAST = CO_ACTION + N_ACTIONS - 1,
+};
+
 /* ---------------------------------------------------------------------- */
 /* Raw sockets */
 
@@ -293,7 +322,8 @@ test_function_codes(void **state)
 	assert_int_equal(sscanf(JB_VERSION, "%u.%u.%u", &maj, &min, &pat), 3);
 
 	/* FC 4: map version and software version. */
-	assert_int_equal(modbus_read_input_registers(mb, 0, 4, r), 4);
+	assert_int_equal(modbus_read_input_registers(mb, IR_MAP_VERSION, 4, r),
+	    4);
 	assert_int_equal(r[0], REGMAP_VERSION);
 	assert_int_equal(r[0], 2);
 	assert_int_equal(r[1], maj);
@@ -302,7 +332,7 @@ test_function_codes(void **state)
 
 	/* FC 2: links up and the feed fresh. */
 	memset(bits, 0xee, sizeof(bits));
-	assert_int_equal(modbus_read_input_bits(mb, 300, 3, bits), 3);
+	assert_int_equal(modbus_read_input_bits(mb, DI_LINKS, 3, bits), 3);
 	assert_int_equal(bits[0], 1);
 	assert_int_equal(bits[1], 1);
 	assert_int_equal(bits[2], 1);
@@ -448,7 +478,8 @@ test_exc_illegal_function(void **state)
 	{
 		uint16_t v;
 
-		assert_int_equal(modbus_read_input_registers(f->mb, 0, 1, &v),
+		assert_int_equal(modbus_read_input_registers(f->mb,
+		    IR_MAP_VERSION, 1, &v),
 		    1);
 		assert_int_equal(v, REGMAP_VERSION);
 	}
@@ -554,17 +585,20 @@ test_exc_illegal_value_structure(void **state)
 	assert_int_equal(bits[0], 0);
 	assert_int_equal(modbus_read_registers(f->mb, HR_CMD_PARAMS, 1, &v), 1);
 	assert_int_equal(v, 0x1234);
-	/* The largest legal quantities are fine. */
+	/* The largest legal quantities are fine (a whole bit table is less
+	   than a request's limit). */
 	{
-		uint16_t r[125];
-		uint8_t b[2000];
+		uint16_t r[MODBUS_MAX_READ_REGISTERS];
+		uint8_t b[MODBUS_MAX_READ_BITS];
 
-		assert_int_equal(modbus_read_input_registers(f->mb, 0, 125, r),
-		    125);
-		assert_int_equal(modbus_read_registers(f->mb, 0, 125, r), 125);
-		assert_int_equal(modbus_read_bits(f->mb, 0, 1000, b), 1000);
-		assert_int_equal(modbus_read_input_bits(f->mb, 0, 1200, b),
-		    1200);
+		assert_int_equal(modbus_read_input_registers(f->mb, 0,
+		    MODBUS_MAX_READ_REGISTERS, r), MODBUS_MAX_READ_REGISTERS);
+		assert_int_equal(modbus_read_registers(f->mb, 0,
+		    MODBUS_MAX_READ_REGISTERS, r), MODBUS_MAX_READ_REGISTERS);
+		assert_int_equal(modbus_read_bits(f->mb, 0, REGMAP_COILS, b),
+		    REGMAP_COILS);
+		assert_int_equal(modbus_read_input_bits(f->mb, 0,
+		    REGMAP_DISCRETE, b), REGMAP_DISCRETE);
 	}
 }
 
@@ -578,52 +612,57 @@ test_exc_illegal_address(void **state)
 	uint8_t b[4] = {0};
 
 	/* The last address of each table reads; one past it does not. */
-	assert_int_equal(modbus_read_input_registers(mb, 11999, 1, r), 1);
-	EXPECT_MB_EXC(modbus_read_input_registers(mb, 11999, 2, r), EMBXILADD);
-	EXPECT_MB_EXC(modbus_read_input_registers(mb, 12000, 1, r), EMBXILADD);
+	assert_int_equal(modbus_read_input_registers(mb, IR_LAST, 1, r), 1);
+	EXPECT_MB_EXC(modbus_read_input_registers(mb, IR_LAST, 2, r),
+	    EMBXILADD);
+	EXPECT_MB_EXC(modbus_read_input_registers(mb, IR_LAST + 1, 1, r),
+	    EMBXILADD);
 	EXPECT_MB_EXC(modbus_read_input_registers(mb, 0xFFFF, 1, r), EMBXILADD);
-	assert_int_equal(modbus_read_registers(mb, 4199, 1, r), 1);
-	EXPECT_MB_EXC(modbus_read_registers(mb, 4199, 2, r), EMBXILADD);
-	EXPECT_MB_EXC(modbus_read_registers(mb, 4200, 1, r), EMBXILADD);
-	assert_int_equal(modbus_read_bits(mb, 999, 1, b), 1);
-	EXPECT_MB_EXC(modbus_read_bits(mb, 999, 2, b), EMBXILADD);
-	EXPECT_MB_EXC(modbus_read_bits(mb, 1000, 1, b), EMBXILADD);
-	assert_int_equal(modbus_read_input_bits(mb, 1199, 1, b), 1);
-	EXPECT_MB_EXC(modbus_read_input_bits(mb, 1199, 2, b), EMBXILADD);
-	EXPECT_MB_EXC(modbus_read_input_bits(mb, 1200, 1, b), EMBXILADD);
+	assert_int_equal(modbus_read_registers(mb, HR_LAST, 1, r), 1);
+	EXPECT_MB_EXC(modbus_read_registers(mb, HR_LAST, 2, r), EMBXILADD);
+	EXPECT_MB_EXC(modbus_read_registers(mb, HR_LAST + 1, 1, r), EMBXILADD);
+	assert_int_equal(modbus_read_bits(mb, CO_LAST, 1, b), 1);
+	EXPECT_MB_EXC(modbus_read_bits(mb, CO_LAST, 2, b), EMBXILADD);
+	EXPECT_MB_EXC(modbus_read_bits(mb, CO_LAST + 1, 1, b), EMBXILADD);
+	assert_int_equal(modbus_read_input_bits(mb, DI_LAST, 1, b), 1);
+	EXPECT_MB_EXC(modbus_read_input_bits(mb, DI_LAST, 2, b), EMBXILADD);
+	EXPECT_MB_EXC(modbus_read_input_bits(mb, DI_LAST + 1, 1, b), EMBXILADD);
 	/* FC 23: a read range past the end, a write into a hole. */
 	EXPECT_MB_EXC(modbus_write_and_read_registers(mb, HR_CMD_PARAMS, 1, w,
-	    4199, 2, r), EMBXILADD);
-	EXPECT_MB_EXC(modbus_write_and_read_registers(mb, 150, 1, w,
+	    HR_LAST, 2, r), EMBXILADD);
+	EXPECT_MB_EXC(modbus_write_and_read_registers(mb, HR_HOLE, 1, w,
 	    HR_CMD_PARAMS, 1, r), EMBXILADD);
 
 	/* Writes to holes of the holding table and the coils. */
-	assert_null(regmap_at(MT_HOLDING, 150));
-	EXPECT_MB_EXC(modbus_write_register(mb, 150, 1), EMBXILADD);
-	EXPECT_MB_EXC(modbus_write_registers(mb, 150, 2, w), EMBXILADD);
-	EXPECT_MB_EXC(modbus_mask_write_register(mb, 150, 0, 1), EMBXILADD);
+	assert_null(regmap_at(MT_HOLDING, HR_HOLE));
+	EXPECT_MB_EXC(modbus_write_register(mb, HR_HOLE, 1), EMBXILADD);
+	EXPECT_MB_EXC(modbus_write_registers(mb, HR_HOLE, 2, w), EMBXILADD);
+	EXPECT_MB_EXC(modbus_mask_write_register(mb, HR_HOLE, 0, 1), EMBXILADD);
 	/* A range that starts on a row and runs into a hole. */
 	EXPECT_MB_EXC(modbus_write_registers(mb, HR_CMD_PARAMS + 119, 2, w),
 	    EMBXILADD);
-	assert_null(regmap_at(MT_COIL, 280));
-	EXPECT_MB_EXC(modbus_write_bit(mb, 280, 1), EMBXILADD);
-	EXPECT_MB_EXC(modbus_write_bits(mb, 308, 2, b), EMBXILADD);
-	EXPECT_MB_EXC(modbus_write_bit(mb, 1000, 1), EMBXILADD);
-	EXPECT_MB_EXC(modbus_write_register(mb, 4200, 1), EMBXILADD);
+	assert_null(regmap_at(MT_COIL, CO_HOLE));
+	EXPECT_MB_EXC(modbus_write_bit(mb, CO_HOLE, 1), EMBXILADD);
+	EXPECT_MB_EXC(modbus_write_bits(mb, CO_ACTION_LAST, 2, b), EMBXILADD);
+	EXPECT_MB_EXC(modbus_write_bit(mb, CO_LAST + 1, 1), EMBXILADD);
+	EXPECT_MB_EXC(modbus_write_register(mb, HR_LAST + 1, 1), EMBXILADD);
 
-	/* Half of robot.aout_set[0] (holding 1000..1001). */
-	EXPECT_MB_EXC(modbus_write_register(mb, 1001, 0), EMBXILADD);
-	EXPECT_MB_EXC(modbus_write_register(mb, 1000, 0), EMBXILADD);
-	EXPECT_MB_EXC(modbus_write_registers(mb, 1001, 2, w), EMBXILADD);
-	EXPECT_MB_EXC(modbus_write_registers(mb, 1000, 3, w), EMBXILADD);
-	EXPECT_MB_EXC(modbus_mask_write_register(mb, 1000, 0xFFFF, 0),
+	/* Half of robot.aout_set[0] (two registers). */
+	EXPECT_MB_EXC(modbus_write_register(mb, HR_AOUT + 1, 0), EMBXILADD);
+	EXPECT_MB_EXC(modbus_write_register(mb, HR_AOUT, 0), EMBXILADD);
+	EXPECT_MB_EXC(modbus_write_registers(mb, HR_AOUT + 1, 2, w), EMBXILADD);
+	EXPECT_MB_EXC(modbus_write_registers(mb, HR_AOUT, 3, w), EMBXILADD);
+	EXPECT_MB_EXC(modbus_mask_write_register(mb, HR_AOUT, 0xFFFF, 0),
 	    EMBXILADD);
-	/* The same for an int32 milli row (holding 1300..1301). */
-	EXPECT_MB_EXC(modbus_write_register(mb, 1301, 0), EMBXILADD);
-	EXPECT_MB_EXC(modbus_write_and_read_registers(mb, 1301, 1, w,
+	/* The same for an int32 milli row (robot.aout_set_milli[0]). */
+	EXPECT_MB_EXC(modbus_write_register(mb, HR_AOUT_MILLI + 1, 0),
+	    EMBXILADD);
+	EXPECT_MB_EXC(modbus_write_and_read_registers(mb, HR_AOUT_MILLI + 1, 1,
+	    w,
 	    HR_CMD_PARAMS, 1, r), EMBXILADD);
 	/* Still answered normally after all of that. */
-	assert_int_equal(modbus_read_input_registers(mb, 0, 1, r), 1);
+	assert_int_equal(modbus_read_input_registers(mb, IR_MAP_VERSION, 1, r),
+	    1);
 	assert_int_equal(r[0], REGMAP_VERSION);
 }
 
@@ -637,41 +676,50 @@ test_exc_illegal_row_value(void **state)
 	uint16_t ninf_abcd[2] = {0xFF80, 0x0000}, before[4], after[4];
 	uint16_t w[4];
 
-	assert_int_equal(modbus_read_registers(mb, 4000, 1, before), 1);
+	assert_int_equal(modbus_read_registers(mb, HR_FEED_PERIOD, 1, before),
+	    1);
 	/* feed.period accepts 8..60000. */
-	EXPECT_MB_EXC(modbus_write_register(mb, 4000, 5), EMBXILVAL);
-	EXPECT_MB_EXC(modbus_write_register(mb, 4000, 0), EMBXILVAL);
-	EXPECT_MB_EXC(modbus_write_register(mb, 4000, 7), EMBXILVAL);
-	EXPECT_MB_EXC(modbus_write_register(mb, 4000, 60001), EMBXILVAL);
+	EXPECT_MB_EXC(modbus_write_register(mb, HR_FEED_PERIOD, 5), EMBXILVAL);
+	EXPECT_MB_EXC(modbus_write_register(mb, HR_FEED_PERIOD, 0), EMBXILVAL);
+	EXPECT_MB_EXC(modbus_write_register(mb, HR_FEED_PERIOD, 7), EMBXILVAL);
+	EXPECT_MB_EXC(modbus_write_register(mb, HR_FEED_PERIOD, 60001),
+	    EMBXILVAL);
 	w[0] = 5;
-	EXPECT_MB_EXC(modbus_write_registers(mb, 4000, 1, w), EMBXILVAL);
-	EXPECT_MB_EXC(modbus_write_and_read_registers(mb, 4000, 1, w, 4000, 1,
+	EXPECT_MB_EXC(modbus_write_registers(mb, HR_FEED_PERIOD, 1, w),
+	    EMBXILVAL);
+	EXPECT_MB_EXC(modbus_write_and_read_registers(mb, HR_FEED_PERIOD, 1, w,
+	    HR_FEED_PERIOD, 1,
 	    after), EMBXILVAL);
 	/* Mask write giving 5 (current & 0 | 5). */
-	EXPECT_MB_EXC(modbus_mask_write_register(mb, 4000, 0x0000, 0x0005),
+	EXPECT_MB_EXC(modbus_mask_write_register(mb, HR_FEED_PERIOD, 0x0000,
+	    0x0005),
 	    EMBXILVAL);
-	assert_int_equal(modbus_read_registers(mb, 4000, 1, after), 1);
+	assert_int_equal(modbus_read_registers(mb, HR_FEED_PERIOD, 1, after),
+	    1);
 	assert_int_equal(after[0], before[0]);
 	/* feed.field accepts 0..1. */
 	EXPECT_MB_EXC(modbus_write_register(mb, HR_FEED_FIELD, 2), EMBXILVAL);
 	/* A NaN or infinite float for robot.aout_set[0] (ABCD here). */
-	assert_int_equal(modbus_read_registers(mb, 1000, 2, before), 2);
-	EXPECT_MB_EXC(modbus_write_registers(mb, 1000, 2, nan_abcd), EMBXILVAL);
-	EXPECT_MB_EXC(modbus_write_registers(mb, 1000, 2, inf_abcd), EMBXILVAL);
-	EXPECT_MB_EXC(modbus_write_registers(mb, 1000, 2, ninf_abcd),
+	assert_int_equal(modbus_read_registers(mb, HR_AOUT, 2, before), 2);
+	EXPECT_MB_EXC(modbus_write_registers(mb, HR_AOUT, 2, nan_abcd),
 	    EMBXILVAL);
-	EXPECT_MB_EXC(modbus_write_and_read_registers(mb, 1000, 2, nan_abcd,
-	    1000, 2, after), EMBXILVAL);
+	EXPECT_MB_EXC(modbus_write_registers(mb, HR_AOUT, 2, inf_abcd),
+	    EMBXILVAL);
+	EXPECT_MB_EXC(modbus_write_registers(mb, HR_AOUT, 2, ninf_abcd),
+	    EMBXILVAL);
+	EXPECT_MB_EXC(modbus_write_and_read_registers(mb, HR_AOUT, 2, nan_abcd,
+	    HR_AOUT, 2, after), EMBXILVAL);
 	/* A NaN in the second value of a longer write. */
 	w[0] = 0x3F80;
 	w[1] = 0x0000;
 	w[2] = 0x7FC0;
 	w[3] = 0x0001;
-	EXPECT_MB_EXC(modbus_write_registers(mb, 1000, 4, w), EMBXILVAL);
-	assert_int_equal(modbus_read_registers(mb, 1000, 2, after), 2);
+	EXPECT_MB_EXC(modbus_write_registers(mb, HR_AOUT, 4, w), EMBXILVAL);
+	assert_int_equal(modbus_read_registers(mb, HR_AOUT, 2, after), 2);
 	assert_memory_equal(after, before, sizeof(after[0]) * 2);
 	/* Exception 02 wins over 03 (address before value). */
-	EXPECT_MB_EXC(modbus_write_registers(mb, 1001, 2, nan_abcd), EMBXILADD);
+	EXPECT_MB_EXC(modbus_write_registers(mb, HR_AOUT + 1, 2, nan_abcd),
+	    EMBXILADD);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -733,7 +781,8 @@ test_mbap_bad_headers_close(void **state)
 	{
 		uint16_t v;
 
-		assert_int_equal(modbus_read_input_registers(f->mb, 0, 1, &v),
+		assert_int_equal(modbus_read_input_registers(f->mb, IR_ANY, 1,
+		    &v),
 		    1);
 	}
 }
@@ -940,7 +989,8 @@ test_stalled_client_does_not_block(void **state)
 	assert_non_null(mb);
 	for (i = 0; i < 100; i++) {
 		t = tu_now_ms();
-		assert_int_equal(modbus_read_input_registers(mb, 0, 4, r), 4);
+		assert_int_equal(modbus_read_input_registers(mb, IR_MAP_VERSION,
+		    4, r), 4);
 		t = tu_now_ms() - t;
 		if (t > worst)
 			worst = t;
@@ -986,34 +1036,36 @@ test_max_clients(void **state)
 	b = tb_client(tb);
 	assert_non_null(a);
 	assert_non_null(b);
-	assert_int_equal(modbus_read_input_registers(a, 0, 1, &v), 1);
-	assert_int_equal(modbus_read_input_registers(b, 0, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(a, IR_ANY, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(b, IR_ANY, 1, &v), 1);
 	assert_true(wait_clients(tb, 2, 1000));
 
 	/* A third gets in and is answered; a, whose last request is the
 	   oldest, makes room. */
 	d = tb_client(tb);
 	assert_non_null(d);
-	assert_int_equal(modbus_read_input_registers(d, 0, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(d, IR_MAP_VERSION, 1, &v),
+	    1);
 	assert_int_equal(v, REGMAP_VERSION);
 	assert_int_equal(srv_info(tb).st.evicted, 1);
 	assert_int_equal(srv_info(tb).st.refused_full, 0);
 	assert_int_equal(srv_info(tb).clients, 2);
-	EXPECT_MB_EXC(modbus_read_input_registers(a, 0, 1, &v), ECONNRESET);
-	assert_int_equal(modbus_read_input_registers(b, 0, 1, &v), 1);
-	/* bridge.clients (input 56) and bridge.evictions (80) say so. */
-	assert_int_equal(modbus_read_input_registers(d, 56, 1, &v), 1);
+	EXPECT_MB_EXC(modbus_read_input_registers(a, IR_ANY, 1, &v),
+	    ECONNRESET);
+	assert_int_equal(modbus_read_input_registers(b, IR_ANY, 1, &v), 1);
+	/* bridge.clients and bridge.evictions say so. */
+	assert_int_equal(modbus_read_input_registers(d, IR_CLIENTS, 1, &v), 1);
 	assert_int_equal(v, 2);
-	assert_int_equal(mbt_read_ir_u32(d, 80), 1);
+	assert_int_equal(mbt_read_ir_u32(d, IR_EVICTIONS), 1);
 
 	/* One leaves: a new one is accepted without evicting anybody. */
 	mbt_client_free(b);
 	assert_true(wait_clients(tb, 1, 1000));
 	b = tb_client(tb);
 	assert_non_null(b);
-	assert_int_equal(modbus_read_input_registers(b, 0, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(b, IR_ANY, 1, &v), 1);
 	assert_int_equal(srv_info(tb).st.evicted, 1);
-	assert_int_equal(modbus_read_input_registers(d, 0, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(d, IR_ANY, 1, &v), 1);
 	mbt_client_free(a);
 	mbt_client_free(b);
 	mbt_client_free(d);
@@ -1048,7 +1100,8 @@ test_idle_timeout(void **state)
 	/* The active client asks every 100 ms for 2.5 s; the silent one
 	   goes after about 1 s. */
 	while (tu_now_ms() - t0 < 2500) {
-		assert_int_equal(modbus_read_input_registers(mb, 0, 1, &v), 1);
+		assert_int_equal(modbus_read_input_registers(mb, IR_MAP_VERSION,
+		    1, &v), 1);
 		assert_int_equal(v, REGMAP_VERSION);
 		if (t_closed == 0 && !still_open(fd))
 			t_closed = tu_now_ms() - t0;
@@ -1101,14 +1154,15 @@ test_allow_list(void **state)
 	mb = mbt_client_from("127.0.0.2", tb->modbus_port);
 	assert_non_null(mb);
 	modbus_set_response_timeout(mb, 0, 500000);
-	assert_int_equal(modbus_read_input_registers(mb, 0, 1, &v), -1);
+	assert_int_equal(modbus_read_input_registers(mb, IR_ANY, 1, &v), -1);
 	mbt_client_free(mb);
 	assert_int_equal(srv_info(tb).st.refused_acl, 2);
 
 	/* 127.0.0.1 is served. */
 	mb = mbt_client_from("127.0.0.1", tb->modbus_port);
 	assert_non_null(mb);
-	assert_int_equal(modbus_read_input_registers(mb, 0, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(mb, IR_MAP_VERSION, 1, &v),
+	    1);
 	assert_int_equal(v, REGMAP_VERSION);
 	assert_int_equal(modbus_write_register(mb, HR_CMD_PARAMS, 7), 1);
 	mbt_client_free(mb);
@@ -1144,14 +1198,15 @@ test_read_only_list(void **state)
 	    2);
 
 	/* 127.0.0.2 reads with every read FC. */
-	assert_int_equal(modbus_read_input_registers(ro, 0, 4, r), 4);
+	assert_int_equal(modbus_read_input_registers(ro, IR_MAP_VERSION, 4, r),
+	    4);
 	assert_int_equal(r[0], REGMAP_VERSION);
 	assert_int_equal(modbus_read_registers(ro, HR_CMD_PARAMS, 3, r), 3);
 	assert_int_equal(r[0], 0x4242);
 	assert_int_equal(r[1], 0x1111);
 	assert_int_equal(r[2], 0x2222);
 	assert_int_equal(modbus_read_bits(ro, CO_ARM, 1, b), 1);
-	assert_int_equal(modbus_read_input_bits(ro, 300, 2, b), 2);
+	assert_int_equal(modbus_read_input_bits(ro, DI_LINKS, 2, b), 2);
 	/* FC 17 is no write (raw: the byte count is test_function_codes'
 	   business). */
 	{
@@ -1176,9 +1231,9 @@ test_read_only_list(void **state)
 	EXPECT_MB_EXC(modbus_write_and_read_registers(ro, HR_CMD_PARAMS, 1, w,
 	    HR_CMD_PARAMS, 1, r), EMBXILFUN);
 	/* 01 even where the write would get 02 or 03 from a writer. */
-	EXPECT_MB_EXC(modbus_write_register(ro, 150, 1), EMBXILFUN);
-	EXPECT_MB_EXC(modbus_write_register(ro, 4000, 5), EMBXILFUN);
-	EXPECT_MB_EXC(modbus_write_register(ro, 1001, 5), EMBXILFUN);
+	EXPECT_MB_EXC(modbus_write_register(ro, HR_HOLE, 1), EMBXILFUN);
+	EXPECT_MB_EXC(modbus_write_register(ro, HR_FEED_PERIOD, 5), EMBXILFUN);
+	EXPECT_MB_EXC(modbus_write_register(ro, HR_AOUT + 1, 5), EMBXILFUN);
 	/* Nothing changed. */
 	assert_int_equal(modbus_read_registers(rw, HR_CMD_PARAMS, 3, r), 3);
 	assert_int_equal(r[0], 0x4242);
@@ -1187,7 +1242,7 @@ test_read_only_list(void **state)
 	assert_int_equal(modbus_read_bits(rw, CO_ARM, 1, b), 1);
 	assert_int_equal(b[0], 0);
 	/* The read-only client is still connected and reading. */
-	assert_int_equal(modbus_read_input_registers(ro, 0, 1, r), 1);
+	assert_int_equal(modbus_read_input_registers(ro, IR_ANY, 1, r), 1);
 	/* And the writer still writes. */
 	assert_int_equal(modbus_write_bit(rw, CO_ARM, 1), 1);
 	assert_int_equal(modbus_write_bit(rw, CO_ARM, 0), 1);
@@ -1271,14 +1326,15 @@ test_unit_filter(void **state)
 	(void)state;
 	assert_non_null(mb);
 	assert_int_equal(modbus_set_slave(mb, 1), 0);
-	assert_int_equal(modbus_read_input_registers(mb, 0, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(mb, IR_MAP_VERSION, 1, &v),
+	    1);
 	assert_int_equal(v, REGMAP_VERSION);
 	assert_int_equal(modbus_write_register(mb, HR_CMD_PARAMS, 3), 1);
 	assert_int_equal(modbus_set_slave(mb, 2), 0);
-	EXPECT_MB_EXC(modbus_read_input_registers(mb, 0, 1, &v), EMBXGTAR);
+	EXPECT_MB_EXC(modbus_read_input_registers(mb, IR_ANY, 1, &v), EMBXGTAR);
 	EXPECT_MB_EXC(modbus_write_register(mb, HR_CMD_PARAMS, 4), EMBXGTAR);
 	assert_int_equal(modbus_set_slave(mb, MODBUS_TCP_SLAVE), 0);
-	EXPECT_MB_EXC(modbus_read_input_registers(mb, 0, 1, &v), EMBXGTAR);
+	EXPECT_MB_EXC(modbus_read_input_registers(mb, IR_ANY, 1, &v), EMBXGTAR);
 	assert_int_equal(modbus_set_slave(mb, 1), 0);
 	assert_int_equal(modbus_read_registers(mb, HR_CMD_PARAMS, 1, &v), 1);
 	assert_int_equal(v, 3);
@@ -1328,7 +1384,8 @@ test_unit_any(void **state)
 		uint16_t v = 0;
 
 		assert_int_equal(modbus_set_slave(f->mb, units[i]), 0);
-		assert_int_equal(modbus_read_input_registers(f->mb, 0, 1, &v),
+		assert_int_equal(modbus_read_input_registers(f->mb,
+		    IR_MAP_VERSION, 1, &v),
 		    1);
 		assert_int_equal(v, REGMAP_VERSION);
 	}
@@ -1425,11 +1482,14 @@ test_word_orders(void **state)
 		uint32_t u;
 
 		assert_non_null(mb);
-		assert_int_equal(modbus_read_input_registers(mb, 64, 1, &v), 1);
+		assert_int_equal(modbus_read_input_registers(mb, IR_WORD_ORDER,
+		    1, &v), 1);
 		assert_int_equal(v, (unsigned)wos[i]);
-		assert_int_equal(modbus_read_input_registers(mb, 200, 12, regs),
+		assert_int_equal(modbus_read_input_registers(mb, IR_JOINTS, 12,
+		    regs),
 		    12);
-		assert_int_equal(modbus_read_input_registers(mb, 300, 12,
+		assert_int_equal(modbus_read_input_registers(mb,
+		    IR_JOINTS_MILLI, 12,
 		    milli), 12);
 		/* J2 at input 202..203, exactly as the order lays it. */
 		memcpy(&u, &f90, 4);
@@ -1465,10 +1525,10 @@ test_word_orders(void **state)
 		assert_int_equal(milli[3], want[1]);
 		/* A NaN in this order is refused for robot.aout_set[0]. */
 		encode32(wos[i], 0x7FC00000u, nanr);
-		EXPECT_MB_EXC(modbus_write_registers(mb, 1000, 2, nanr),
+		EXPECT_MB_EXC(modbus_write_registers(mb, HR_AOUT, 2, nanr),
 		    EMBXILVAL);
 		encode32(wos[i], 0x7F800000u, nanr);
-		EXPECT_MB_EXC(modbus_write_registers(mb, 1000, 2, nanr),
+		EXPECT_MB_EXC(modbus_write_registers(mb, HR_AOUT, 2, nanr),
 		    EMBXILVAL);
 		mbt_client_free(mb);
 		tb_stop(tb);
@@ -1546,7 +1606,8 @@ test_slow_reader_dropped(void **state)
 	{
 		uint16_t v;
 
-		assert_int_equal(modbus_read_input_registers(f->mb, 0, 1, &v),
+		assert_int_equal(modbus_read_input_registers(f->mb, IR_ANY, 1,
+		    &v),
 		    1);
 	}
 }
@@ -1649,50 +1710,71 @@ test_holes_read_zero(void **state)
 	uint16_t r[125];
 	uint8_t b[125];
 	int i;
+	/* Holes by where they are; the loops check that no row holds them. */
+	enum {
+		IR_HOLE = 178,	/* after robot.funcdi, up to the joints */
+		IR_HOLE_N = 22,
+		IR_HOLE2 = 90,	/* 90..99 */
+		IR_HOLE2_N = 10,
+		IR_FAR = REGMAP_INPUT - 125,	/* far past the last row */
+		HR_HOLE2 = 130,	/* after cmd.params, up to raw.seq */
+		HR_HOLE2_N = 70,
+		CO_HOLE2 = 264,	/* after robot.tio_dout, up to the actions */
+		CO_HOLE2_N = 36,
+		DI_HOLE = 1055,	/* 1055..1099 */
+		DI_HOLE_N = 45,
+	};
 
-	/* Input 178..199 (after robot.funcdi, before robot.joint_actual)
-	   and 90..99. */
-	for (i = 178; i < 200; i++)
+	/* Two input holes. */
+	for (i = IR_HOLE; i < IR_HOLE + IR_HOLE_N; i++)
 		assert_null(regmap_at(MT_INPUT, (uint16_t)i));
 	memset(r, 0xee, sizeof(r));
-	assert_int_equal(modbus_read_input_registers(f->mb, 178, 22, r), 22);
-	for (i = 0; i < 22; i++)
+	assert_int_equal(modbus_read_input_registers(f->mb, IR_HOLE, IR_HOLE_N,
+	    r), IR_HOLE_N);
+	for (i = 0; i < IR_HOLE_N; i++)
 		assert_int_equal(r[i], 0);
-	for (i = 90; i < 100; i++)
+	for (i = IR_HOLE2; i < IR_HOLE2 + IR_HOLE2_N; i++)
 		assert_null(regmap_at(MT_INPUT, (uint16_t)i));
 	memset(r, 0xee, sizeof(r));
-	assert_int_equal(modbus_read_input_registers(f->mb, 90, 10, r), 10);
-	for (i = 0; i < 10; i++)
+	assert_int_equal(modbus_read_input_registers(f->mb, IR_HOLE2,
+	    IR_HOLE2_N, r), IR_HOLE2_N);
+	for (i = 0; i < IR_HOLE2_N; i++)
 		assert_int_equal(r[i], 0);
 	/* A read that spans rows and a hole: the hole part reads 0, the
-	   rows around it their values (J1 at 200 is 0.0, so look at 202). */
-	assert_int_equal(modbus_read_input_registers(f->mb, 190, 14, r), 14);
+	   rows around it their values (J1 is 0.0, so look at J2). */
+	assert_int_equal(modbus_read_input_registers(f->mb, IR_JOINTS - 10,
+	    14, r), 14);
 	for (i = 0; i < 10; i++)
 		assert_int_equal(r[i], 0);
 	assert_true(r[12] != 0 || r[13] != 0);
-	/* Input 11000..11124: far past the last row. */
+	/* The last 125 inputs: far past the last row. */
 	memset(r, 0xee, sizeof(r));
-	assert_int_equal(modbus_read_input_registers(f->mb, 11875, 125, r),
+	assert_int_equal(modbus_read_input_registers(f->mb, IR_FAR, 125, r),
 	    125);
 	for (i = 0; i < 125; i++)
 		assert_int_equal(r[i], 0);
-	/* Holding 130..199. */
-	for (i = 130; i < 200; i++)
+	/* A holding hole. */
+	for (i = HR_HOLE2; i < HR_HOLE2 + HR_HOLE2_N; i++)
 		assert_null(regmap_at(MT_HOLDING, (uint16_t)i));
 	memset(r, 0xee, sizeof(r));
-	assert_int_equal(modbus_read_registers(f->mb, 130, 70, r), 70);
-	for (i = 0; i < 70; i++)
+	assert_int_equal(modbus_read_registers(f->mb, HR_HOLE2, HR_HOLE2_N, r),
+	    HR_HOLE2_N);
+	for (i = 0; i < HR_HOLE2_N; i++)
 		assert_int_equal(r[i], 0);
-	/* Coils 264..299 and discrete inputs 1055..1099. */
+	/* A coil hole and a discrete input hole. */
+	for (i = CO_HOLE2; i < CO_HOLE2 + CO_HOLE2_N; i++)
+		assert_null(regmap_at(MT_COIL, (uint16_t)i));
 	memset(b, 0xee, sizeof(b));
-	assert_int_equal(modbus_read_bits(f->mb, 264, 36, b), 36);
-	for (i = 0; i < 36; i++)
+	assert_int_equal(modbus_read_bits(f->mb, CO_HOLE2, CO_HOLE2_N, b),
+	    CO_HOLE2_N);
+	for (i = 0; i < CO_HOLE2_N; i++)
 		assert_int_equal(b[i], 0);
-	for (i = 1055; i < 1100; i++)
+	for (i = DI_HOLE; i < DI_HOLE + DI_HOLE_N; i++)
 		assert_null(regmap_at(MT_DISCRETE, (uint16_t)i));
 	memset(b, 0xee, sizeof(b));
-	assert_int_equal(modbus_read_input_bits(f->mb, 1055, 45, b), 45);
-	for (i = 0; i < 45; i++)
+	assert_int_equal(modbus_read_input_bits(f->mb, DI_HOLE, DI_HOLE_N, b),
+	    DI_HOLE_N);
+	for (i = 0; i < DI_HOLE_N; i++)
 		assert_int_equal(b[i], 0);
 }
 
@@ -1716,7 +1798,7 @@ test_emfile_pauses_accept(void **state)
 	(void)state;
 	mb = tb_client(tb);
 	assert_non_null(mb);
-	assert_int_equal(modbus_read_input_registers(mb, 0, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(mb, IR_ANY, 1, &v), 1);
 	before = srv_info(tb);
 	cfd = socket(AF_INET, SOCK_STREAM, 0);
 	assert_true(cfd >= 0);
@@ -1760,7 +1842,7 @@ test_emfile_pauses_accept(void **state)
 	}
 	/* The server keeps serving the client it has. */
 	if (paused)
-		served = modbus_read_input_registers(mb, 0, 1, &v);
+		served = modbus_read_input_registers(mb, IR_ANY, 1, &v);
 	while (nfd > 0)
 		close(fds[--nfd]);
 	assert_int_equal(setrlimit(RLIMIT_NOFILE, &old), 0);
@@ -1775,7 +1857,7 @@ test_emfile_pauses_accept(void **state)
 	assert_int_equal(rsp[9] << 8 | rsp[10], REGMAP_VERSION);
 	now = srv_info(tb);
 	assert_int_equal(now.st.accepted, before.st.accepted + 1);
-	assert_int_equal(modbus_read_input_registers(mb, 0, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(mb, IR_ANY, 1, &v), 1);
 	close(cfd);
 	mbt_client_free(mb);
 	tb_stop(tb);

@@ -38,7 +38,15 @@
 /* A good client must connect and be answered within this, under attack. */
 #define GOOD_BOUND_MS 500
 
-/* The first bytes of a read-input request, sent one at a time. */
+/* Rows this file reads, looked up in the register map by name. */
+/* Any row: the read only shows that the client is served. */
+#define IR_ANY		  mbt_addr("bridge.map_version")
+#define IR_EVICTIONS	  mbt_addr("bridge.evictions")
+#define IR_FRAME_TIMEOUTS mbt_addr("bridge.frame_timeouts")
+#define IR_HOST_REFUSALS  mbt_addr("bridge.host_cap_refusals")
+
+/* The first bytes of a read-input request (input 0, bridge.map_version),
+   sent one at a time. */
 static const uint8_t slow_req[] = {0x00, 0x01, 0x00, 0x00, 0x00, 0x06, 0x01,
     0x04, 0x00, 0x00, 0x00, 0x01};
 
@@ -46,7 +54,8 @@ static const uint8_t slow_req[] = {0x00, 0x01, 0x00, 0x00, 0x00, 0x06, 0x01,
 #define EXPECT_MB_EXC_RESET(ctx)                                               \
 	do {                                                                   \
 		uint16_t v_;                                                   \
-		if (modbus_read_input_registers((ctx), 0, 1, &v_) != -1)       \
+		if (modbus_read_input_registers((ctx), IR_ANY, 1,    \
+		    &v_) != -1)                                                \
 			fail_msg("%s is still served after its eviction",      \
 			    #ctx);                                             \
 	} while (0)
@@ -173,7 +182,7 @@ good_client_round(struct tbridge *tb)
 
 	if (mb == NULL)
 		fail_msg("good client: connect failed: %s", strerror(errno));
-	rc = modbus_read_input_registers(mb, 0, 1, &v);
+	rc = modbus_read_input_registers(mb, IR_ANY, 1, &v);
 	t = tu_now_ms() - t0;
 	mbt_client_free(mb);
 	if (rc != 1 || v != REGMAP_VERSION)
@@ -254,10 +263,10 @@ test_frame_timeout(void **state)
 	close(fd);
 	assert_int_equal(srv_stats(tb).closed_frame_timeout, 2);
 
-	/* bridge.frame_timeouts (input 82) counts them. */
+	/* bridge.frame_timeouts counts them. */
 	mb = mbt_client_from("127.0.0.1", tb->modbus_port);
 	assert_non_null(mb);
-	assert_int_equal(mbt_read_ir_u32(mb, 82), 2);
+	assert_int_equal(mbt_read_ir_u32(mb, IR_FRAME_TIMEOUTS), 2);
 	mbt_client_free(mb);
 	tb_stop(tb);
 }
@@ -317,8 +326,8 @@ test_per_host_cap(void **state)
 	a2 = mbt_client_from("127.0.0.2", tb->modbus_port);
 	assert_non_null(a1);
 	assert_non_null(a2);
-	assert_int_equal(modbus_read_input_registers(a1, 0, 1, &v), 1);
-	assert_int_equal(modbus_read_input_registers(a2, 0, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(a1, IR_ANY, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(a2, IR_ANY, 1, &v), 1);
 	a3 = mbt_connect_from("127.0.0.2", tb->modbus_port);
 	assert_true(a3 >= 0);
 	t0 = tu_now_ms();
@@ -331,17 +340,17 @@ test_per_host_cap(void **state)
 	/* Another host is not affected, and neither are the two. */
 	b1 = mbt_client_from("127.0.0.3", tb->modbus_port);
 	assert_non_null(b1);
-	assert_int_equal(modbus_read_input_registers(b1, 0, 1, &v), 1);
-	assert_int_equal(modbus_read_input_registers(a1, 0, 1, &v), 1);
-	assert_int_equal(modbus_read_input_registers(a2, 0, 1, &v), 1);
-	/* bridge.host_cap_refusals (input 84). */
-	assert_int_equal(mbt_read_ir_u32(b1, 84), 1);
+	assert_int_equal(modbus_read_input_registers(b1, IR_ANY, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(a1, IR_ANY, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(a2, IR_ANY, 1, &v), 1);
+	/* bridge.host_cap_refusals. */
+	assert_int_equal(mbt_read_ir_u32(b1, IR_HOST_REFUSALS), 1);
 	/* One of 127.0.0.2 leaves: the host may connect again. */
 	mbt_client_free(a1);
 	assert_true(wait_clients(tb, 2, 1000));
 	a4 = mbt_client_from("127.0.0.2", tb->modbus_port);
 	assert_non_null(a4);
-	assert_int_equal(modbus_read_input_registers(a4, 0, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(a4, IR_ANY, 1, &v), 1);
 	assert_int_equal(srv_stats(tb).refused_host, 1);
 	mbt_client_free(a2);
 	mbt_client_free(a4);
@@ -366,9 +375,9 @@ test_eviction_order(void **state)
 	b = mbt_client_from("127.0.0.3", tb->modbus_port);
 	assert_non_null(a);
 	assert_non_null(b);
-	assert_int_equal(modbus_read_input_registers(a, 0, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(a, IR_ANY, 1, &v), 1);
 	tu_sleep_ms(20);
-	assert_int_equal(modbus_read_input_registers(b, 0, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(b, IR_ANY, 1, &v), 1);
 	silent = mbt_connect_from("127.0.0.4", tb->modbus_port);
 	assert_true(silent >= 0);
 	assert_true(wait_clients(tb, 3, 1000));
@@ -376,34 +385,34 @@ test_eviction_order(void **state)
 	/* d: the silent one (newest, but never asked) makes room. */
 	d = mbt_client_from("127.0.0.5", tb->modbus_port);
 	assert_non_null(d);
-	assert_int_equal(modbus_read_input_registers(d, 0, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(d, IR_ANY, 1, &v), 1);
 	assert_true(wait_closed(silent, 1000));
 	close(silent);
 	assert_int_equal(srv_stats(tb).evicted, 1);
-	assert_int_equal(modbus_read_input_registers(a, 0, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(a, IR_ANY, 1, &v), 1);
 	tu_sleep_ms(20);
-	assert_int_equal(modbus_read_input_registers(d, 0, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(d, IR_ANY, 1, &v), 1);
 
 	/* e: b asked longest ago (a and d asked since). */
 	e = mbt_client_from("127.0.0.6", tb->modbus_port);
 	assert_non_null(e);
-	assert_int_equal(modbus_read_input_registers(e, 0, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(e, IR_ANY, 1, &v), 1);
 	assert_int_equal(srv_stats(tb).evicted, 2);
 	EXPECT_MB_EXC_RESET(b);
 	tu_sleep_ms(20);
-	assert_int_equal(modbus_read_input_registers(a, 0, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(a, IR_ANY, 1, &v), 1);
 	tu_sleep_ms(20);
-	assert_int_equal(modbus_read_input_registers(d, 0, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(d, IR_ANY, 1, &v), 1);
 
 	/* g: now e's request is the oldest (a and d asked after it). */
 	g = mbt_client_from("127.0.0.7", tb->modbus_port);
 	assert_non_null(g);
-	assert_int_equal(modbus_read_input_registers(g, 0, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(g, IR_ANY, 1, &v), 1);
 	EXPECT_MB_EXC_RESET(e);
-	assert_int_equal(modbus_read_input_registers(a, 0, 1, &v), 1);
-	assert_int_equal(modbus_read_input_registers(d, 0, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(a, IR_ANY, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(d, IR_ANY, 1, &v), 1);
 	assert_int_equal(srv_stats(tb).evicted, 3);
-	assert_int_equal(mbt_read_ir_u32(a, 80), 3);
+	assert_int_equal(mbt_read_ir_u32(a, IR_EVICTIONS), 3);
 	mbt_client_free(a);
 	mbt_client_free(b);
 	mbt_client_free(d);
@@ -493,7 +502,7 @@ test_slowloris_many_hosts(void **state)
 	/* A PLC asks as soon as it is connected. */
 	plc = mbt_client_from("127.0.0.1", tb->modbus_port);
 	assert_non_null(plc);
-	assert_int_equal(modbus_read_input_registers(plc, 0, 1, &v), 1);
+	assert_int_equal(modbus_read_input_registers(plc, IR_ANY, 1, &v), 1);
 	t0 = tu_now_ms();
 	while (tu_now_ms() - t0 < 500) {
 		attack_step(at, 40, tb->modbus_port, 300);
@@ -506,7 +515,7 @@ test_slowloris_many_hosts(void **state)
 			worst = t;
 		rounds++;
 		t = tu_now_ms();
-		if (modbus_read_input_registers(plc, 0, 1, &v) != 1)
+		if (modbus_read_input_registers(plc, IR_ANY, 1, &v) != 1)
 			fail_msg("the polling PLC lost its connection: %s",
 			    modbus_strerror(errno));
 		if (tu_now_ms() - t > GOOD_BOUND_MS)
