@@ -690,7 +690,8 @@ test_shutdown_denied(void **state)
 	tu_sleep_ms(200);
 	tb_call(f->tb, cb_last, &q);
 	assert_true(q.commands == before);
-	assert_int_equal(mbt_read_ir(f->mb, 7), 2);
+	assert_int_equal(mbt_read_ir(f->mb, mbt_addr("bridge.cmd_link")),
+	    LINK_UP);
 	free(q.req);
 }
 

@@ -35,6 +35,11 @@
 #define CYCLE_MS	10
 #define MBX_REGS	123	/* HR 0..122: code, seq, boot id, params (FC 16 max) */
 #define DOUT_N		64	/* outputs the image covers (the mock has 199) */
+#define MOCK_DOUT_N	199	/* cabinet outputs the mock's feed reports */
+#define DOUT_ROW_N	(CO_TIO_DOUT - CO_DOUT)	/* robot.dout's 256 coils */
+/* Output rows of the fieldbus blocks, looked up in the map by name. */
+#define CO_MB_SLAVE_DOUT mbt_addr("robot.mb_slave_dout")
+#define CO_PN_DEV_DOUT	 mbt_addr("robot.pn_dev_dout")
 
 struct counts {
 	pthread_mutex_t lock;
@@ -90,8 +95,8 @@ cycle(struct master *m)
 		if (m->mb == NULL)
 			return;
 	}
-	if (modbus_write_registers(m->mb, 0, MBX_REGS, m->img.mbx) !=
-	    MBX_REGS || modbus_write_bits(m->mb, CO_ACTION, N_ACTIONS,
+	if (modbus_write_registers(m->mb, HR_CMD_CODE, MBX_REGS,
+	    m->img.mbx) != MBX_REGS || modbus_write_bits(m->mb, CO_ACTION, N_ACTIONS,
 	    m->img.actions) != N_ACTIONS || modbus_write_bits(m->mb, CO_DOUT,
 	    DOUT_N, m->img.dout) != DOUT_N || modbus_read_input_registers(m->mb,
 	    IR_CMD, MBO_BLOCK_REGS, m->status) != MBO_BLOCK_REGS) {
@@ -243,11 +248,14 @@ test_outputs_desired_state(void **state)
 	/* The robot reports 199 cabinet outputs: DO200.. do not exist. */
 	memset(bits, 0, sizeof(bits));
 	errno = 0;
-	assert_int_equal(modbus_write_bits(m.mb, CO_DOUT, 256, bits), -1);
+	assert_int_equal(modbus_write_bits(m.mb, CO_DOUT, DOUT_ROW_N, bits),
+	    -1);
 	assert_int_equal(errno, EMBXILADD);
-	assert_int_equal(modbus_write_bit(m.mb, CO_DOUT + 199, 1), -1);
+	assert_int_equal(modbus_write_bit(m.mb, CO_DOUT + MOCK_DOUT_N, 1), -1);
 	assert_int_equal(errno, EMBXILADD);
-	assert_int_equal(modbus_write_bits(m.mb, CO_DOUT, 199, bits), 199);
+	assert_int_equal(modbus_write_bits(m.mb, CO_DOUT, MOCK_DOUT_N, bits),
+	    MOCK_DOUT_N);
+	/* An absence (nothing is sent): let time pass, then look. */
 	tu_sleep_ms(50);
 	expect(&c, 0, 0, 0, 0, "outputs written as the robot shows them");
 
@@ -305,13 +313,14 @@ test_outputs_count_from_config(void **state)
 	mb = mbt_start(&tb, edit_outputs, NULL);
 	tb_call(tb, cb_firmware_15, NULL);
 	assert_true(mbt_wait_di(mb, DI_VALID + FF_MB_SLAVE_DOUT, false, 2000));
-	assert_int_equal(modbus_write_bits(mb, 400, 16, bits), 16);
+	assert_int_equal(modbus_write_bits(mb, CO_MB_SLAVE_DOUT, 16, bits), 16);
 	errno = 0;
-	assert_int_equal(modbus_write_bits(mb, 400, 17, bits), -1);
+	assert_int_equal(modbus_write_bits(mb, CO_MB_SLAVE_DOUT, 17, bits),
+	    -1);
 	assert_int_equal(errno, EMBXILADD);
 	/* PROFINET outputs: not in this feed, not configured. */
 	errno = 0;
-	assert_int_equal(modbus_write_bit(mb, 600, 1), -1);
+	assert_int_equal(modbus_write_bit(mb, CO_PN_DEV_DOUT, 1), -1);
 	assert_int_equal(errno, EMBXILADD);
 	mbt_stop(tb, mb);
 }
