@@ -360,6 +360,7 @@ test_jog_step_and_continuous(void **state)
 	uint16_t p[CMD_PARAM_REGS], seen[16];
 	struct mock_view v;
 	char buf[128];
+	uint64_t end;
 	int n;
 
 	mbt_power_on_enable(f->mb);
@@ -386,8 +387,11 @@ test_jog_step_and_continuous(void **state)
 			fail_msg("continuous jog waited for the motion: %s",
 			    buf);
 	assert_true(mbt_wait_moving(f->tb, true, 500));
-	tu_sleep_ms(200);
-	mbt_view(f->tb, &v);
+	for (end = tu_now_ms() + 2000;; tu_sleep_ms(5)) {
+		mbt_view(f->tb, &v);
+		if (v.joint[0] > 1.0 || tu_now_ms() > end)
+			break;
+	}
 	assert_true(v.joint[0] > 1.0);
 
 	/* Stop it: jog_mode 0. */
@@ -589,7 +593,7 @@ test_bridge_rejections(void **state)
 	/* shutdown is denied by default: refused, nothing sent. */
 	seq = mbt_submit(f->mb, &f->seq, "shutdown", NULL);
 	expect_rejected(f, seq, BE_DENIED);
-	tu_sleep_ms(200);
+	tu_sleep_ms(200);	/* an absence: let time pass, then look */
 	tb_call(f->tb, cb_last, q);
 	assert_true(q->commands == before);
 	assert_string_not_equal(q->name[0], "shutdown");
@@ -626,7 +630,7 @@ test_link_down(void **state)
 
 	set_withhold(f, -1);
 	seq = mbt_submit(f->mb, &f->seq, "get_version", NULL);
-	tu_sleep_ms(100);
+	tu_sleep_ms(100);	/* deliberately: the reply is withheld */
 	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_BUSY);
 	mbt_drop_command(f->tb);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 800), MBX_ERROR);
@@ -682,7 +686,7 @@ test_stopped_by_protective_stop(void **state)
 	joint_move_params(p, far, 20.0, false);
 	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
 	assert_true(mbt_wait_ir(f->mb, IR_CMD + MBO_STATE, MBX_MOVING, 1000));
-	tu_sleep_ms(100);
+	tu_sleep_ms(100);	/* into the motion */
 	tb_call(f->tb, cb_protective_stop, NULL);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 1000), MBX_ERROR);
 	cmd_status(f, &s);
@@ -713,7 +717,7 @@ test_stopped_by_stop_coil(void **state)
 	joint_move_params(p, far, 20.0, false);
 	seq = mbt_submit(f->mb, &f->seq, "joint_move", p);
 	assert_true(mbt_wait_ir(f->mb, IR_CMD + MBO_STATE, MBX_MOVING, 1000));
-	tu_sleep_ms(100);
+	tu_sleep_ms(100);	/* into the motion */
 	mbt_action_edge(f->mb, 7);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 1000), MBX_ERROR);
 	cmd_status(f, &s);
@@ -808,7 +812,7 @@ test_raw(void **state)
 		assert_int_equal(r[MBO_STATE], MBX_REJECTED);
 		assert_int_equal(r[MBO_ACK_SEQ], seq);
 		assert_int_equal(mbt_i32(&r[MBO_ERROR]), BE_DENIED);
-		tu_sleep_ms(100);
+		tu_sleep_ms(100);	/* an absence: time passes, then look */
 		tb_call(f->tb, cb_last, q);
 		assert_true(q->commands == before);
 		free(q);
@@ -1047,6 +1051,8 @@ test_pause_coil_while_moving(void **state)
 	mbt_action_edge(f->mb, 5);
 	assert_true(mbt_wait_di(f->mb, DI_ACTION_BUSY + 5, false, 1000));
 	failed = mbt_read_di(f->mb, DI_ACTION_FAILED + 5);
+	/* Deliberately later: whatever the pause did has reached both the
+	   mailbox state and the arm. */
 	tu_sleep_ms(100);
 	mbt_read_irs(f->mb, IR_CMD, 8, r);
 	st = r[MBO_STATE];

@@ -283,7 +283,7 @@ run_action(struct fx *f, int i)
 	/* The coil still reads 1 (what the PLC wrote); 1 again: nothing. */
 	assert_true(mbt_read_coil(f->mb, CO_ACTION + i));
 	assert_int_equal(modbus_write_bit(f->mb, CO_ACTION + i, 1), 1);
-	tu_sleep_ms(20);
+	tu_sleep_ms(20);	/* an absence: let time pass, then look */
 	last(f, &q);
 	assert_string_equal(q.name[0], action_names[i]);
 	assert_true(q.commands == before + 1);
@@ -510,7 +510,7 @@ test_heartbeat_watchdog(void **state)
 	assert_true(mbt_read_di(f->mb, 312));
 	seq = joint_move(f, 60, 20);	/* 3 s of motion */
 	assert_true(mbt_wait_ir(f->mb, IR_CMD + MBO_STATE, MBX_MOVING, 1000));
-	tu_sleep_ms(300);
+	tu_sleep_ms(300);	/* deliberately: the beats keep it moving */
 	assert_int_equal(mbt_read_ir(f->mb, IR_CMD + MBO_STATE), MBX_MOVING);
 
 	/* The heartbeat stops during the move. */
@@ -535,12 +535,12 @@ test_heartbeat_watchdog(void **state)
 	assert_int_equal(modbus_write_bit(f->mb, CO_FAULT_RESET, 1), 1);
 	assert_true(mbt_read_coil(f->mb, CO_FAULT_RESET));	/* as written */
 	assert_int_equal(modbus_write_bit(f->mb, CO_FAULT_RESET, 0), 1);
-	tu_sleep_ms(100);
+	tu_sleep_ms(100);	/* an absence: the reset must not act later */
 	assert_int_equal(mbt_read_ir(f->mb, 62), SS_FAULT);
 
 	/* Alive again: still latched until the reset. */
 	hb_start(f);
-	tu_sleep_ms(200);
+	tu_sleep_ms(200);	/* deliberately: five beats, still latched */
 	assert_int_equal(mbt_read_ir(f->mb, 62), SS_FAULT);
 	assert_true(mbt_read_di(f->mb, 311));
 	seq = joint_move(f, 0, 60);
@@ -555,9 +555,9 @@ test_heartbeat_watchdog(void **state)
 	hb_stop(f);
 	assert_true(mbt_wait_ir(f->mb, 62, SS_FAULT, 1000));
 	hb_start(f);
-	tu_sleep_ms(100);
+	tu_sleep_ms(100);	/* beats again (one each 40 ms) */
 	assert_int_equal(modbus_write_bit(f->mb, CO_FAULT_RESET, 1), 1);
-	tu_sleep_ms(50);
+	tu_sleep_ms(50);	/* an absence: no edge, no reset */
 	assert_int_equal(mbt_read_ir(f->mb, 62), SS_FAULT);
 	assert_int_equal(modbus_write_bit(f->mb, CO_FAULT_RESET, 0), 1);
 	assert_int_equal(modbus_write_bit(f->mb, CO_FAULT_RESET, 1), 1);
@@ -591,7 +591,7 @@ test_require_arm(void **state)
 	assert_true(mbt_read_di(f->mb, 312));
 	seq = joint_move(f, 60, 20);
 	assert_true(mbt_wait_ir(f->mb, IR_CMD + MBO_STATE, MBX_MOVING, 1000));
-	tu_sleep_ms(200);
+	tu_sleep_ms(200);	/* well into the motion */
 
 	/* Disarm during the motion: stop_program, the command ends. */
 	assert_int_equal(modbus_write_bit(f->mb, CO_ARM, 0), 1);

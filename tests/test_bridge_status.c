@@ -27,6 +27,10 @@
 #include "regmap.h"
 #include "util.h"
 
+/* Rows this file waits on, looked up in the register map by name. */
+#define IR_AOUT		mbt_addr("robot.aout")		/* f32 */
+#define IR_RAPIDRATE	mbt_addr("robot.rapidrate")	/* f32, milli after */
+
 /* --- mock access (in the loop thread) ------------------------------------ */
 
 static void
@@ -291,16 +295,17 @@ test_stale_and_back(void **state)
 	uint64_t t0, dt;
 
 	mbt_power_on_enable(f->mb);
-	tu_sleep_ms(100);
-	mbt_read_irs(f->mb, 200, 24, before);
-	assert_true(mbt_read_di(f->mb, DI_VALID + FF_JOINT_ACTUAL_POSITION));
 	assert_true(mbt_wait_di(f->mb, DI_MOTION_READY, true, 1000));
+	assert_true(mbt_wait_di(f->mb, DI_VALID + FF_JOINT_ACTUAL_POSITION,
+	    true, 1000));
+	mbt_read_irs(f->mb, 200, 24, before);
 	assert_true(mbt_read_di(f->mb, DI_BRIDGE_READY));
 
 	set_feed_stopped(f, true);
 	t0 = tu_now_ms();
 	assert_true(mbt_wait_di(f->mb, 302, false, 1500));
 	dt = tu_now_ms() - t0;
+	print_message("timing: stale after %llu ms\n", (unsigned long long)dt);
 	/* feed_stale_ms is 300 in tests; checked 4 times a period. */
 	if (dt < 150 || dt > 900)
 		fail_msg("stale after %llu ms (stale_ms 300)",
@@ -424,6 +429,7 @@ test_feed_period(void **state)
 	a = mbt_read_ir_u32(f->mb, 12);
 	tu_sleep_ms(500);
 	b = mbt_read_ir_u32(f->mb, 12);
+	print_message("timing: %u frames in 500 ms at 50 ms\n", b - a);
 	if (!(b - a >= 6 && b - a <= 14))
 		fail_msg("%u frames in 500 ms at 50 ms", b - a);
 
@@ -444,7 +450,7 @@ test_outputs(void **state)
 {
 	struct mbt_fx *f = *state;
 	struct last_q *q = calloc(1, sizeof(*q));
-	uint16_t r[2];
+	uint16_t r[2], want[2];
 	cJSON *req;
 
 	assert_non_null(q);
@@ -480,11 +486,12 @@ test_outputs(void **state)
 		    8);
 		for (k = 0; k < 8; k++)
 			assert_true(wait_dout(f, 0, 9 + k, pat[k], 1000));
-		assert_true(mbt_wait_coil(f->mb, CO_DOUT + 14, true, 1000));
-		tu_sleep_ms(60);
-		assert_int_equal(modbus_read_bits(f->mb, CO_DOUT + 8, 8, got),
-		    8);
-		assert_memory_equal(got, pat, 8);
+		/* The coils show all eight once the feed does. */
+		if (!mbt_wait_coils(f->mb, CO_DOUT + 8, 8, pat, 1000)) {
+			assert_int_equal(modbus_read_bits(f->mb, CO_DOUT + 8,
+			    8, got), 8);
+			assert_memory_equal(got, pat, 8);
+		}
 	}
 
 	/* Tool DO1 = coil 256: type 1 index 1. */
@@ -511,10 +518,12 @@ test_outputs(void **state)
 	assert_near(jnum(req, "index"), 1, 0);
 	assert_near(jnum(req, "value"), 2.5, 1e-9);
 	cJSON_Delete(req);
-	tu_sleep_ms(100);
+	/* The next feed frame shows it in robot.aout. */
+	mbt_put_f32(want, 2.5);
+	assert_true(mbt_wait_irs(f->mb, IR_AOUT, 2, want, 1000));
 	assert_int_equal(modbus_read_registers(f->mb, 1000, 2, r), 2);
 	assert_near(mbt_f32(r), 2.5, 1e-6);
-	mbt_read_irs(f->mb, 2256, 2, r);	/* robot.aout */
+	mbt_read_irs(f->mb, IR_AOUT, 2, r);
 	assert_near(mbt_f32(r), 2.5, 1e-6);
 	/* Half of a 32-bit value: exception 02. */
 	errno = 0;
@@ -532,7 +541,8 @@ test_outputs(void **state)
 	assert_near(jnum(req, "index"), 1, 0);
 	assert_near(jnum(req, "value"), -3.25, 1e-9);
 	cJSON_Delete(req);
-	tu_sleep_ms(100);
+	mbt_put_f32(want, -3.25);
+	assert_true(mbt_wait_irs(f->mb, IR_AOUT, 2, want, 1000));
 	assert_int_equal(modbus_read_registers(f->mb, 1300, 2, r), 2);
 	assert_int_equal(mbt_i32(r), -3250);
 	assert_int_equal(modbus_read_registers(f->mb, 1000, 2, r), 2);
@@ -638,6 +648,8 @@ test_every_field_switch(void **state)
 		if (!mbt_wait_di(f->mb, DI_VALID + field, false, 1000))
 			fail_msg("%s off: validity bit %d still 1",
 			    feed_opt_keys[i].key, field);
+		/* Deliberately two feed frames (20 ms each): no other bit
+		   may change meanwhile. */
 		tu_sleep_ms(45);
 		assert_int_equal(modbus_read_input_bits(f->mb, DI_VALID, 55,
 		    now), 55);
@@ -716,6 +728,24 @@ wo_f32(enum word_order wo, const uint16_t *r)
 	return (double)v;
 }
 
+/* Polls a float32 input (in word order wo) until it reads want. */
+static bool
+wait_ir_f32(modbus_t *mb, enum word_order wo, int addr, double want,
+    unsigned ms)
+{
+	uint64_t end = tu_now_ms() + ms;
+	uint16_t r[2];
+
+	for (;;) {
+		mbt_read_irs(mb, addr, 2, r);
+		if (fabs(wo_f32(wo, r) - want) <= 1e-6)
+			return true;
+		if (tu_now_ms() > end)
+			return false;
+		tu_sleep_ms(5);
+	}
+}
+
 static void
 wo_put_f32_(enum word_order wo, double d, uint16_t *r)
 {
@@ -790,9 +820,10 @@ test_word_orders(void **state)
 		assert_int_equal(mbt_wait_cmd_end(f.mb, 2000), MBX_DONE);
 		mbt_read_irs(f.mb, IR_CMD_RESULT, 2, r);
 		assert_int_equal((int32_t)wo_decode(wo, r), 625);
-		/* The feed's rapidrate (input 120 f32, 124 milli). */
-		tu_sleep_ms(60);
-		mbt_read_irs(f.mb, 120, 6, r);
+		/* The feed's rapidrate (robot.rapidrate f32, then its
+		   milli mirror), as soon as a frame carries it. */
+		assert_true(wait_ir_f32(f.mb, wo, IR_RAPIDRATE, 0.625, 1000));
+		mbt_read_irs(f.mb, IR_RAPIDRATE, 6, r);
 		assert_near(wo_f32(wo, r), 0.625, 1e-6);
 		assert_int_equal((int32_t)wo_decode(wo, &r[4]), 625);
 		/* An analog output in milli: AO2 = -1.5. */

@@ -431,7 +431,7 @@ run_cell(enum cond c, enum path p)
 	assert_int_equal(modbus_write_bit(f->mb, CO_DOUT + 3, 1), 1);
 	assert_true(rec_wait(f, mark, "set_digital_output", 1000));
 	motion = submit_motion(f, p);
-	tu_sleep_ms(20);
+	tu_sleep_ms(20);	/* an absence: let time pass, then look */
 	if (rec_find(f, mark, motion) >= 0)
 		fail_msg("%s: not queued behind the slow command", motion);
 	t = rec_len(f);
@@ -532,7 +532,7 @@ test_feed_stale_while_moving(void **state)
 	/* Fresh again and at rest: taken. */
 	tb_call(f->tb, cb_feed_stopped, &off);
 	assert_true(mbt_wait_di(f->mb, 302, true, 2000));
-	tu_sleep_ms(100);
+	assert_true(mbt_wait_di(f->mb, DI_MOTION_READY, true, 2000));
 	mbt_submit(f->mb, &f->seq, "joint_move", prm);
 	assert_int_equal(mbt_wait_cmd_end(f->mb, 6000), MBX_DONE);
 	fx_stop(f);

@@ -385,7 +385,7 @@ test_feed_comes_and_goes(void **state)
 	/* The feed connection drops and reconnects at once: the feed stays
 	   the source, nothing polls. */
 	tb_call(f->tb, drop_feed_cb, NULL);
-	tu_sleep_ms(150);
+	tu_sleep_ms(150);	/* an absence: let time pass, then look */
 	assert_int_equal(mbt_read_ir(f->mb, IR_STATUS_SOURCE), STATUS_SRC_FEED);
 	assert_int_equal(poll_stats(f).polls, b.polls);
 	mbt_fx_free(f);
@@ -438,7 +438,7 @@ test_source_get_data(void **state)
 	assert_true(mbt_wait_ir(f->mb, IR_STATUS_SOURCE, STATUS_SRC_GET_DATA,
 	    WAIT_MS));
 	mbt_power_on_enable(f->mb);
-	tu_sleep_ms(200);
+	tu_sleep_ms(200);	/* an absence: no feed frame meanwhile */
 	assert_int_equal(mock_stats(f).feed_frames, 0);
 	assert_int_equal(mbt_read_ir(f->mb, IR_FEED_LINK), LINK_DISCONNECTED);
 	assert_true(mbt_read_ir(f->mb, IR_STATUS_SOURCE) ==
@@ -453,7 +453,8 @@ test_source_feed(void **state)
 	struct mbt_fx *f = start_source(SSRC_FEED, true);
 
 	(void)state;
-	tu_sleep_ms(1000);	/* more than three stale times */
+	/* Deliberately more than three stale times: nothing may poll. */
+	tu_sleep_ms(1000);
 	assert_int_equal(mbt_read_ir(f->mb, IR_STATUS_SOURCE),
 	    STATUS_SRC_NONE);
 	assert_false(mbt_read_di(f->mb, DI_FEED_FRESH));

@@ -217,6 +217,12 @@ bool mbt_wait_hr(struct _modbus *mb, int addr, uint16_t want, unsigned ms);
 bool mbt_wait_di(struct _modbus *mb, int addr, bool want, unsigned ms);
 /* Polls a coil until it reads want. */
 bool mbt_wait_coil(struct _modbus *mb, int addr, bool want, unsigned ms);
+/* Polls n input registers until they read want (a value, not a sleep). */
+bool mbt_wait_irs(struct _modbus *mb, int addr, int n, const uint16_t *want,
+    unsigned ms);
+/* Polls n coils (0/1 each) until they read want. */
+bool mbt_wait_coils(struct _modbus *mb, int addr, int n, const uint8_t *want,
+    unsigned ms);
 
 /* 32-bit values over two registers (ABCD): the harness's, by the names
    the tests use. */

@@ -162,6 +162,42 @@ mbt_read_coil(modbus_t *mb, int addr)
 	return v != 0;
 }
 
+bool
+mbt_wait_irs(modbus_t *mb, int addr, int n, const uint16_t *want,
+    unsigned ms)
+{
+	uint64_t end = th_now_ms() + ms;
+	uint16_t r[MODBUS_MAX_READ_REGISTERS];
+
+	assert_true(n > 0 && n <= MODBUS_MAX_READ_REGISTERS);
+	for (;;) {
+		mbt_read_irs(mb, addr, n, r);
+		if (memcmp(r, want, (size_t)n * sizeof(r[0])) == 0)
+			return true;
+		if (th_now_ms() > end)
+			return false;
+		tu_sleep_ms(5);
+	}
+}
+
+bool
+mbt_wait_coils(modbus_t *mb, int addr, int n, const uint8_t *want,
+    unsigned ms)
+{
+	uint64_t end = th_now_ms() + ms;
+	uint8_t b[MODBUS_MAX_READ_BITS];
+
+	assert_true(n > 0 && n <= MODBUS_MAX_READ_BITS);
+	for (;;) {
+		assert_int_equal(modbus_read_bits(mb, addr, n, b), n);
+		if (memcmp(b, want, (size_t)n) == 0)
+			return true;
+		if (th_now_ms() > end)
+			return false;
+		tu_sleep_ms(5);
+	}
+}
+
 uint32_t
 mbt_read_ir_u32(modbus_t *mb, int addr)
 {
