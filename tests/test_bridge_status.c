@@ -306,7 +306,9 @@ test_stale_and_back(void **state)
 	assert_true(mbt_wait_di(f->mb, 302, false, 1500));
 	dt = tu_now_ms() - t0;
 	print_message("timing: stale after %llu ms\n", (unsigned long long)dt);
-	/* feed_stale_ms is 300 in tests; checked 4 times a period. */
+	/* feed_stale_ms is 300 in tests; checked 4 times a period.
+	   Measured 304..306 ms in 3 runs (two test programs at once on
+	   2 cores): 900 leaves about 600 ms for a loaded machine. */
 	if (dt < 150 || dt > 900)
 		fail_msg("stale after %llu ms (stale_ms 300)",
 		    (unsigned long long)dt);
@@ -430,6 +432,8 @@ test_feed_period(void **state)
 	tu_sleep_ms(500);
 	b = mbt_read_ir_u32(f->mb, 12);
 	print_message("timing: %u frames in 500 ms at 50 ms\n", b - a);
+	/* Measured 9..10 in 3 runs (two test programs at once): 6..14
+	   allows four frames early or late. */
 	if (!(b - a >= 6 && b - a <= 14))
 		fail_msg("%u frames in 500 ms at 50 ms", b - a);
 

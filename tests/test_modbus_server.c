@@ -996,6 +996,10 @@ test_stalled_client_does_not_block(void **state)
 			worst = t;
 		assert_int_equal(r[0], REGMAP_VERSION);
 	}
+	print_message("timing: worst round trip %llu ms\n",
+	    (unsigned long long)worst);
+	/* Measured 1 ms worst in 6 runs (two test programs at once on 2
+	   cores): 200 ms only catches a client made to wait on another. */
 	if (worst > 200)
 		fail_msg("a round trip took %llu ms next to a stalled client",
 		    (unsigned long long)worst);
@@ -1005,6 +1009,10 @@ test_stalled_client_does_not_block(void **state)
 	/* ...until the idle timeout (2 s after its last byte). */
 	assert_true(wait_closed(fd, 4000));
 	t = tu_now_ms() - t_stall;
+	print_message("timing: stalled client closed after %llu ms\n",
+	    (unsigned long long)t);
+	/* Measured 2361..2379 ms in 6 runs (two test programs at once):
+	   the bound leaves over 1 s for a loaded machine. */
 	if (t < 1800 || t > 3500)
 		fail_msg("stalled client closed after %llu ms, idle timeout 2 s",
 		    (unsigned long long)t);
@@ -1110,6 +1118,10 @@ test_idle_timeout(void **state)
 	if (t_closed == 0 && wait_closed(fd, 1000))
 		t_closed = tu_now_ms() - t0;
 	assert_true(t_closed > 0);
+	print_message("timing: silent client closed after %llu ms\n",
+	    (unsigned long long)t_closed);
+	/* Measured 1202..1204 ms in 6 runs (two test programs at once):
+	   800 ms of margin above. */
 	if (t_closed < 900 || t_closed > 2000)
 		fail_msg("silent client closed after %llu ms, idle timeout 1 s",
 		    (unsigned long long)t_closed);

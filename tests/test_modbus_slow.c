@@ -221,6 +221,10 @@ test_frame_timeout(void **state)
 	t0 = tu_now_ms();
 	assert_true(wait_closed(fd, 2000));
 	t = tu_now_ms() - t0;
+	print_message("timing: partial request closed after %llu ms\n",
+	    (unsigned long long)t);
+	/* Measured 455..459 ms in 3 runs (two test programs at once on 2
+	   cores): 340 ms of margin above. */
 	if (t < 350 || t > 800)
 		fail_msg("partial request closed after %llu ms, frame timeout "
 		    "400 ms", (unsigned long long)t);
@@ -238,6 +242,9 @@ test_frame_timeout(void **state)
 	t = tu_now_ms() - t0;
 	assert_true(wait_closed(trickle, 1000));
 	t = tu_now_ms() - t0;
+	print_message("timing: trickling client closed after %llu ms\n",
+	    (unsigned long long)t);
+	/* Measured 501 ms in 3 runs (two test programs at once). */
 	if (t < 350 || t > 800)
 		fail_msg("trickling client closed after %llu ms, frame timeout "
 		    "400 ms", (unsigned long long)t);
@@ -300,6 +307,10 @@ test_idle_counts_requests(void **state)
 	if (t == 0)
 		fail_msg("a client sending a byte every 300 ms was held 3 s with "
 		    "idle_timeout_s 1");
+	print_message("timing: idle trickler closed after %llu ms\n",
+	    (unsigned long long)t);
+	/* Measured 1200..1202 ms in 3 runs (two test programs at once):
+	   700 ms of margin above. */
 	if (t < 900 || t > 1900)
 		fail_msg("trickling client closed after %llu ms, idle timeout "
 		    "1 s", (unsigned long long)t);
