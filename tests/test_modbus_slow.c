@@ -387,7 +387,7 @@ test_eviction_order(void **state)
 	assert_non_null(a);
 	assert_non_null(b);
 	assert_int_equal(modbus_read_input_registers(a, IR_ANY, 1, &v), 1);
-	tu_sleep_ms(20);
+	tu_sleep_ms(20);	/* deliberately: a later last request */
 	assert_int_equal(modbus_read_input_registers(b, IR_ANY, 1, &v), 1);
 	silent = mbt_connect_from("127.0.0.4", tb->modbus_port);
 	assert_true(silent >= 0);
@@ -401,7 +401,7 @@ test_eviction_order(void **state)
 	close(silent);
 	assert_int_equal(srv_stats(tb).evicted, 1);
 	assert_int_equal(modbus_read_input_registers(a, IR_ANY, 1, &v), 1);
-	tu_sleep_ms(20);
+	tu_sleep_ms(20);	/* deliberately: a later last request */
 	assert_int_equal(modbus_read_input_registers(d, IR_ANY, 1, &v), 1);
 
 	/* e: b asked longest ago (a and d asked since). */
@@ -410,9 +410,9 @@ test_eviction_order(void **state)
 	assert_int_equal(modbus_read_input_registers(e, IR_ANY, 1, &v), 1);
 	assert_int_equal(srv_stats(tb).evicted, 2);
 	EXPECT_MB_EXC_RESET(b);
-	tu_sleep_ms(20);
+	tu_sleep_ms(20);	/* deliberately: a later last request */
 	assert_int_equal(modbus_read_input_registers(a, IR_ANY, 1, &v), 1);
-	tu_sleep_ms(20);
+	tu_sleep_ms(20);	/* deliberately: a later last request */
 	assert_int_equal(modbus_read_input_registers(d, IR_ANY, 1, &v), 1);
 
 	/* g: now e's request is the oldest (a and d asked after it). */
