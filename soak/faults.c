@@ -531,18 +531,9 @@ faults_usage(FILE *f)
 int
 inj_setup(void)
 {
-	char path[300];
-
-	I.ctl.fd = -1;
-	if (mbc_init(&I.c, "injector") == -1)
+	if (client_open(&I.c, "injector", &I.ctl, "faults.csv", &I.csv,
+	    "t_s,fault,hold_ms,recovery_ms,state") == -1)
 		return -1;
-	if (th_ctl_open(&I.ctl, g_ctl_port) == -1) {
-		fprintf(stderr, "soak: cannot reach the mock's control port\n");
-		return -1;
-	}
-	snprintf(path, sizeof(path), "%s/faults.csv", g_workdir);
-	if ((I.csv = fopen(path, "w")) != NULL)
-		fprintf(I.csv, "t_s,fault,hold_ms,recovery_ms,state\n");
 	rng_seed(&I.r, O.seed + 2);
 	return 0;
 }

@@ -559,19 +559,9 @@ mbx_main(void *arg)
 int
 mbx_setup(void)
 {
-	char path[300];
-
-	M.ctl.fd = -1;
-	if (mbc_init(&M.c, "mailbox") == -1)
+	if (client_open(&M.c, "mailbox", &M.ctl, "mailbox.csv", &M.csv,
+	    "t_s,seq,command,end,state,error_source,error,ms") == -1)
 		return -1;
-	if (th_ctl_open(&M.ctl, g_ctl_port) == -1) {
-		fprintf(stderr, "soak: cannot reach the mock's control port\n");
-		return -1;
-	}
-	snprintf(path, sizeof(path), "%s/mailbox.csv", g_workdir);
-	if ((M.csv = fopen(path, "w")) != NULL)
-		fprintf(M.csv, "t_s,seq,command,end,state,error_source,error,"
-		    "ms\n");
 	rng_seed(&M.r, O.seed + 1);
 	M.k[K_JPOS].name = M.k[K_JPOS].cmdname = "get_joint_pos";
 	M.k[K_RATE].name = M.k[K_RATE].cmdname = "get_rapid_rate";

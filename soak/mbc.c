@@ -246,3 +246,27 @@ mbc_write_regs(struct mbc *c, int addr, int n, const uint16_t *v)
 	rc = modbus_write_registers(c->ctx, addr, n, v);
 	return mbc_account(c, rc, t0, "FC16", addr, n);
 }
+
+/*
+ * A client that also drives the mock (the mailbox, the injector): its
+ * Modbus client, the mock's control port, and <workdir>/csv_name with
+ * its header line (none when it cannot be made: the run goes on).
+ */
+int
+client_open(struct mbc *c, const char *name, struct th_ctl *ctl,
+    const char *csv_name, FILE **csv, const char *header)
+{
+	char path[300];
+
+	ctl->fd = -1;
+	if (mbc_init(c, name) == -1)
+		return -1;
+	if (th_ctl_open(ctl, g_ctl_port) == -1) {
+		fprintf(stderr, "soak: cannot reach the mock's control port\n");
+		return -1;
+	}
+	snprintf(path, sizeof(path), "%s/%s", g_workdir, csv_name);
+	if ((*csv = fopen(path, "w")) != NULL)
+		fprintf(*csv, "%s\n", header);
+	return 0;
+}

@@ -213,6 +213,9 @@ int mbc_mask_write(struct mbc *c, int addr, uint16_t and, uint16_t or);
 int mbc_write_and_read(struct mbc *c, int waddr, uint16_t v, int raddr,
     int n, uint16_t *dst);
 int mbc_report_id(struct mbc *c, uint8_t *dst, int cap);
+/* The client, the mock's control port and a CSV in the work directory. */
+int client_open(struct mbc *c, const char *name, struct th_ctl *ctl,
+    const char *csv_name, FILE **csv, const char *header);
 
 /* children.c */
 extern char g_workdir[256];
