@@ -449,6 +449,8 @@ bridge_tick_cb(evutil_socket_t fd, short what, void *arg)
 	safety_tick(&b->sf);
 	mailbox_tick(&b->mbx);
 	mailbox_tick(&b->raw);
+	if (!b->stopping)
+		outputs_tick(&b->out);	/* no retry while stopping */
 	if (b->stopping && ((robot_cmd_queued(b->rc) == 0 &&
 	    robot_cmd_in_flight(b->rc) == 0) || now_ms() >= b->stop_deadline_ms)) {
 		b->stopping = false;

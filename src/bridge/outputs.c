@@ -6,7 +6,9 @@
  * set_analog_output, one command at a time per output, and changes that
  * arrive while one is in flight are folded into the latest value. Reads
  * show what the feed reports; a pending bit per block says that the
- * robot does not show what the PLC wants yet. Writes to outputs the
+ * robot does not show what the PLC wants yet. A command that fails is
+ * sent again (outputs_tick) until the robot shows the value: the PLC
+ * wrote the state once and will not write it again. Writes to outputs the
  * robot does not have (beyond the feed's array, or robot.outputs where
  * the feed does not report the block) get exception 02.
  */
@@ -16,12 +18,15 @@
 
 #include <cjson/cJSON.h>
 
+#include "clock.h"
 #include "cmdq.h"
 #include "outputs.h"
 #include "regmap.h"
 #include "feed.h"
 #include "log.h"
 #include "mbap.h"
+
+#define OUT_RETRY_MIN_MS 250
 
 struct out_ctx {
 	struct outputs *out;
@@ -128,10 +133,20 @@ out_done(const struct cmd_result *res, void *arg)
 
 	if (res->status != CMDS_OK)
 		log_limited(&out->rl, LOG_LVL_WARN, "%s type %u index %u "
-		    "failed: %s", res->cmdname, oc->type, oc->index + 1,
-		    res->error_msg);
+		    "failed: %s (sent again)", res->cmdname, oc->type,
+		    oc->index + 1, res->error_msg);
 	if (o != NULL) {
 		o->busy = false;
+		if (res->status == CMDS_OK) {
+			o->failures = 0;
+			o->retry_ms = 0;
+		} else {
+			/* 250 ms, doubling to 4 s: a robot that refuses is
+			   not flooded, a link that is back is soon used. */
+			o->retry_ms = now_ms() + (OUT_RETRY_MIN_MS <<
+			    (o->failures < 4 ? o->failures : 4));
+			o->failures++;
+		}
 		if (o->again && !out_same(oc->digital, o->sent, o->want))
 			out_send(out, oc->digital, oc->type, oc->index);
 		o->again = false;
@@ -169,6 +184,7 @@ out_send(struct outputs *out, bool digital, unsigned type, unsigned index)
 		cJSON_AddNumberToObject(req, "value", o->want);
 	o->busy = true;
 	o->sent = o->want;
+	o->retry_ms = 0;
 	cmdq_submit(out->q, req, 0, out_done, oc);
 }
 
@@ -186,6 +202,7 @@ out_want(struct outputs *out, const struct reg_def *d, unsigned i, double v,
 	if (o->known && out_same(digital, o->want, v))
 		return;	/* the same desired value: nothing new */
 	o->want = v;
+	o->row = d;
 	if (!o->known) {
 		o->known = true;
 		if (i + 1 > out->hi[digital][d->arg])
@@ -306,6 +323,34 @@ outputs_on_feed(struct outputs *out, const struct feed_snapshot *s)
 	}
 	for (r = 0; r < n; r++)
 		out_pending_row(out, rows[r], s);
+}
+
+void
+outputs_tick(struct outputs *out)
+{
+	const struct feed_snapshot *s = out->st.snapshot(out->st.arg);
+	uint64_t now = now_ms();
+	unsigned dig, type, i;
+	double v;
+
+	for (dig = 0; dig < 2; dig++)
+		for (type = 0; type < OUT_TYPES; type++)
+			for (i = 0; i < out->hi[dig][type]; i++) {
+				struct output_state *o = out_state(out, dig != 0,
+				    type, i);
+
+				if (o == NULL || o->retry_ms == 0 || o->busy ||
+				    now < o->retry_ms)
+					continue;
+				/* The robot may have taken it after all. */
+				if (out_feed_value(o->row, s, i, &v) &&
+				    out_same(dig != 0, v, o->want)) {
+					o->retry_ms = 0;
+					o->failures = 0;
+					continue;
+				}
+				out_send(out, dig != 0, type, i);
+			}
 }
 
 void

@@ -24,6 +24,9 @@ struct output_state {
 	bool again;			/* changed while busy: send once done */
 	double want;			/* 0/1 for digital outputs */
 	double sent;
+	const struct reg_def *row;	/* the row the PLC wrote it through */
+	uint64_t retry_ms;		/* a send failed: again at this time */
+	unsigned failures;		/* in a row: the retry backs off */
 };
 #define OUT_TYPES	JAKA_IO_TYPES	/* enum jaka_io_type, feed.h */
 #define OUT_MAX		256
@@ -59,6 +62,12 @@ void outputs_aout_written(struct outputs *out, const struct reg_def *d,
 /* 0, or the Modbus exception for a write to outputs the robot lacks. */
 unsigned outputs_write_check(struct outputs *out, const struct reg_def *d,
     uint16_t addr, uint16_t n);
+/*
+ * Every bridge tick: an output whose command failed (link down, timeout,
+ * an error reply) is sent again, with backoff, until the robot shows the
+ * value the PLC wants: the PLC wrote a state, and does not write it again.
+ */
+void outputs_tick(struct outputs *out);
 /* A frame: the pending bits (does the robot show what the PLC wants?). */
 void outputs_on_feed(struct outputs *out, const struct feed_snapshot *s);
 
