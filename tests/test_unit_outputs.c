@@ -147,6 +147,8 @@ test_refusal_backs_off(void **state)
 	sent = fq_count(&f->ub.fq, "set_digital_output");
 	assert_int_equal(sent, 3);
 	assert_true(pending(f));
+	/* Every command ends once, as robot_cmd ends them. */
+	fq_answer(&f->ub.fq, 2, CMDS_OK, 0, NULL);
 }
 
 /* The reply was lost but the robot took the value: no resend. */
