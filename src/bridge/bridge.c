@@ -86,16 +86,24 @@ bridge_next_line_id(void *arg)
 	return b->next_line_id++;
 }
 
+/* The status source's last snapshot while it is fresh, else NULL: a
+   status that is not fresh is not known. */
+static const struct feed_snapshot *
+bridge_fresh_snapshot(const struct bridge *b)
+{
+	return status_poll_fresh(b->sp) ? status_poll_snapshot(b->sp) : NULL;
+}
+
 /* A 0/1 status field of the feed that is valid now and reads v. */
 static bool
 bridge_feed_is(const struct bridge *b, enum feed_field f, bool v)
 {
-	const struct feed_snapshot *s = status_poll_snapshot(b->sp);
+	const struct feed_snapshot *s = bridge_fresh_snapshot(b);
 	const struct feed_field_def *d = &feed_fields[f];
 	const char *p;
 	bool on;
 
-	if (s == NULL || !status_poll_fresh(b->sp) || !feed_has(s, f))
+	if (s == NULL || !feed_has(s, f))
 		return false;	/* not known: never ready (fail-safe) */
 	p = (const char *)s + d->offset;
 	on = d->kind == FK_BOOL ? *(const uint8_t *)p != 0 :
@@ -108,11 +116,10 @@ static void
 bridge_refresh_ready(struct bridge *b, bool armed)
 {
 	struct points *ps = b->ps;
-	const struct feed_snapshot *s = status_poll_snapshot(b->sp);
+	const struct feed_snapshot *s = bridge_fresh_snapshot(b);
 	bool ready, motion_ready, errcode_known;
 
-	errcode_known = s != NULL && status_poll_fresh(b->sp) &&
-	    feed_has(s, FF_ERRCODE);
+	errcode_known = s != NULL && feed_has(s, FF_ERRCODE);
 	ready = points_get(ps, P_CMD_LINK_UP, 0) &&
 	    points_get(ps, P_FEED_LINK_UP, 0) && points_get(ps, P_FEED_FRESH, 0);
 	/* armed and the motion gate (tracking not lost, no stop shown). */
@@ -137,8 +144,8 @@ bridge_u32(uint64_t v)
 }
 
 /* Brings the sampled points (uptime, links, counters) up to date. */
-static void
-bridge_refresh_status(struct bridge *b)
+void
+bridge_refresh_points(struct bridge *b)
 {
 	struct points *ps = b->ps;
 	const struct robot_feed_stats *fs = robot_feed_stats(b->rf);
@@ -200,12 +207,6 @@ bridge_refresh_status(struct bridge *b)
 	bridge_refresh_ready(b, armed);
 }
 
-void
-bridge_refresh_points(struct bridge *b)
-{
-	bridge_refresh_status(b);
-}
-
 struct points *
 bridge_points(struct bridge *b)
 {
@@ -215,10 +216,10 @@ bridge_points(struct bridge *b)
 const struct feed_snapshot *
 bridge_robot_status(struct bridge *b, uint64_t *valid)
 {
-	const struct feed_snapshot *s = status_poll_snapshot(b->sp);
+	const struct feed_snapshot *fresh = bridge_fresh_snapshot(b);
 
-	*valid = s != NULL && status_poll_fresh(b->sp) ? s->present : 0;
-	return s;
+	*valid = fresh != NULL ? fresh->present : 0;
+	return status_poll_snapshot(b->sp);
 }
 
 /* The points that do not change while the bridge runs. */
@@ -242,7 +243,7 @@ bridge_refresh(void *arg, enum mb_table t, uint16_t addr, uint16_t n)
 	struct bridge *b = arg;
 
 	if (regmap_sampled_overlaps(t, addr, n))
-		bridge_refresh_status(b);
+		bridge_refresh_points(b);
 }
 
 /* A PLC wrote addresses addr..addr+n-1 of t: tell each row's owner. */
@@ -714,7 +715,7 @@ bridge_new(struct event_base *base, const struct config *cfg)
 	log_notice("bridge: boot id %u", b->boot_id);
 	bridge_fixed_points(b);
 	feedctl_init(&b->fc, b->rm, &b->q, &b->cfg);
-	bridge_refresh_status(b);
+	bridge_refresh_points(b);
 	event_add(b->tick_ev, &tick);
 	if (b->cfg.modbus.allow.n == 0)
 		log_notice("modbus.allow is empty: any host that reaches port "
@@ -816,7 +817,7 @@ bridge_reload(struct bridge *b, const struct config *cfg)
 	mb_server_reconfigure(b->srv, &so);
 	if (b->cfg.safety.heartbeat_timeout_ms == 0)
 		safety_tick(&b->sf);	/* off at once */
-	bridge_refresh_status(b);
+	bridge_refresh_points(b);
 	log_notice("reload: configuration %s applied", cfg->path);
 }
 

@@ -30,6 +30,15 @@ struct status_sock {
 	char path[sizeof(((struct sockaddr_un *)0)->sun_path)];
 };
 
+/* Element i of a point that is not a string: a bool or a number. */
+static cJSON *
+status_element(const struct points *ps, enum point_id p, unsigned i)
+{
+	if (point_defs[p].type == PT_BOOL)
+		return cJSON_CreateBool(points_get(ps, p, i) != 0);
+	return cJSON_CreateNumber((double)points_get(ps, p, i));
+}
+
 static cJSON *
 status_point(const struct points *ps, enum point_id p)
 {
@@ -42,15 +51,11 @@ status_point(const struct points *ps, enum point_id p)
 	if (d->type == PT_STR)
 		return cJSON_CreateString(points_get_str(ps, p, NULL));
 	if (d->count == 1)
-		return d->type == PT_BOOL ?
-		    cJSON_CreateBool(points_get(ps, p, 0) != 0) :
-		    cJSON_CreateNumber((double)points_get(ps, p, 0));
+		return status_element(ps, p, 0);
 	if ((a = cJSON_CreateArray()) == NULL)
 		return NULL;
 	for (i = 0; i < d->count; i++)
-		cJSON_AddItemToArray(a, d->type == PT_BOOL ?
-		    cJSON_CreateBool(points_get(ps, p, i) != 0) :
-		    cJSON_CreateNumber((double)points_get(ps, p, i)));
+		cJSON_AddItemToArray(a, status_element(ps, p, i));
 	return a;
 }
 
