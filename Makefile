@@ -42,7 +42,8 @@ DAEMON_SRCS := src/daemon/config.c src/daemon/config_keys.c \
 	src/robot/reply.c \
 	src/points/points.c src/modbus/regmap_table.c src/modbus/regmap.c \
 	src/modbus/mbap.c \
-	src/modbus/mb_engine.c src/modbus/mb_server.c src/modbus/mb_tls.c \
+	src/modbus/mb_engine.c src/modbus/mb_server.c src/modbus/mb_server_tls.c \
+	src/modbus/mb_tls.c \
 	src/bridge/bridge.c \
 	src/bridge/mailbox.c src/bridge/actions.c src/bridge/feedctl.c \
 	src/bridge/safety.c src/daemon/print.c src/daemon/print_st.c \

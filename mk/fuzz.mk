@@ -48,7 +48,8 @@ FUZZ_LIB_SRCS := src/robot/jsplit.c src/robot/feed_decode.c \
 	src/daemon/config_text.c src/daemon/config_set.c src/daemon/config_tls.c \
 	src/daemon/config_print.c src/daemon/config_reload.c src/util/acl.c \
 	src/robot/cmd_table.c src/bridge/cmd_codec.c src/util/json_wire.c \
-	src/bridge/raw_check.c src/modbus/mb_server.c src/modbus/mb_tls.c
+	src/bridge/raw_check.c src/modbus/mb_server.c src/modbus/mb_server_tls.c \
+	src/modbus/mb_tls.c
 FUZZ_LIB_OBJS := $(FUZZ_LIB_SRCS:%.c=$(FUZZ_BUILD)/obj/%.o)
 FUZZ_LIB := $(FUZZ_BUILD)/libjbfuzz.a
 FUZZ_BINS := $(FUZZ_TARGETS:%=$(FUZZ_BUILD)/fuzz_%)

@@ -29,7 +29,8 @@
  * buffer (mb_engine_handle) and written as one record. The handshake
  * counts as a request for the frame clock: one that stalls is closed
  * after frame_timeout_ms, like a half-sent frame. The plaintext goes
- * through the same framing (mb_client_input) and the same checks.
+ * through the same framing (mb_client_input) and the same checks; the
+ * TLS transport itself is mb_server_tls.c.
  */
 #include <sys/ioctl.h>
 #include <sys/queue.h>
@@ -55,66 +56,9 @@
 #include "log.h"
 #include "mb_engine.h"
 #include "mb_server.h"
+#include "mb_server_int.h"
 #include "mb_tls.h"
 #include "mbap.h"
-
-#define MB_OUT_MAX	  (64u * 1024u)	/* unread responses before a drop */
-#define MB_IN_CAP	  2048		/* input buffer: a few pipelined frames */
-#define MB_ACCEPT_PAUSE_MS 1000		/* after EMFILE */
-#define MB_SWEEP_MAX_MS	  1000		/* longest sweep period */
-#define MB_SWEEP_MIN_MS	  10
-
-struct mb_client {
-	TAILQ_ENTRY(mb_client) entry;
-	struct mb_server *srv;
-	int fd;
-	struct event *rd_ev;	/* persistent: no re-arm per read */
-	struct sockaddr_storage addr;
-	char peer[INET6_ADDRSTRLEN + 8];
-	uint32_t write_groups;	/* REG_GROUP_BIT()s: the list's and the
-				   role's together; 0 reads only */
-	SSL *ssl;		/* NULL: plain Modbus TCP */
-	bool hs_done;		/* the TLS handshake completed */
-	struct event *wr_ev;	/* TLS: the socket took no more bytes */
-	struct mb_tls_peer tp;	/* TLS: subject and role */
-	uint64_t requests;
-	uint64_t connected_ms;
-	uint64_t last_request_ms; /* last whole request, or connected_ms */
-	uint64_t last_request_seq; /* orders clients by it: ms can tie */
-	uint64_t frame_start_ms; /* first byte of the partial request; 0: none */
-	uint64_t id;		/* never reused: the bridge names clients so */
-	size_t in_len;
-	uint8_t in[MB_IN_CAP];
-};
-TAILQ_HEAD(mb_clients, mb_client);
-
-struct mb_server {
-	struct event_base *base;
-	struct mb_engine *engine;
-	struct evconnlistener *lst;	/* plain; NULL: TLS only */
-	struct evconnlistener *tls_lst;	/* NULL: no TLS */
-	struct mb_tls *tls;
-	uint16_t tls_port;
-	struct event *resume_ev;
-	struct mb_clients clients;
-	unsigned n_clients;
-	unsigned max_clients;
-	unsigned idle_timeout_s;
-	unsigned frame_timeout_ms;
-	unsigned max_clients_per_host;
-	struct event *sweep_ev;
-	struct acl allow, read_only;
-	uint16_t port;
-	uint64_t request_seq;
-	struct mb_server_stats st;
-	struct log_ratelimit rl_refuse, rl_emfile, rl_evict, rl_tls, rl_ro;
-	uint64_t next_id;
-	uint64_t current;	/* client whose request is being answered */
-	void (*closed)(void *arg, uint64_t client);
-	void *closed_arg;
-};
-
-static void mb_client_close(struct mb_client *c, const char *why);
 
 static void
 mb_peer_name(const struct sockaddr *sa, char *buf, size_t len)
@@ -165,34 +109,6 @@ mb_client_send_failed(struct mb_client *c)
 }
 
 /*
- * TLS: the answer into a buffer, then one record. 0, or -1 with errno
- * EAGAIN when the socket did not take it (the client does not read).
- */
-static int
-mb_client_tls_answer(struct mb_client *c, const uint8_t *adu, size_t len)
-{
-	uint8_t rsp[MBAP_MAX_ADU + 8];
-	size_t n;
-	int w, e;
-
-	n = mb_engine_handle(c->srv->engine, adu, len, c->write_groups, rsp,
-	    sizeof(rsp));
-	if (n == 0)
-		return 0;
-	ERR_clear_error();
-	w = SSL_write(c->ssl, rsp, (int)n);
-	if (w == (int)n)
-		return 0;
-	e = SSL_get_error(c->ssl, w);
-	ERR_clear_error();
-	if (e == SSL_ERROR_WANT_WRITE || e == SSL_ERROR_WANT_READ)
-		errno = EAGAIN;
-	else if (e != SSL_ERROR_SYSCALL || errno == 0)
-		errno = ECONNRESET;
-	return -1;
-}
-
-/*
  * A write of a client with fewer than all rights that the engine will
  * answer with exception 01 (the engine's own check decides): who tried,
  * and the group it may not write, in the log, at most once a second.
@@ -222,7 +138,7 @@ mb_client_log_refused(struct mb_client *c, const uint8_t *adu, size_t len)
  * What a client may write: nothing from a host of modbus.read_only, else
  * its role's groups over TLS, every group over plain Modbus TCP.
  */
-static uint32_t
+uint32_t
 mb_client_rights(const struct mb_server *s, const struct mb_client *c)
 {
 	if (s->read_only.n > 0 &&
@@ -278,7 +194,7 @@ mb_client_frames(struct mb_client *c, size_t *answered)
  * input buffer: every whole request is answered, both clocks kept. The
  * one framing path of both transports. Returns -1 when it closed c.
  */
-static int
+int
 mb_client_input(struct mb_client *c, size_t n)
 {
 	struct mb_server *s = c->srv;
@@ -315,124 +231,6 @@ mb_client_input(struct mb_client *c, size_t n)
 	return 0;
 }
 
-/* Rights for the log: "read-only", "writes all", "writes outputs, safety". */
-static void
-mb_rights_name(uint32_t groups, char *buf, size_t len)
-{
-	const char *sep = " ";
-	unsigned g;
-	size_t n;
-
-	if (groups == 0 || (groups & REG_GROUPS_ALL) == REG_GROUPS_ALL) {
-		snprintf(buf, len, "%s", groups == 0 ? "read-only" :
-		    "writes all");
-		return;
-	}
-	n = (size_t)snprintf(buf, len, "writes");
-	for (g = RG_NONE + 1; g < RG__COUNT && n < len; g++)
-		if ((groups & REG_GROUP_BIT(g)) != 0) {
-			n += (size_t)snprintf(buf + n, len - n, "%s%s", sep,
-			    regmap_group_name((enum reg_group)g));
-			sep = ", ";
-		}
-}
-
-/* TLS: the handshake done, who the client is and what it may do. */
-static void
-mb_client_tls_verified(struct mb_client *c)
-{
-	struct mb_server *s = c->srv;
-	char rights[160];
-
-	c->hs_done = true;
-	c->frame_start_ms = 0;
-	c->write_groups = mb_client_rights(s, c);
-	s->st.tls_accepted++;
-	mb_rights_name(c->write_groups, rights, sizeof(rights));
-	log_info("modbus: TLS client %s: \"%s\" role %s, %s (%s)", c->peer,
-	    c->tp.subject, c->tp.role[0] != '\0' ? c->tp.role : "(none)",
-	    rights, SSL_get_version(c->ssl));
-}
-
-/*
- * TLS bytes arrived (or the socket took some): the handshake, then every
- * record OpenSSL can decrypt. SSL_read while OpenSSL holds bytes (it
- * reads ahead: what it holds raises no more read events), then wait.
- */
-static void
-mb_client_tls_io(struct mb_client *c)
-{
-	struct mb_server *s = c->srv;
-	bool want_write;
-	char why[416];
-	int n, e;
-
-	if (!c->hs_done) {
-		n = mb_tls_handshake(c->ssl, &want_write);
-		if (n == 0) {
-			if (want_write)
-				event_add(c->wr_ev, NULL);
-			return;
-		}
-		if (n == -1) {
-			s->st.refused_tls++;
-			log_limited(&s->rl_tls, LOG_LVL_WARN, "modbus: TLS "
-			    "client %s refused: %s", c->peer, c->tp.why);
-			snprintf(why, sizeof(why), "TLS refused: %s", c->tp.why);
-			mb_client_close(c, why);
-			return;
-		}
-		mb_client_tls_verified(c);
-	}
-	for (;;) {
-		ERR_clear_error();
-		n = SSL_read(c->ssl, c->in + c->in_len,
-		    (int)(sizeof(c->in) - c->in_len));
-		if (n > 0) {
-			if (mb_client_input(c, (size_t)n) == -1)
-				return;
-			/* Nothing buffered in OpenSSL: the socket's next read
-			   event brings the rest (saves a read() that would
-			   only say EAGAIN). */
-			if (!SSL_has_pending(c->ssl))
-				break;
-			continue;
-		}
-		e = SSL_get_error(c->ssl, n);
-		if (e == SSL_ERROR_WANT_READ)
-			break;
-		if (e == SSL_ERROR_WANT_WRITE) {
-			event_add(c->wr_ev, NULL);
-			break;
-		}
-		if (e == SSL_ERROR_ZERO_RETURN ||
-		    (e == SSL_ERROR_SYSCALL && ERR_peek_error() == 0) ||
-		    ERR_GET_REASON(ERR_peek_error()) ==
-		    SSL_R_UNEXPECTED_EOF_WHILE_READING)
-			snprintf(why, sizeof(why), "closed by the client");
-		else {
-			snprintf(why, sizeof(why), "TLS: ");
-			ERR_error_string_n(ERR_get_error(), why + 5,
-			    sizeof(why) - 5);
-		}
-		ERR_clear_error();
-		mb_client_close(c, why);
-		return;
-	}
-	/* Part of a record and no part of a request: the frame clock runs
-	   too, so a record sent a byte a minute does not hold the slot. */
-	if (c->in_len == 0 && c->frame_start_ms == 0 && SSL_has_pending(c->ssl))
-		c->frame_start_ms = now_ms();
-}
-
-static void
-mb_client_tls_write_cb(evutil_socket_t fd, short what, void *arg)
-{
-	(void)fd;
-	(void)what;
-	mb_client_tls_io(arg);
-}
-
 /* Bytes arrived: one recv, then every whole request is answered. */
 static void
 mb_client_read_cb(evutil_socket_t fd, short what, void *arg)
@@ -461,7 +259,7 @@ mb_client_read_cb(evutil_socket_t fd, short what, void *arg)
 	mb_client_input(c, (size_t)n);
 }
 
-static void
+void
 mb_client_close(struct mb_client *c, const char *why)
 {
 	struct mb_server *s = c->srv;

@@ -1,0 +1,101 @@
+/*
+ * mb_server_int.h: the client table of mb_server.c, shared with its TLS
+ * transport (mb_server_tls.c) and nothing else.
+ */
+#ifndef JB_MB_SERVER_INT_H
+#define JB_MB_SERVER_INT_H
+
+#include <sys/queue.h>
+#include <sys/socket.h>
+
+#include <netinet/in.h>
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <event2/event.h>
+#include <event2/listener.h>
+
+#include "acl.h"
+#include "log.h"
+#include "mb_server.h"
+#include "mb_tls.h"
+
+#define MB_OUT_MAX	  (64u * 1024u)	/* unread responses before a drop */
+#define MB_IN_CAP	  2048		/* input buffer: a few pipelined frames */
+#define MB_ACCEPT_PAUSE_MS 1000		/* after EMFILE */
+#define MB_SWEEP_MAX_MS	  1000		/* longest sweep period */
+#define MB_SWEEP_MIN_MS	  10
+
+struct mb_client {
+	TAILQ_ENTRY(mb_client) entry;
+	struct mb_server *srv;
+	int fd;
+	struct event *rd_ev;	/* persistent: no re-arm per read */
+	struct sockaddr_storage addr;
+	char peer[INET6_ADDRSTRLEN + 8];
+	uint32_t write_groups;	/* REG_GROUP_BIT()s: the list's and the
+				   role's together; 0 reads only */
+	SSL *ssl;		/* NULL: plain Modbus TCP */
+	bool hs_done;		/* the TLS handshake completed */
+	struct event *wr_ev;	/* TLS: the socket took no more bytes */
+	struct mb_tls_peer tp;	/* TLS: subject and role */
+	uint64_t requests;
+	uint64_t connected_ms;
+	uint64_t last_request_ms; /* last whole request, or connected_ms */
+	uint64_t last_request_seq; /* orders clients by it: ms can tie */
+	uint64_t frame_start_ms; /* first byte of the partial request; 0: none */
+	uint64_t id;		/* never reused: the bridge names clients so */
+	size_t in_len;
+	uint8_t in[MB_IN_CAP];
+};
+TAILQ_HEAD(mb_clients, mb_client);
+
+struct mb_server {
+	struct event_base *base;
+	struct mb_engine *engine;
+	struct evconnlistener *lst;	/* plain; NULL: TLS only */
+	struct evconnlistener *tls_lst;	/* NULL: no TLS */
+	struct mb_tls *tls;
+	uint16_t tls_port;
+	struct event *resume_ev;
+	struct mb_clients clients;
+	unsigned n_clients;
+	unsigned max_clients;
+	unsigned idle_timeout_s;
+	unsigned frame_timeout_ms;
+	unsigned max_clients_per_host;
+	struct event *sweep_ev;
+	struct acl allow, read_only;
+	uint16_t port;
+	uint64_t request_seq;
+	struct mb_server_stats st;
+	struct log_ratelimit rl_refuse, rl_emfile, rl_evict, rl_tls, rl_ro;
+	uint64_t next_id;
+	uint64_t current;	/* client whose request is being answered */
+	void (*closed)(void *arg, uint64_t client);
+	void *closed_arg;
+};
+
+/* Closes c (frees it) and says why in the log. */
+void mb_client_close(struct mb_client *c, const char *why);
+/*
+ * n bytes of the stream (plaintext for TLS) arrived at the end of the
+ * input buffer: the one framing path of both transports. -1 when it
+ * closed c.
+ */
+int mb_client_input(struct mb_client *c, size_t n);
+/* What a client may write (REG_GROUP_BIT()s). */
+uint32_t mb_client_rights(const struct mb_server *s,
+    const struct mb_client *c);
+
+/* mb_server_tls.c: the TLS transport. */
+/* One request answered as one record: 0, or -1 with errno (EAGAIN: the
+   client does not read). */
+int mb_client_tls_answer(struct mb_client *c, const uint8_t *adu, size_t len);
+/* The socket is readable (or took bytes): handshake, then records. */
+void mb_client_tls_io(struct mb_client *c);
+void mb_client_tls_write_cb(evutil_socket_t fd, short what, void *arg);
+
+#endif
